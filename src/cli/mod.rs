@@ -75,6 +75,26 @@ pub enum Command {
         /// Print only the summary (no iteration log).
         #[arg(long, short)]
         quiet: bool,
+        /// Read the model's `results NAME` from DIR: --results NAME=DIR.
+        #[arg(long = "results", value_name = "NAME=DIR")]
+        results: Vec<String>,
+    },
+    /// Run a sequence file: solve each `study` in order into OUT/NAME, each
+    /// reading the results of the studies it names.
+    Run {
+        file: PathBuf,
+        /// Output folder; study NAME writes OUT/NAME.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Solver setting for every study: --solver NAME=VALUE.
+        #[arg(long = "solver", value_name = "NAME=VALUE")]
+        solver: Vec<String>,
+        /// Override the number of segments of every phase of every study.
+        #[arg(long)]
+        segments: Option<usize>,
+        /// Print only the summaries (no iteration logs).
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Re-integrate a solution's ODE with its optimal controls and report the
     /// largest difference from the collocated states.
@@ -124,7 +144,11 @@ pub fn main() -> i32 {
 }
 
 fn load(file: &Path, color: bool) -> Result<Loaded, String> {
-    match semantic::load_file(file) {
+    load_with(file, &semantic::LoadOptions::default(), color)
+}
+
+fn load_with(file: &Path, opts: &semantic::LoadOptions, color: bool) -> Result<Loaded, String> {
+    match semantic::load_file_with(file, opts) {
         Ok(l) => {
             if !l.warnings.is_empty() {
                 eprint!("{}", render(&l.sources, &l.warnings, color));
@@ -141,6 +165,78 @@ fn load(file: &Path, color: bool) -> Result<Loaded, String> {
             ))
         }
     }
+}
+
+/// Solves, writes `out/` and prints the summary; `Ok(success)`.
+fn solve_and_write(
+    model: &crate::ir::Model,
+    opts: &SolveOptions,
+    out: &Path,
+) -> Result<bool, String> {
+    let outcome = driver::solve_model(model, opts).map_err(|e| e.to_string())?;
+    let written = crate::report::write_results(out, &outcome.file)
+        .map_err(|e| format!("cannot write results to {}: {e}", out.display()))?;
+    out!("{}", crate::api::solve_summary(&outcome.file));
+    for w in written {
+        out!("wrote {}\n", w.display());
+    }
+    Ok(outcome.solution.status.is_success())
+}
+
+/// `mdl run`: each study of the sequence in order; stops at the first that
+/// does not solve (the results written so far stay).
+fn run_sequence(
+    file: &Path,
+    out: &Path,
+    solver: &[String],
+    segments: Option<usize>,
+    quiet: bool,
+    color: bool,
+) -> Result<i32, String> {
+    let seq = semantic::load_sequence(file).map_err(|f| {
+        eprint!("{}", render(&f.sources, &f.diagnostics, color));
+        format!("{} is not a valid sequence file", file.display())
+    })?;
+    let mut overrides = vec![];
+    for s in solver {
+        overrides.push(parse_assignment(s)?);
+    }
+    for (k, st) in seq.studies.iter().enumerate() {
+        out!(
+            "== study {}/{}: {} ({})\n",
+            k + 1,
+            seq.studies.len(),
+            st.name,
+            st.model.display()
+        );
+        let mut lo = semantic::LoadOptions::default();
+        for (r, earlier) in &st.bindings {
+            lo.results.insert(r.clone(), out.join(earlier));
+        }
+        let l = load_with(&st.model, &lo, color)?;
+        let mut opts = SolveOptions {
+            grid: GridOverride {
+                segments,
+                ..GridOverride::default()
+            },
+            overrides: overrides.clone(),
+            ..SolveOptions::default()
+        };
+        opts.settings.print_level = if quiet {
+            crate::solve::PrintLevel::Silent
+        } else {
+            crate::solve::PrintLevel::Iterations
+        };
+        if !solve_and_write(&l.model, &opts, &out.join(&st.name))? {
+            eprintln!(
+                "error: study `{}` did not solve; the sequence stops here (results so far are in {})",
+                st.name,
+                out.display()
+            );
+            return Ok(3);
+        }
+    }
+    Ok(0)
 }
 
 fn parse_assignment(s: &str) -> Result<(String, SettingValue), String> {
@@ -188,8 +284,17 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             set,
             solver,
             quiet,
+            results,
         } => {
-            let mut l = load(&file, color)?;
+            let mut lo = semantic::LoadOptions::default();
+            for r in &results {
+                let (name, dir) = r
+                    .split_once('=')
+                    .ok_or_else(|| format!("--results `{r}`: expected NAME=DIR"))?;
+                lo.results
+                    .insert(name.trim().to_string(), PathBuf::from(dir.trim()));
+            }
+            let mut l = load_with(&file, &lo, color)?;
             for s in &set {
                 let (name, v) = parse_assignment(s)?;
                 let SettingValue::Number(x) = v else {
@@ -219,23 +324,16 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             if let Some(p) = init {
                 opts.init = Some(crate::report::read_solution(&p)?);
             }
-            let outcome = driver::solve_model(&l.model, &opts).map_err(|e| e.to_string())?;
-            let written = crate::report::write_results(&out, &outcome.file)
-                .map_err(|e| format!("cannot write results to {}: {e}", out.display()))?;
-            out!("{}", crate::api::solve_summary(&outcome.file));
-            for w in written {
-                out!(
-                    "wrote {}
-",
-                    w.display()
-                );
-            }
-            Ok(if outcome.solution.status.is_success() {
-                0
-            } else {
-                3
-            })
+            let ok = solve_and_write(&l.model, &opts, &out)?;
+            Ok(if ok { 0 } else { 3 })
         }
+        Command::Run {
+            file,
+            out,
+            solver,
+            segments,
+            quiet,
+        } => run_sequence(&file, &out, &solver, segments, quiet, color),
         Command::Simulate {
             file,
             solution,

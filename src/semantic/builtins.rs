@@ -40,6 +40,7 @@ pub const BUILTINS: &[&str] = &[
     "isa_p",
     "isa_rho",
     "isa_a",
+    "result",
     "der",
     "rate",
     "rate2",
@@ -567,6 +568,7 @@ impl<'a> Checker<'a> {
                 }
                 Some(acc)
             }
+            "result" => self.result_value(args, span),
             "sum" | "norm" | "len" => {
                 let t = self.positional(ctx, name, args, 1, span)?.pop()?;
                 let items = t.ids();

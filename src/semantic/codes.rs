@@ -42,6 +42,7 @@
 //! | E506 | bad instance arguments (missing parameter) |
 //! | E601 | a static block's outputs are not available (static evaluation is not implemented) |
 //! | W501 | vertex no edge touches |
+//! | E305 | results of an earlier solve unreadable, or without the phase/series named |
 //! | W502 | graph checked but not assembled |
 //! | W601 | static block checked but not evaluated |
 
@@ -65,6 +66,7 @@ pub const DATA_FILE: &str = "E301";
 pub const TABLE_DATA: &str = "E302";
 pub const NOT_MONOTONE: &str = "E303";
 pub const TABLE_METHOD: &str = "E304";
+pub const RESULTS: &str = "E305";
 pub const NO_TIME: &str = "E401";
 pub const BAD_TIME: &str = "E402";
 pub const NO_DER: &str = "E403";

@@ -19,7 +19,9 @@ mod lower_expr;
 mod objective;
 mod phase;
 mod phase_vars;
+mod results;
 mod scope;
+mod sequence;
 mod suggest;
 mod tables;
 mod unit_expr;
@@ -27,7 +29,9 @@ pub mod units;
 
 use crate::diagnostics::{Diagnostic, FileId, SourceMap};
 use crate::syntax::ast;
+pub use results::LoadOptions;
 use scope::{Checker, FnInfo, Scope, Sym, Symbol};
+pub use sequence::{load_sequence, Sequence, Study};
 use std::path::Path;
 
 /// A model that checked without errors.
@@ -45,6 +49,11 @@ pub struct Failed {
 
 /// Reads, parses and checks a model file and the files it imports.
 pub fn load_file(path: &Path) -> Result<Loaded, Failed> {
+    load_file_with(path, &LoadOptions::default())
+}
+
+/// [`load_file`] with `results` directories rebound (sequential studies).
+pub fn load_file_with(path: &Path, opts: &LoadOptions) -> Result<Loaded, Failed> {
     let mut sources = SourceMap::new();
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
@@ -65,23 +74,29 @@ pub fn load_file(path: &Path) -> Result<Loaded, Failed> {
         _ => std::path::PathBuf::from("."),
     };
     let root = sources.add(path, text);
-    run(sources, root, &dir)
+    run(sources, root, &dir, opts)
 }
 
 /// Checks a model given as text; imports and data files are relative to `base_dir`.
 pub fn load_str(name: &str, text: &str, base_dir: &Path) -> Result<Loaded, Failed> {
     let mut sources = SourceMap::new();
     let root = sources.add(name, text.to_string());
-    run(sources, root, base_dir)
+    run(sources, root, base_dir, &LoadOptions::default())
 }
 
-fn run(mut sources: SourceMap, root: FileId, dir: &Path) -> Result<Loaded, Failed> {
+fn run(
+    mut sources: SourceMap,
+    root: FileId,
+    dir: &Path,
+    opts: &LoadOptions,
+) -> Result<Loaded, Failed> {
     let mut diags = vec![];
     let modules = imports::collect(&mut sources, &mut diags, root, dir);
     // Syntax errors stop here: checking a partial tree would report
     // consequences (unknown names of items that failed to parse), not causes.
     if !diags.iter().any(Diagnostic::is_error) {
         let mut ck = Checker::new(&sources);
+        ck.load_options = opts.clone();
         ck.check(&modules);
         let (model, mut d) = ck.finish();
         diags.append(&mut d);
@@ -258,6 +273,23 @@ impl<'a> Checker<'a> {
                 (&c.name, Sym::Component(self.components.len() - 1))
             }
             ast::Item::Graph(g) => (&g.name, Sym::Graph),
+            ast::Item::Results(r) => {
+                self.declare_results(r, m.dir.as_path());
+                return;
+            }
+            ast::Item::Study(s) => {
+                self.emit(
+                    Diagnostic::error(
+                        codes::WRONG_KIND,
+                        format!("`study {}` belongs in a sequence file", s.name.name),
+                    )
+                    .with_primary(s.span, "a model cannot run other models")
+                    .with_hint(
+                        "put the `study` lines in their own file and run it with `mdl run FILE`",
+                    ),
+                );
+                return;
+            }
             _ => return,
         };
         self.declare_global(

@@ -197,6 +197,9 @@ pub struct Checker<'a> {
     pub components: Vec<&'a ast::ComponentDef>,
     /// Checked components by their index in `components`.
     pub comp_infos: HashMap<usize, super::graph::CompInfo>,
+    /// `results` declarations by name (sequential studies).
+    pub results: std::collections::BTreeMap<String, super::results::ResultsInfo>,
+    pub load_options: super::results::LoadOptions,
 }
 
 impl<'a> Checker<'a> {
@@ -232,6 +235,8 @@ impl<'a> Checker<'a> {
             statics: vec![],
             components: vec![],
             comp_infos: HashMap::new(),
+            results: Default::default(),
+            load_options: Default::default(),
         }
     }
 

@@ -148,6 +148,13 @@ impl<'a> Checker<'a> {
                     }
                 }
             }
+            ast::TableSourceKind::History { results, series } => {
+                if n != 1 {
+                    self.source_arity(src_span, "history", 1, n);
+                    return;
+                }
+                self.history_table(t, results, series, method1(m), extrap)
+            }
             ast::TableSourceKind::Data { xs, ys } => {
                 if n != 1 {
                     self.source_arity(src_span, "data", 1, n);
@@ -194,13 +201,7 @@ impl<'a> Checker<'a> {
     ) -> Option<ir::Table> {
         let x = x.iter().map(|&v| args[0].to_si(v)).collect();
         let y = y.iter().map(|&v| out.to_si(v)).collect();
-        let method = match m {
-            "linear" => Method1::Linear,
-            "akima" => Method1::Akima,
-            "pchip" => Method1::Pchip,
-            _ => Method1::NaturalCubic,
-        };
-        match Table1D::new(x, y, method, extrap) {
+        match Table1D::new(x, y, method1(m), extrap) {
             Ok(tb) => Some(ir::Table::One(Arc::new(tb))),
             Err(e) => {
                 self.table_error(t, &e, path);
@@ -267,5 +268,15 @@ impl<'a> Checker<'a> {
             d = d.with_hint("the axis values must be strictly increasing: sort the rows and remove repeated values");
         }
         self.emit(d);
+    }
+}
+
+/// The 1-D method named `m` (already checked against `METHODS_1D`).
+fn method1(m: &str) -> Method1 {
+    match m {
+        "linear" => Method1::Linear,
+        "akima" => Method1::Akima,
+        "pchip" => Method1::Pchip,
+        _ => Method1::NaturalCubic,
     }
 }

@@ -244,6 +244,29 @@ pub enum Item {
     Link(LinkDecl),
     Objective(Objective),
     Constraint(ConstraintItem),
+    Results(ResultsDecl),
+    Study(StudyDecl),
+}
+
+/// `results_item = { "results" ~ ident ~ "=" ~ string }`: names the output
+/// directory of an earlier solve, read by `history(...)` tables and
+/// `result(...)` values. `mdl run` rebinds it to the study it names.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ResultsDecl {
+    pub name: Ident,
+    pub path: StrLit,
+    pub span: Span,
+}
+
+/// `study_item = { "study" ~ ident ~ "=" ~ string ~ ("with" ~ "(" ~ binding,* ~ ")")? }`:
+/// one step of a sequence file; each binding `r = s` gives the model's
+/// `results r` the output of the earlier study `s`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StudyDecl {
+    pub name: Ident,
+    pub path: StrLit,
+    pub bindings: Vec<(Ident, Ident)>,
+    pub span: Span,
 }
 
 /// `model_item = { "model" ~ ident }`.
@@ -380,6 +403,9 @@ pub enum TableSourceKind {
     Csv2d { path: StrLit },
     /// `data_source = { "data" ~ "(" ~ expr ~ "," ~ expr ~ ")" }`.
     Data { xs: Expr, ys: Expr },
+    /// `history_source = { "history" ~ "(" ~ ident ~ "," ~ path ~ ")" }`: the
+    /// series `phase.var` of the results named by `results`.
+    History { results: Ident, series: Ident },
 }
 
 /// `solver_item = { "solver" ~ "{" ~ settings ~ "}" }`.
@@ -778,6 +804,8 @@ impl Item {
             Item::Link(x) => x.span,
             Item::Objective(x) => x.span,
             Item::Constraint(x) => x.span,
+            Item::Results(x) => x.span,
+            Item::Study(x) => x.span,
         }
     }
 }

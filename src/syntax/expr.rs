@@ -60,6 +60,10 @@ fn is_noise(r: Rule) -> bool {
             | kw_csv
             | kw_csv2d
             | kw_data
+            | kw_history
+            | kw_results
+            | kw_study
+            | kw_with
             | kw_solver
             | kw_phase
             | kw_time

@@ -117,6 +117,32 @@ impl<'t> Cx<'t> {
             }
             // constraint_item = { "constraint" ~ constraint_body }
             Rule::constraint_item => Item::Constraint(self.constraint_item(p)?),
+            // results_item = { "results" ~ ident ~ "=" ~ string }
+            Rule::results_item => {
+                let mut it = kids(p).into_iter();
+                let name = self.ident(it.next()?);
+                let path = self.string(it.next()?);
+                Item::Results(ResultsDecl { name, path, span })
+            }
+            // study_item = { "study" ~ ident ~ "=" ~ string ~ ("with" ~ "(" ~ binding,* ~ ")")? }
+            Rule::study_item => {
+                let mut it = kids(p).into_iter();
+                let name = self.ident(it.next()?);
+                let path = self.string(it.next()?);
+                let mut bindings = vec![];
+                for b in it {
+                    let mut bi = kids(b).into_iter();
+                    let r = self.ident(bi.next()?);
+                    let s = self.ident(bi.next()?);
+                    bindings.push((r, s));
+                }
+                Item::Study(StudyDecl {
+                    name,
+                    path,
+                    bindings,
+                    span,
+                })
+            }
             _ => {
                 self.internal(span);
                 return None;
@@ -323,6 +349,16 @@ impl<'t> Cx<'t> {
                     });
                 }
                 // data_source = { "data" ~ "(" ~ expr ~ "," ~ expr ~ ")" }
+                // history_source = { "history" ~ "(" ~ ident ~ "," ~ path ~ ")" }
+                Rule::history_source => {
+                    let mut it = kids(q).into_iter();
+                    let results = self.ident(it.next()?);
+                    let series = self.ident(it.next()?);
+                    source = Some(TableSource {
+                        kind: TableSourceKind::History { results, series },
+                        span: qspan,
+                    });
+                }
                 Rule::data_source => {
                     let mut it = kids(q).into_iter();
                     let xs = self.expr(it.next()?);

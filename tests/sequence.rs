@@ -56,6 +56,12 @@ fn run_solves_the_studies_in_order_and_hands_over_the_history() {
     // same nodes, so the history is read exactly at the nodes).
     let a = objective(&out.join("area"));
     assert!(((a - AREA) / AREA).abs() < 1e-5, "area {a} vs {AREA}");
+    // The reports: each study's report.md, and the side-by-side summary.
+    let report = std::fs::read_to_string(out.join("area/report.md")).expect("report.md");
+    assert!(report.contains("| status | Solved |") && report.contains("![area.svg](area.svg)"));
+    let summary = std::fs::read_to_string(out.join("summary.md")).expect("summary.md");
+    assert!(summary.contains("| | descent | area |"), "{summary}");
+    assert!(summary.contains(&format!("{a:.6}")), "{summary}");
 }
 
 #[test]

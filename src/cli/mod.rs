@@ -167,12 +167,12 @@ fn load_with(file: &Path, opts: &semantic::LoadOptions, color: bool) -> Result<L
     }
 }
 
-/// Solves, writes `out/` and prints the summary; `Ok(success)`.
+/// Solves, writes `out/` and prints the summary; the solution and whether it succeeded.
 fn solve_and_write(
     model: &crate::ir::Model,
     opts: &SolveOptions,
     out: &Path,
-) -> Result<bool, String> {
+) -> Result<(driver::SolutionFile, bool), String> {
     let outcome = driver::solve_model(model, opts).map_err(|e| e.to_string())?;
     let written = crate::report::write_results(out, &outcome.file)
         .map_err(|e| format!("cannot write results to {}: {e}", out.display()))?;
@@ -180,7 +180,7 @@ fn solve_and_write(
     for w in written {
         out!("wrote {}\n", w.display());
     }
-    Ok(outcome.solution.status.is_success())
+    Ok((outcome.file, outcome.solution.status.is_success()))
 }
 
 /// `mdl run`: each study of the sequence in order; stops at the first that
@@ -201,6 +201,7 @@ fn run_sequence(
     for s in solver {
         overrides.push(parse_assignment(s)?);
     }
+    let mut done = vec![];
     for (k, st) in seq.studies.iter().enumerate() {
         out!(
             "== study {}/{}: {} ({})\n",
@@ -227,7 +228,10 @@ fn run_sequence(
         } else {
             crate::solve::PrintLevel::Iterations
         };
-        if !solve_and_write(&l.model, &opts, &out.join(&st.name))? {
+        let (file, ok) = solve_and_write(&l.model, &opts, &out.join(&st.name))?;
+        done.push((st.name.clone(), file));
+        write_summary(&seq.name, &done, out)?;
+        if !ok {
             eprintln!(
                 "error: study `{}` did not solve; the sequence stops here (results so far are in {})",
                 st.name,
@@ -237,6 +241,21 @@ fn run_sequence(
         }
     }
     Ok(0)
+}
+
+/// `OUT/summary.md` (+ `comparison.svg`) of the studies run so far.
+fn write_summary(
+    name: &str,
+    done: &[(String, driver::SolutionFile)],
+    out: &Path,
+) -> Result<(), String> {
+    let title = if name.is_empty() { "sequence" } else { name };
+    let err = |e: std::io::Error| format!("cannot write the summary to {}: {e}", out.display());
+    let (md, _) = crate::report::markdown::sequence_summary(title, done, out).map_err(err)?;
+    let p = out.join("summary.md");
+    crate::report::write_atomic(&p, md.as_bytes()).map_err(err)?;
+    out!("wrote {}\n", p.display());
+    Ok(())
 }
 
 fn parse_assignment(s: &str) -> Result<(String, SettingValue), String> {
@@ -324,7 +343,7 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             if let Some(p) = init {
                 opts.init = Some(crate::report::read_solution(&p)?);
             }
-            let ok = solve_and_write(&l.model, &opts, &out)?;
+            let (_, ok) = solve_and_write(&l.model, &opts, &out)?;
             Ok(if ok { 0 } else { 3 })
         }
         Command::Run {

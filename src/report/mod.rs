@@ -1,7 +1,8 @@
-//! Result files: `solution.json`, `timeseries.csv` and SVG plots, written
+//! Result files: `solution.json`, `timeseries.csv`, SVG plots and `report.md`, written
 //! atomically (to a temporary file in the same folder, then renamed), so a
 //! crash never leaves a half-written result.
 
+pub mod markdown;
 pub mod plot;
 
 use crate::driver::SolutionFile;
@@ -75,6 +76,11 @@ pub fn write_results(dir: &Path, file: &SolutionFile) -> std::io::Result<Vec<Pat
         write_atomic(&p, svg.as_bytes())?;
         written.push(p);
     }
+    // Last, so that it lists every figure in the folder (also those other
+    // commands wrote there, e.g. a planform or a PTMS graph).
+    let p = dir.join("report.md");
+    write_atomic(&p, markdown::study_report(file, dir).as_bytes())?;
+    written.push(p);
     Ok(written)
 }
 

@@ -140,3 +140,66 @@ fn draw_pair<DB: DrawingBackend>(
     )?;
     Ok(())
 }
+
+/// One panel per named quantity, each with one line per study (legend in the
+/// caption, colours in the order of the studies).
+pub fn overlay_plot(title: &str, panels: &[(String, Vec<(String, Vec<f64>, Series)>)]) -> String {
+    let n = panels.len().max(1);
+    let cols = n.min(3);
+    let rows = n.div_ceil(cols);
+    let (w, h) = (380 * cols as u32, 270 * rows as u32 + 40);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let root = root
+            .titled(title, ("sans-serif", 22))
+            .unwrap_or_else(|_| root.clone());
+        let areas = root.split_evenly((rows, cols));
+        for ((name, curves), area) in panels.iter().zip(areas.iter()) {
+            let _ = draw_overlay(area, name, curves);
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+const STUDY_COLOURS: [RGBColor; 4] = [BLUE, RED, RGBColor(0, 140, 0), RGBColor(200, 120, 0)];
+
+fn draw_overlay<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    name: &str,
+    curves: &[(String, Vec<f64>, Series)],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let xs: Vec<f64> = curves.iter().flat_map(|c| c.1.iter().copied()).collect();
+    let ys: Vec<f64> = curves
+        .iter()
+        .flat_map(|c| c.2.values.iter().copied())
+        .collect();
+    let (x0, x1) = range(&xs);
+    let (y0, y1) = range(&ys);
+    let legend: Vec<String> = curves
+        .iter()
+        .enumerate()
+        .map(|(i, c)| format!("{} ({})", c.0, ["blue", "red", "green", "orange"][i % 4]))
+        .collect();
+    let unit = curves.first().map_or("", |c| c.2.unit.as_str());
+    let mut chart = ChartBuilder::on(area)
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(56)
+        .caption(
+            format!("{name} [{unit}]: {}", legend.join(", ")),
+            ("sans-serif", 13),
+        )
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart.configure_mesh().x_desc("time [s]").draw()?;
+    for (i, c) in curves.iter().enumerate() {
+        let colour = STUDY_COLOURS[i % STUDY_COLOURS.len()];
+        chart.draw_series(LineSeries::new(
+            c.1.iter().copied().zip(c.2.values.iter().copied()),
+            &colour,
+        ))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,212 @@
+//! `report.md` of one study and `summary.md` of a sequence: the numbers a
+//! reader of the paper looks for (objective, final times, design, active
+//! constraints, iterations, wall time) and links to every figure written.
+
+use super::plot::overlay_plot;
+use crate::driver::SolutionFile;
+use crate::ocp::solution::Series;
+use std::fmt::Write;
+use std::path::Path;
+
+/// The figures (`*.svg`) in `dir`, sorted.
+fn figures(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".svg") && !n.starts_with('.'))
+        .collect();
+    v.sort();
+    v
+}
+
+/// Markdown of one solve; figures are those already in `dir`.
+pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# {}\n",
+        if f.model.is_empty() {
+            "model"
+        } else {
+            &f.model
+        }
+    );
+    let _ = writeln!(s, "| | |\n|---|---|");
+    let _ = writeln!(s, "| status | {} |", f.status);
+    if let Some(m) = &f.message {
+        let _ = writeln!(s, "| message | {m} |");
+    }
+    let _ = writeln!(s, "| objective | {:.8} |", f.objective);
+    for p in &f.phases {
+        let _ = writeln!(
+            s,
+            "| phase `{}` | tf = {:.4} s, duration {:.4} s ({} {}×{}) |",
+            p.name, p.tf, p.duration, p.transcription, p.segments, p.order
+        );
+    }
+    let t = &f.timings;
+    let _ = writeln!(s, "| iterations | {} |", f.iterations);
+    let _ = writeln!(
+        s,
+        "| wall time | {:.3} s (transcription {:.3}, derivatives {:.3}, QP {:.3}, regularisation {:.3}, other {:.3}) |",
+        f.solve_time_s, t.transcription_s, t.derivatives_s, t.qp_s, t.regularisation_s, t.other_s
+    );
+    let _ = writeln!(
+        s,
+        "| size | {} variables, {} constraints |",
+        f.n_variables, f.n_constraints
+    );
+    let _ = writeln!(
+        s,
+        "| max violation | {:.2e} (scaled); dual infeasibility {:.2e} |\n",
+        f.constraint_violation, f.dual_infeasibility
+    );
+    if !f.design.is_empty() {
+        let _ = writeln!(s, "## Design variables\n\n| name | value (SI) |\n|---|---|");
+        for (k, v) in &f.design {
+            let _ = writeln!(s, "| `{k}` | {v:.6} |");
+        }
+        s.push('\n');
+    }
+    let active: Vec<_> = f.constraints.iter().filter(|c| c.active_rows > 0).collect();
+    let _ = writeln!(s, "## Active constraints\n");
+    if active.is_empty() {
+        let _ = writeln!(s, "None at a bound.\n");
+    } else {
+        let _ = writeln!(
+            s,
+            "| constraint | phase | rows at a bound | times (s) | max multiplier |\n|---|---|---|---|---|"
+        );
+        for c in active {
+            let times = match (c.active_times.first(), c.active_times.last()) {
+                (Some(a), Some(b)) if c.active_times.len() > 1 => format!("{a:.2} … {b:.2}"),
+                (Some(a), _) => format!("{a:.2}"),
+                _ => String::new(),
+            };
+            let _ = writeln!(
+                s,
+                "| `{}` | {} | {} | {} | {:.3e} |",
+                c.label,
+                c.phase.as_deref().unwrap_or("—"),
+                c.active_rows,
+                times,
+                c.max_multiplier
+            );
+        }
+        s.push('\n');
+    }
+    if !f.violated.is_empty() {
+        let _ = writeln!(s, "## Violated constraints (largest first)\n");
+        for (n, v) in &f.violated {
+            let _ = writeln!(s, "- `{n}`: {v:.3e}");
+        }
+        s.push('\n');
+    }
+    let figs = figures(dir);
+    if !figs.is_empty() {
+        let _ = writeln!(s, "## Figures\n");
+        for fig in figs {
+            let _ = writeln!(s, "![{fig}]({fig})\n");
+        }
+    }
+    s
+}
+
+/// Markdown comparing the studies of a sequence side by side, plus one
+/// overlay figure per phase series that several studies share (written to
+/// `dir`). Returns the markdown and the figures written.
+pub fn sequence_summary(
+    title: &str,
+    studies: &[(String, SolutionFile)],
+    dir: &Path,
+) -> std::io::Result<(String, Vec<std::path::PathBuf>)> {
+    let mut s = String::new();
+    let _ = writeln!(s, "# {title}\n");
+    let names: Vec<&str> = studies.iter().map(|(n, _)| n.as_str()).collect();
+    let _ = writeln!(s, "| | {} |", names.join(" | "));
+    let _ = writeln!(s, "|---|{}", "---|".repeat(names.len()));
+    let row = |s: &mut String, label: &str, f: &dyn Fn(&SolutionFile) -> String| {
+        let cells: Vec<String> = studies.iter().map(|(_, x)| f(x)).collect();
+        let _ = writeln!(s, "| {label} | {} |", cells.join(" | "));
+    };
+    row(&mut s, "status", &|f| f.status.clone());
+    row(&mut s, "objective", &|f| format!("{:.6}", f.objective));
+    row(&mut s, "tf (s)", &|f| {
+        f.phases
+            .iter()
+            .map(|p| format!("{:.3}", p.tf))
+            .collect::<Vec<_>>()
+            .join(", ")
+    });
+    row(&mut s, "iterations", &|f| f.iterations.to_string());
+    row(&mut s, "wall time (s)", &|f| {
+        format!("{:.3}", f.solve_time_s)
+    });
+    row(&mut s, "active constraints", &|f| {
+        f.constraints
+            .iter()
+            .filter(|c| c.active_rows > 0)
+            .map(|c| format!("`{}`", c.label))
+            .collect::<Vec<_>>()
+            .join(", ")
+    });
+    let mut keys: Vec<&String> = studies.iter().flat_map(|(_, f)| f.design.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    for k in keys {
+        row(&mut s, &format!("`{k}`"), &|f| {
+            f.design.get(k).map_or("—".into(), |v| format!("{v:.5}"))
+        });
+    }
+    s.push('\n');
+    // Overlays: for each (phase, series) present in two or more studies.
+    let mut written = vec![];
+    let mut seen: Vec<(String, String)> = vec![];
+    for (_, f) in studies {
+        for p in &f.phases {
+            let h = &p.history;
+            for ser in h.states.iter().chain(&h.controls).chain(&h.algebraics) {
+                seen.push((p.name.clone(), ser.name.clone()));
+            }
+        }
+    }
+    seen.sort();
+    seen.dedup();
+    let mut panels: Vec<(String, Vec<(String, Vec<f64>, Series)>)> = vec![];
+    for (phase, name) in seen {
+        let mut curves = vec![];
+        for (study, f) in studies {
+            if let Some(p) = f.phases.iter().find(|p| p.name == phase) {
+                let h = &p.history;
+                if let Some(ser) = h
+                    .states
+                    .iter()
+                    .chain(&h.controls)
+                    .chain(&h.algebraics)
+                    .find(|x| x.name == name)
+                {
+                    curves.push((study.clone(), h.time.clone(), ser.clone()));
+                }
+            }
+        }
+        if curves.len() >= 2 {
+            panels.push((format!("{phase}.{name}"), curves));
+        }
+    }
+    if !panels.is_empty() {
+        let svg = overlay_plot(title, &panels);
+        let p = dir.join("comparison.svg");
+        super::write_atomic(&p, svg.as_bytes())?;
+        let _ = writeln!(
+            s,
+            "## Shared time histories\n\n![comparison.svg](comparison.svg)\n"
+        );
+        written.push(p);
+    }
+    for (n, _) in studies {
+        let _ = writeln!(s, "- [{n}]({n}/report.md)");
+    }
+    Ok((s, written))
+}

@@ -42,6 +42,8 @@ pub(crate) const ITEM_KEYWORDS: &[&str] = &[
     "minimize",
     "maximize",
     "constraint",
+    "results",
+    "study",
 ];
 /// Words that start a phase entry.
 pub(crate) const PHASE_KEYWORDS: &[&str] = &[

@@ -1,8 +1,11 @@
 //! PTMS components and graphs, and static blocks, as checked plain data.
 //!
-//! `semantic` resolves the names and checks the units of these blocks; the
-//! assembly into `C x' = -M̄ P + D Pᵉ` (graph) and the evaluation of static
-//! blocks (wing, VLM) are later stages. A component's expressions are in
+//! `semantic` resolves the names and checks the units of these blocks, and
+//! lowers every graph into its phase: the instances' vertices become phase
+//! states (capacitance non-zero) or algebraic variables (capacitance 0), their
+//! rates and residuals assembled as `C x' = -M̄ P + D Pᵉ` (paper eqs. 24–29,
+//! [`crate::ptms::assemble`]). The evaluation of static blocks (wing, VLM) is a
+//! later stage. A component's expressions are in
 //! [`VarRef::Arg`](super::VarRef::Arg) leaves that index
 //! [`Component::symbols`]; a graph's expressions are in the leaves of its phase.
 
@@ -66,6 +69,8 @@ pub struct EdgeDef {
     pub from: String,
     pub to: String,
     pub flow: ExprId,
+    /// The flow expression as written.
+    pub flow_text: String,
     #[serde(skip)]
     pub span: Span,
 }
@@ -93,7 +98,8 @@ pub struct InstanceDef {
     pub span: Span,
 }
 
-/// `connect from.port -> to.port` (instance and port indices).
+/// `connect from.port -> to.port` (instance and port indices; connections with
+/// an external vertex are in [`GraphDef::external_connections`]).
 #[derive(Clone, Debug, Serialize)]
 pub struct Connection {
     pub from: (usize, usize),
@@ -127,6 +133,19 @@ pub struct GraphDef {
     pub connections: Vec<Connection>,
     pub externals: Vec<ExternalDef>,
     pub sources: Vec<SourceDef>,
+    /// `connect EXTERNAL -> inst.port` (or the reverse): external index, (instance, port).
+    pub external_connections: Vec<(usize, (usize, usize))>,
+    /// The assembled graph, its expressions in the phase's leaves: vertices
+    /// named `inst.vertex` (externals by their own name), edges `inst.edge`.
+    pub ptms: Option<crate::ptms::PtmsGraph>,
+    /// The source text of each edge's power flow, in the order of `ptms.edges`.
+    pub flow_text: Vec<String>,
+    /// The phase states and algebraic variables the graph adds, in the order of
+    /// its dynamic and algebraic vertices; appended after the phase's own.
+    pub states: Vec<super::State>,
+    pub algebraics: Vec<super::Algebraic>,
+    /// Every instance output (`inst.name`), appended to the phase outputs.
+    pub outputs: Vec<super::Output>,
     #[serde(skip)]
     pub span: Span,
 }

@@ -40,9 +40,11 @@
 //! | E504 | connection between mismatched domains |
 //! | E505 | edge to an unknown vertex or port |
 //! | E506 | bad instance arguments (missing parameter) |
+//! | E507 | bad connection: an unbound port left unconnected, or a connection that does not join exactly one vertex to one unbound port |
+//! | E508 | graph assembly: a self loop, an edge between two externals, a non-constant initial value, a zero capacitance on a dynamic vertex |
 //! | E601 | a static block's outputs are not available (static evaluation is not implemented) |
 //! | W501 | vertex no edge touches |
-//! | W502 | graph checked but not assembled |
+//! | W502 | graph checked but not assembled (no longer emitted: every graph without errors is lowered) |
 //! | W601 | static block checked but not evaluated |
 
 pub const UNKNOWN_NAME: &str = "E101";
@@ -83,6 +85,8 @@ pub const UNKNOWN_PORT: &str = "E503";
 pub const DOMAIN_MISMATCH: &str = "E504";
 pub const EDGE_ENDPOINT: &str = "E505";
 pub const INSTANCE_ARGS: &str = "E506";
+pub const BAD_CONNECTION: &str = "E507";
+pub const GRAPH_ASSEMBLY: &str = "E508";
 pub const STATIC_UNAVAILABLE: &str = "E601";
 pub const UNTOUCHED_VERTEX: &str = "W501";
 pub const GRAPH_NOT_ASSEMBLED: &str = "W502";

@@ -1,5 +1,5 @@
-//! PTMS components: structure and units checked, not assembled (graphs and
-//! static blocks are in `graph_inst.rs`).
+//! PTMS components: structure and units checked (graphs are checked in
+//! `graph_inst.rs` and lowered into their phase in `graph_lower.rs`).
 //!
 //! Every edge carries a power (W) from its `from` to its `to` end
 //! (spec/explorer.md §4: C x' = −M̄ P + D Pᵉ), so a vertex's capacitance has
@@ -55,6 +55,8 @@ pub struct CompInfo {
     /// `(name, domain, vertex symbol)` per port.
     pub ports: Vec<(String, String)>,
     pub vertices: Vec<String>,
+    /// `(name, dim)` per output, in the order of `Component::outputs`.
+    pub outputs: Vec<(String, Dim)>,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -143,6 +145,7 @@ impl<'a> Checker<'a> {
             symbols: vec![],
             ports: vec![],
             vertices: vec![],
+            outputs: vec![],
         };
         let mut ctx = Ctx::in_scope(scope);
         // Parameters (header and body), inputs, vertices, unbound ports.
@@ -412,13 +415,15 @@ impl<'a> Checker<'a> {
                             from: ed.from.name.clone(),
                             to: ed.to.name.clone(),
                             flow,
+                            flow_text: self.text(ed.flow.span).to_string(),
                             span: ed.span,
                         });
                     }
                 }
                 ast::ComponentEntry::Output(o) => {
-                    if let Some((id, _)) = self.lower_scalar(&mut ctx, &o.value) {
+                    if let Some((id, d)) = self.lower_scalar(&mut ctx, &o.value) {
                         outputs.push((o.name.name.clone(), id));
+                        info.outputs.push((o.name.name.clone(), d));
                     }
                 }
                 _ => {}

@@ -1,6 +1,6 @@
 //! PTMS graphs (instances, connections, externals, sources: structure and
-//! units checked, not assembled) and static blocks (names checked, not
-//! evaluated).
+//! units checked; the lowering into the phase is in `graph_lower.rs`) and
+//! static blocks (names checked, not evaluated).
 
 use super::codes;
 use super::graph::POWER;
@@ -12,7 +12,13 @@ use crate::syntax::ast;
 use std::collections::HashMap;
 
 impl<'a> Checker<'a> {
+    /// Checks graph `g` and lowers it into its phase (`graph_lower.rs`): the
+    /// entries are taken in three passes, `let`s, instances' components and
+    /// externals first, then connections, then instance arguments (which may
+    /// use the vertices of every instance and the outputs of earlier ones) and
+    /// sources.
     pub fn lower_graph(&mut self, g: &'a ast::GraphBlock, scope: &Scope) {
+        let errors_before = self.diags.iter().filter(|d| d.is_error()).count();
         let ctx0 = Ctx::in_scope(scope);
         let p = match self.lookup(&ctx0, &g.phase.name).map(|s| s.sym) {
             Some(Sym::Phase(p)) => p,
@@ -35,7 +41,7 @@ impl<'a> Checker<'a> {
             module: scope.module.clone(),
         });
         let mut inst_names: HashMap<String, Symbol> = HashMap::new();
-        let mut instances: Vec<(String, usize, ir::InstanceDef)> = vec![];
+        let mut instances: Vec<(String, usize, &'a ast::Instance)> = vec![];
         let mut externals: Vec<(String, String, ir::ExternalDef)> = vec![];
         for e in &g.entries {
             match e {
@@ -54,8 +60,8 @@ impl<'a> Checker<'a> {
                             span: i.name.span,
                         },
                     );
-                    if let Some(inst) = self.instance(&mut ctx, i) {
-                        instances.push((i.name.name.clone(), inst.1, inst.0));
+                    if let Some(k) = self.instance_component(&ctx, i) {
+                        instances.push((i.name.name.clone(), k, i));
                     }
                 }
                 ast::GraphEntry::External(x) => {
@@ -95,42 +101,52 @@ impl<'a> Checker<'a> {
                 _ => {}
             }
         }
+        let names: Vec<(String, usize)> = instances.iter().map(|x| (x.0.clone(), x.1)).collect();
+        let slots = self.allocate_vertices(p, &names);
         let mut connections = vec![];
-        let mut sources = vec![];
+        let mut external_connections = vec![];
         let mut used_ports: HashMap<(String, String), Span> = HashMap::new();
         for e in &g.entries {
-            match e {
-                ast::GraphEntry::Connect(c) => {
-                    let a = self.endpoint(&c.from, &instances, &externals, &inst_names);
-                    let b = self.endpoint(&c.to, &instances, &externals, &inst_names);
-                    let (Some(a), Some(b)) = (a, b) else { continue };
-                    let mut ok = true;
-                    for (path, key) in [(&c.from, &a), (&c.to, &b)] {
-                        if let Some(prev) =
-                            used_ports.insert((key.0.clone(), key.1.clone()), path.span)
-                        {
-                            let label = self.text(path.span).to_string();
-                            self.emit(
-                                Diagnostic::error(codes::PORT_TWICE, format!("port `{label}` is connected twice"))
-                                    .with_primary(path.span, "second connection")
-                                    .with_label(prev, "first connection")
-                                    .with_hint("a port takes one connection; add a junction component to split a flow"),
-                            );
-                            ok = false;
-                        }
-                    }
-                    if a.2 != b.2 {
-                        self.emit(
-                            Diagnostic::error(
-                                codes::DOMAIN_MISMATCH,
-                                format!("cannot connect a `{}` port to a `{}` port", a.2, b.2),
-                            )
-                            .with_primary(c.to.span, format!("a `{}` port", b.2))
-                            .with_label(c.from.span, format!("a `{}` port", a.2)),
-                        );
-                        ok = false;
-                    }
-                    if let (true, Some(x), Some(y)) = (ok, a.3, b.3) {
+            let ast::GraphEntry::Connect(c) = e else {
+                continue;
+            };
+            let a = self.endpoint(&c.from, &names, &externals, &inst_names);
+            let b = self.endpoint(&c.to, &names, &externals, &inst_names);
+            let (Some(a), Some(b)) = (a, b) else { continue };
+            let mut ok = true;
+            for (path, key) in [(&c.from, &a), (&c.to, &b)] {
+                // An external vertex (ambient air, a shaft held at speed) feeds any number of ports.
+                if key.3.is_none() {
+                    continue;
+                }
+                if let Some(prev) = used_ports.insert((key.0.clone(), key.1.clone()), path.span) {
+                    let label = self.text(path.span).to_string();
+                    self.emit(
+                        Diagnostic::error(codes::PORT_TWICE, format!("port `{label}` is connected twice"))
+                            .with_primary(path.span, "second connection")
+                            .with_label(prev, "first connection")
+                            .with_hint("a port takes one connection; add a junction component to split a flow"),
+                    );
+                    ok = false;
+                }
+            }
+            if a.2 != b.2 {
+                self.emit(
+                    Diagnostic::error(
+                        codes::DOMAIN_MISMATCH,
+                        format!("cannot connect a `{}` port to a `{}` port", a.2, b.2),
+                    )
+                    .with_primary(c.to.span, format!("a `{}` port", b.2))
+                    .with_label(c.from.span, format!("a `{}` port", a.2)),
+                );
+                ok = false;
+            }
+            if !ok {
+                continue;
+            }
+            match (a.3, b.3) {
+                (Some(x), Some(y)) => {
+                    if self.check_port_pair(c, x, y, &names) {
                         connections.push(ir::Connection {
                             from: x,
                             to: y,
@@ -138,48 +154,87 @@ impl<'a> Checker<'a> {
                         });
                     }
                 }
-                ast::GraphEntry::Source(s) => {
-                    let target = self.source_target(&s.target, &instances);
-                    let v = self.lower_scalar(&mut ctx, &s.value);
-                    if let (Some((inst, vertex)), Some((id, d))) = (target, v) {
-                        if self
-                            .expect_dim(
-                                &format!("source `{}`", s.name.name),
-                                s.value.span,
-                                d,
-                                POWER,
-                            )
-                            .is_some()
-                        {
-                            sources.push(ir::SourceDef {
-                                name: s.name.name.clone(),
-                                instance: inst,
-                                vertex,
-                                value: id,
-                            });
-                        }
+                (None, Some(y)) | (Some(y), None) => {
+                    let ext = if a.3.is_none() { &a.0 } else { &b.0 };
+                    let k = externals.iter().position(|x| x.0 == *ext).unwrap_or(0);
+                    if self.check_external_port(c, y, &names) {
+                        external_connections.push((k, y));
                     }
                 }
-                _ => {}
+                (None, None) => {
+                    self.emit(
+                        Diagnostic::error(
+                            codes::BAD_CONNECTION,
+                            "a connection between two external vertices changes nothing",
+                        )
+                        .with_primary(c.span, "two externals")
+                        .with_hint("connect an external to an unbound port of an instance"),
+                    );
+                }
             }
         }
-        self.emit(
-            Diagnostic::warning(codes::GRAPH_NOT_ASSEMBLED, format!("graph `{}` parsed and checked; its assembly into the phase equations is not implemented yet", g.name.name))
-                .with_primary(g.name.span, "not assembled"),
-        );
-        self.model.graphs.push(ir::GraphDef {
+        let port_targets = self.port_targets(&names, &connections, &external_connections);
+        let mut built = vec![];
+        let mut inst_defs = vec![];
+        for (ii, (name, comp, ast_inst)) in instances.iter().enumerate() {
+            let Some(args) = self.instance_args(&mut ctx, ast_inst, *comp) else {
+                continue;
+            };
+            inst_defs.push(ir::InstanceDef {
+                name: name.clone(),
+                component: *comp,
+                args: args.clone(),
+                span: ast_inst.span,
+            });
+            if let Some(b) = self.instantiate(p, ii, &names, ast_inst.span, &args, &slots, &port_targets, &externals) {
+                built.push(b);
+            }
+        }
+        let mut sources = vec![];
+        for e in &g.entries {
+            let ast::GraphEntry::Source(s) = e else {
+                continue;
+            };
+            let target = self.source_target(&s.target, &names);
+            let v = self.lower_scalar(&mut ctx, &s.value);
+            if let (Some((inst, vertex)), Some((id, d))) = (target, v) {
+                if self
+                    .expect_dim(&format!("source `{}`", s.name.name), s.value.span, d, POWER)
+                    .is_some()
+                {
+                    sources.push(ir::SourceDef {
+                        name: s.name.name.clone(),
+                        instance: inst,
+                        vertex,
+                        value: id,
+                    });
+                }
+            }
+        }
+        let mut def = ir::GraphDef {
             name: g.name.name.clone(),
             phase: p,
-            instances: instances.into_iter().map(|x| x.2).collect(),
+            instances: inst_defs,
             connections,
             externals: externals.into_iter().map(|x| x.2).collect(),
             sources,
+            external_connections,
+            ptms: None,
+            flow_text: vec![],
+            states: vec![],
+            algebraics: vec![],
+            outputs: vec![],
             span: g.span,
-        });
+        };
+        let errors_now = self.diags.iter().filter(|d| d.is_error()).count();
+        if errors_now == errors_before && built.len() == names.len() {
+            self.assemble_graph(&mut def, &names, &slots, built);
+        }
+        self.model.graphs.push(def);
     }
 
-    /// An instance: the component and its named arguments.
-    fn instance(&mut self, ctx: &mut Ctx, i: &ast::Instance) -> Option<(ir::InstanceDef, usize)> {
+    /// The component an instance names (by its index in `Model::components`).
+    fn instance_component(&mut self, ctx: &Ctx, i: &ast::Instance) -> Option<usize> {
         let name: String = i
             .component
             .segments
@@ -208,9 +263,26 @@ impl<'a> Checker<'a> {
                 return None;
             }
         };
-        let info = self.comp_infos.get(&k)?;
+        self.comp_infos.get(&k).map(|c| c.ir)
+    }
+
+    /// The named arguments of an instance of component `comp` (index in
+    /// `Model::components`), checked against its parameters and inputs.
+    fn instance_args(
+        &mut self,
+        ctx: &mut Ctx,
+        i: &ast::Instance,
+        comp: usize,
+    ) -> Option<Vec<(usize, ir::ExprId)>> {
+        let name: String = i
+            .component
+            .segments
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect::<Vec<_>>()
+            .join(".");
+        let info = self.comp_infos.values().find(|c| c.ir == comp)?;
         let symbols = info.symbols.clone();
-        let comp = info.ir;
         let mut args = vec![];
         let mut given = vec![false; symbols.len()];
         let mut ok = true;
@@ -293,17 +365,7 @@ impl<'a> Checker<'a> {
             );
             ok = false;
         }
-        ok.then(|| {
-            (
-                ir::InstanceDef {
-                    name: i.name.name.clone(),
-                    component: comp,
-                    args,
-                    span: i.span,
-                },
-                comp,
-            )
-        })
+        ok.then_some(args)
     }
 
     /// `inst.port` (or an external's name): (owner, port, domain, (instance, port) indices).
@@ -311,7 +373,7 @@ impl<'a> Checker<'a> {
     fn endpoint(
         &mut self,
         path: &ast::Path,
-        instances: &[(String, usize, ir::InstanceDef)],
+        instances: &[(String, usize)],
         externals: &[(String, String, ir::ExternalDef)],
         declared: &HashMap<String, Symbol>,
     ) -> Option<(String, String, String, Option<(usize, usize)>)> {
@@ -384,7 +446,7 @@ impl<'a> Checker<'a> {
     fn source_target(
         &mut self,
         path: &ast::Path,
-        instances: &[(String, usize, ir::InstanceDef)],
+        instances: &[(String, usize)],
     ) -> Option<(usize, usize)> {
         let segs = &path.segments;
         if segs.len() != 2 {

@@ -550,6 +550,9 @@ impl<'a> Checker<'a> {
             );
             return None;
         };
+        if let Some(t) = self.graph_member(ctx, &b.name, &field.name) {
+            return Some(t);
+        }
         if ctx.locals.iter().any(|(n, _)| *n == b.name) {
             self.emit(
                 Diagnostic::error(codes::WRONG_KIND, format!("`{}` has no members", b.name))

@@ -13,6 +13,7 @@ pub mod codes;
 mod constraint;
 mod graph;
 mod graph_inst;
+mod graph_lower;
 mod imports;
 mod items;
 mod lower_expr;
@@ -136,21 +137,12 @@ impl<'a> Checker<'a> {
         for k in 0..self.fns.len() {
             self.check_fn(k);
         }
-        // Pass 3: phases, then the rest in file order.
+        // Pass 3: components and graphs (a graph's vertices and outputs are
+        // usable in its phase), phases, then the rest in file order.
+        self.lower_components_and_graphs(modules);
         let mut phases = vec![];
         for (p, (ph, module)) in phase_decls.iter().enumerate() {
             phases.push(self.lower_phase(p, ph, module));
-        }
-        for m in modules {
-            let scope = Scope {
-                phase: None,
-                module: m.alias.clone(),
-            };
-            for item in &m.ast.items {
-                if let ast::Item::Component(c) = item {
-                    self.lower_component(c, &scope);
-                }
-            }
         }
         for m in modules {
             let scope = Scope {
@@ -164,7 +156,6 @@ impl<'a> Checker<'a> {
                     ast::Item::Objective(o) => self.lower_objective(o, &scope),
                     ast::Item::Link(l) => self.lower_link(l, &scope),
                     ast::Item::Constraint(c) => self.lower_model_constraint(c, &scope),
-                    ast::Item::Graph(g) => self.lower_graph(g, &scope),
                     ast::Item::Static(s) => self.lower_static(s, &scope),
                     _ => {}
                 }

@@ -440,6 +440,7 @@ impl<'a> Checker<'a> {
         if !ok {
             return None;
         }
+        self.append_graph_vars(p, &mut states, &mut algebraics, &mut outputs);
         Some(ir::Phase {
             name: ph.name.name.clone(),
             time,

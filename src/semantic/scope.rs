@@ -197,6 +197,9 @@ pub struct Checker<'a> {
     pub components: Vec<&'a ast::ComponentDef>,
     /// Checked components by their index in `components`.
     pub comp_infos: HashMap<usize, super::graph::CompInfo>,
+    /// Graph members usable from a phase: `(phase, "inst.name")` → a vertex
+    /// value or an instance output (filled by graph lowering).
+    pub graph_members: HashMap<(usize, String), Typed>,
 }
 
 impl<'a> Checker<'a> {
@@ -232,6 +235,7 @@ impl<'a> Checker<'a> {
             statics: vec![],
             components: vec![],
             comp_infos: HashMap::new(),
+            graph_members: HashMap::new(),
         }
     }
 

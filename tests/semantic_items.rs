@@ -157,13 +157,10 @@ fn graph_structure_recorded() {
          port inlet : temperature\n port outlet : temperature = fluid\n edge conv : wall -> fluid = h * A * (wall - fluid)\n\
          edge adv : inlet -> fluid = mdot * 3500 [J/(kg*K)] * inlet\n}}\n\
          graph thermal in f {{\n a = plate(A = 0.04 [m^2], mdot = 0.1 [kg/s])\n b = plate(A = 0.05 [m^2], mdot = 0.1 [kg/s])\n\
-         connect a.outlet -> b.inlet\n}}\n"
+         connect a.outlet -> b.inlet\n external c : temperature = 290 [K]\n connect c -> a.inlet\n}}\n"
     );
     let l = load_in(Path::new("models"), &src).expect("loads");
-    assert_eq!(
-        l.warnings.iter().map(|d| d.code).collect::<Vec<_>>(),
-        vec!["W502"]
-    );
+    assert!(l.warnings.is_empty(), "{:?}", l.warnings);
     let c = &l.model.components[0];
     assert_eq!(c.symbols.len(), 6); // A, h, mdot, wall, fluid, inlet
     assert_eq!((c.vertices.len(), c.ports.len(), c.edges.len()), (2, 2, 2));

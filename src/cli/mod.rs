@@ -93,6 +93,16 @@ pub enum Command {
         #[arg(long)]
         stiff: bool,
     },
+    /// List a model's PTMS graphs (vertices, edges, M̄ and D) and draw them (DOT, SVG).
+    Graph {
+        file: PathBuf,
+        /// Check the energy bookkeeping at random points and print the relative residual.
+        #[arg(long)]
+        energy: bool,
+        /// Where to write `GRAPH.dot` and `GRAPH.svg`.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
 }
 
 /// Writes to standard output, ignoring a closed pipe (`mdl ... | head`):
@@ -271,5 +281,43 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             }
             Ok(0)
         }
+        Command::Graph { file, energy, out } => graph_command(&file, energy, &out, color),
     }
+}
+
+/// `mdl graph`: the listing of every lowered graph, its drawings and (with
+/// `--energy`) the energy bookkeeping at 20 random points.
+fn graph_command(file: &Path, energy: bool, out_dir: &Path, color: bool) -> Result<i32, String> {
+    let l = load(file, color)?;
+    if l.model.graphs.is_empty() {
+        return Err(format!("{} has no graph", file.display()));
+    }
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    let mut worst = 0.0f64;
+    for g in &l.model.graphs {
+        let Some(ptms) = &g.ptms else { continue };
+        out!("{}", crate::ptms::listing::listing(&l.model, g, ptms));
+        for (ext, text) in [
+            ("dot", crate::ptms::dot::to_dot(ptms, &g.name)),
+            ("svg", crate::ptms::dot::to_svg(ptms, &g.name)),
+        ] {
+            let path = out_dir.join(format!("{}.{ext}", g.name));
+            crate::report::write_atomic(&path, text.as_bytes())
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            out!("wrote {}\n", path.display());
+        }
+        if energy {
+            let checks = crate::ptms::listing::energy_check(&l.model, g.phase, ptms, 20, 1)
+                .map_err(|e| e.to_string())?;
+            let rel = checks.iter().map(|b| b.relative()).fold(0.0, f64::max);
+            worst = worst.max(rel);
+            out!(
+                "energy bookkeeping of `{}` at {} random points: largest relative residual {rel:.3e}\n",
+                g.name,
+                checks.len()
+            );
+        }
+    }
+    Ok(if energy && worst > 1e-9 { 1 } else { 0 })
 }

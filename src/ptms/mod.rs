@@ -9,6 +9,7 @@
 //! - [`compile`]: PTMS expressions through the `ad` tape, leaves mapped to inputs.
 //! - [`dot`]: Graphviz DOT text and a stand-alone SVG drawing.
 //! - [`explorer`]: the Explorer HALE aircraft's PTMS (spec section 4).
+//! - [`listing`]: what `mdl graph` prints for a model's lowered graph, and its energy check.
 
 pub mod assemble;
 pub mod compile;
@@ -17,6 +18,7 @@ pub mod energy;
 pub mod explorer;
 pub mod graph;
 pub mod incidence;
+pub mod listing;
 
 pub use assemble::{assemble, Assembled};
 pub use compile::{compile_exprs, CompileError, LeafCompiled};

@@ -122,10 +122,15 @@ impl<'a> Checker<'a> {
                 if let Some(prev) = used_ports.insert((key.0.clone(), key.1.clone()), path.span) {
                     let label = self.text(path.span).to_string();
                     self.emit(
-                        Diagnostic::error(codes::PORT_TWICE, format!("port `{label}` is connected twice"))
-                            .with_primary(path.span, "second connection")
-                            .with_label(prev, "first connection")
-                            .with_hint("a port takes one connection; add a junction component to split a flow"),
+                        Diagnostic::error(
+                            codes::PORT_TWICE,
+                            format!("port `{label}` is connected twice"),
+                        )
+                        .with_primary(path.span, "second connection")
+                        .with_label(prev, "first connection")
+                        .with_hint(
+                            "a port takes one connection; add a junction component to split a flow",
+                        ),
                     );
                     ok = false;
                 }
@@ -174,6 +179,8 @@ impl<'a> Checker<'a> {
             }
         }
         let port_targets = self.port_targets(&names, &connections, &external_connections);
+        // After an error in the structure, instantiating would only report its consequences.
+        let sound = self.diags.iter().filter(|d| d.is_error()).count() == errors_before;
         let mut built = vec![];
         let mut inst_defs = vec![];
         for (ii, (name, comp, ast_inst)) in instances.iter().enumerate() {
@@ -186,7 +193,19 @@ impl<'a> Checker<'a> {
                 args: args.clone(),
                 span: ast_inst.span,
             });
-            if let Some(b) = self.instantiate(p, ii, &names, ast_inst.span, &args, &slots, &port_targets, &externals) {
+            if !sound {
+                continue;
+            }
+            if let Some(b) = self.instantiate(
+                p,
+                ii,
+                &names,
+                ast_inst.span,
+                &args,
+                &slots,
+                &port_targets,
+                &externals,
+            ) {
                 built.push(b);
             }
         }

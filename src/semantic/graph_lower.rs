@@ -18,6 +18,7 @@
 use super::codes;
 use super::imports::Module;
 use super::scope::{Checker, Ctx, Scope, Typed};
+use super::suggest::did_you_mean;
 use super::units::Dim;
 use crate::diagnostics::{Diagnostic, Span};
 use crate::ir::{self, Bounds, ExprId, ExprNode, VarRef};
@@ -87,15 +88,48 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// `inst.name` in a phase with a graph: a vertex value or an instance output.
-    pub(super) fn graph_member(&self, ctx: &Ctx, base: &str, field: &str) -> Option<Typed> {
+    /// `inst.name` in a phase with a graph: `Some(value)` for a vertex value or
+    /// an instance output, `Some(None)` (error reported) for an unknown member
+    /// of an instance, `None` when `base` is not an instance of the phase's graphs.
+    pub(super) fn graph_member(
+        &mut self,
+        ctx: &Ctx,
+        base: &str,
+        field: &str,
+        span: Span,
+    ) -> Option<Option<Typed>> {
         let p = ctx.scope.phase?;
         if ctx.locals.iter().any(|(n, _)| n == base) {
             return None;
         }
-        self.graph_members
-            .get(&(p, format!("{base}.{field}")))
-            .cloned()
+        if let Some(t) = self.graph_members.get(&(p, format!("{base}.{field}"))) {
+            return Some(Some(t.clone()));
+        }
+        let prefix = format!("{base}.");
+        let members: Vec<String> = self
+            .graph_members
+            .keys()
+            .filter(|(q, n)| *q == p && n.starts_with(&prefix))
+            .map(|(_, n)| n[prefix.len()..].to_string())
+            .collect();
+        if members.is_empty() {
+            return None;
+        }
+        let mut d = Diagnostic::error(
+            codes::UNKNOWN_NAME,
+            format!("instance `{base}` has no vertex or output `{field}`"),
+        )
+        .with_primary(span, "unknown member");
+        match did_you_mean(field, members.iter().map(|s| s.as_str())) {
+            Some(s) => d = d.with_hint(format!("did you mean `{base}.{s}`?")),
+            None => {
+                let mut m = members;
+                m.sort();
+                d = d.with_note(format!("members of `{base}`: {}", m.join(", ")));
+            }
+        }
+        self.emit(d);
+        Some(None)
     }
 
     /// Appends the states, algebraic variables and outputs of phase `p`'s graphs.
@@ -116,10 +150,16 @@ impl<'a> Checker<'a> {
     /// Assigns a phase state or algebraic variable to every vertex of every
     /// instance (`names`: instance name, component index), after the phase's
     /// own variables and those of earlier graphs of the phase.
-    pub(super) fn allocate_vertices(&mut self, p: usize, names: &[(String, usize)]) -> Vec<Vec<VSlot>> {
+    pub(super) fn allocate_vertices(
+        &mut self,
+        p: usize,
+        names: &[(String, usize)],
+    ) -> Vec<Vec<VSlot>> {
         let earlier = self.model.graphs.iter().filter(|g| g.phase == p);
-        let mut ns = self.phases[p].states.len() + earlier.clone().map(|g| g.states.len()).sum::<usize>();
-        let mut na = self.phases[p].algebraics.len() + earlier.map(|g| g.algebraics.len()).sum::<usize>();
+        let mut ns =
+            self.phases[p].states.len() + earlier.clone().map(|g| g.states.len()).sum::<usize>();
+        let mut na =
+            self.phases[p].algebraics.len() + earlier.map(|g| g.algebraics.len()).sum::<usize>();
         let mut out = vec![];
         for (name, comp) in names {
             let dims: Vec<Dim> = self
@@ -155,7 +195,9 @@ impl<'a> Checker<'a> {
 
     fn port_is_bound(&self, names: &[(String, usize)], (ii, pi): (usize, usize)) -> Option<String> {
         let c = &self.model.components[names[ii].1];
-        c.ports[pi].vertex.map(|v| c.vertices[v].name.clone())
+        c.ports[pi]
+            .vertex
+            .map(|v| format!("{}.{}", names[ii].0, c.vertices[v].name))
     }
 
     /// A port–port connection must join one port bound to a vertex and one unbound port.
@@ -193,10 +235,11 @@ impl<'a> Checker<'a> {
         let Some(v) = self.port_is_bound(names, y) else {
             return true;
         };
+        let port = &self.model.components[names[y.0].1].ports[y.1].name;
         self.emit(
             Diagnostic::error(
                 codes::BAD_CONNECTION,
-                format!("the port is bound to vertex `{v}`; an external vertex can only be connected to an unbound port"),
+                format!("port `{}.{port}` is bound to vertex `{v}`; an external vertex can only be connected to an unbound port", names[y.0].0),
             )
             .with_primary(c.span, "external to a vertex port"),
         );
@@ -384,7 +427,10 @@ impl<'a> Checker<'a> {
                 self.emit(
                     Diagnostic::error(
                         codes::GRAPH_ASSEMBLY,
-                        format!("the capacitance of `{iname}.{}` is zero for this instance", v.name),
+                        format!(
+                            "the capacitance of `{iname}.{}` is zero for this instance",
+                            v.name
+                        ),
                     )
                     .with_primary(span, "this instance")
                     .with_label(v.span, "a dynamic vertex")
@@ -470,8 +516,7 @@ impl<'a> Checker<'a> {
             match end {
                 End::Vertex(i, v) => format!(
                     "{}.{}",
-                    names[i].0,
-                    c.model.components[names[i].1].vertices[v].name
+                    names[i].0, c.model.components[names[i].1].vertices[v].name
                 ),
                 End::External(k) => def.externals[k].name.clone(),
             }
@@ -530,10 +575,18 @@ impl<'a> Checker<'a> {
             let v = &built[ii].vertices[vi];
             let name = g.vertices[k].name.clone();
             let unit = slots[ii][vi].dim.to_string();
-            let bounds = v.bounds.map_or(Bounds::FREE, |(lower, upper)| Bounds { lower, upper });
+            let bounds = v
+                .bounds
+                .map_or(Bounds::FREE, |(lower, upper)| Bounds { lower, upper });
             let initial = v.initial.map_or(Bounds::FREE, Bounds::fixed);
             if self
-                .check_within(built[ii].span, &format!("the initial value of `{name}`"), initial, bounds, v.span)
+                .check_within(
+                    built[ii].span,
+                    &format!("the initial value of `{name}`"),
+                    initial,
+                    bounds,
+                    v.span,
+                )
                 .is_none()
             {
                 return;
@@ -586,8 +639,11 @@ impl<'a> Checker<'a> {
 
     fn assembly_error(&mut self, msg: String, span: Span) {
         self.emit(
-            Diagnostic::error(codes::GRAPH_ASSEMBLY, format!("cannot assemble the graph: {msg}"))
-                .with_primary(span, "here"),
+            Diagnostic::error(
+                codes::GRAPH_ASSEMBLY,
+                format!("cannot assemble the graph: {msg}"),
+            )
+            .with_primary(span, "here"),
         );
     }
 }

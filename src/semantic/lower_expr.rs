@@ -550,8 +550,8 @@ impl<'a> Checker<'a> {
             );
             return None;
         };
-        if let Some(t) = self.graph_member(ctx, &b.name, &field.name) {
-            return Some(t);
+        if let Some(t) = self.graph_member(ctx, &b.name, &field.name, span) {
+            return t;
         }
         if ctx.locals.iter().any(|(n, _)| *n == b.name) {
             self.emit(

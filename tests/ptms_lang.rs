@@ -642,3 +642,39 @@ fn explorer_open_loop_simulation_matches_hand_integration() {
     }
     assert_eq!(*ph.time.last().expect("times"), 600.0);
 }
+
+/// `mdl graph FILE --energy --out DIR` on the Explorer model: exit code 0, the listing
+/// names every vertex kind, prints `M̄` and `D` and an energy residual below 1e-9 (the
+/// command's own exit criterion), and writes the DOT and SVG drawings.
+#[test]
+fn graph_command_lists_draws_and_checks_energy() {
+    let dir = std::env::temp_dir().join(format!("mdl_graph_test_{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mdl"))
+        .args(["graph", "models/explorer/ptms.mdl", "--energy", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for want in [
+        "16 vertices (6 dynamic, 6 algebraic, 4 external), 21 edges",
+        "bus.v ",
+        "algebraic",
+        "external",
+        "M̄ (internal vertices",
+        "D (internal vertices",
+        "largest relative residual",
+        "mot.drive",
+    ] {
+        assert!(text.contains(want), "missing `{want}` in:\n{text}");
+    }
+    let dot = std::fs::read_to_string(dir.join("explorer.dot")).expect("dot written");
+    assert!(dot.starts_with("digraph") && dot.contains("tank.coolant"));
+    let svg = std::fs::read_to_string(dir.join("explorer.svg")).expect("svg written");
+    assert!(svg.contains("<svg") && svg.contains("batt.soc"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

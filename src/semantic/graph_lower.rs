@@ -31,7 +31,6 @@ use std::collections::HashMap;
 pub(super) struct VSlot {
     pub leaf: ExprId,
     pub dynamic: bool,
-    pub dim: Dim,
 }
 
 /// The end of an edge or the target of a port: a vertex of an instance
@@ -186,7 +185,7 @@ impl<'a> Checker<'a> {
                 let dim = dims.get(sym).copied().unwrap_or(Dim::NONE);
                 self.graph_members
                     .insert((p, format!("{name}.{vname}")), Typed::scalar(leaf, dim));
-                slots.push(VSlot { leaf, dynamic, dim });
+                slots.push(VSlot { leaf, dynamic });
             }
             out.push(slots);
         }
@@ -574,7 +573,8 @@ impl<'a> Checker<'a> {
             let id = crate::ptms::VertexId(k);
             let v = &built[ii].vertices[vi];
             let name = g.vertices[k].name.clone();
-            let unit = slots[ii][vi].dim.to_string();
+            // The domain's SI unit (`K`, `V`, `1`), as the states of a phase display theirs.
+            let unit = g.vertices[k].domain.unit().to_string();
             let bounds = v
                 .bounds
                 .map_or(Bounds::FREE, |(lower, upper)| Bounds { lower, upper });

@@ -200,6 +200,9 @@ pub struct Checker<'a> {
     /// `results` declarations by name (sequential studies).
     pub results: std::collections::BTreeMap<String, super::results::ResultsInfo>,
     pub load_options: super::results::LoadOptions,
+    /// Graph members usable from a phase: `(phase, "inst.name")` → a vertex
+    /// value or an instance output (filled by graph lowering).
+    pub graph_members: HashMap<(usize, String), Typed>,
 }
 
 impl<'a> Checker<'a> {
@@ -237,6 +240,7 @@ impl<'a> Checker<'a> {
             comp_infos: HashMap::new(),
             results: Default::default(),
             load_options: Default::default(),
+            graph_members: HashMap::new(),
         }
     }
 

@@ -158,6 +158,9 @@ pub struct SolutionFile {
     pub constraint_violation: f64,
     pub dual_infeasibility: f64,
     pub design: std::collections::BTreeMap<String, f64>,
+    /// The outputs of the static blocks at the final design (`aero.CLa`, …).
+    #[serde(default)]
+    pub statics: std::collections::BTreeMap<String, f64>,
     pub phases: Vec<PhaseSummary>,
     pub constraints: Vec<ConstraintReport>,
     /// The largest violations (name, amount), when the status is not a success.
@@ -347,12 +350,27 @@ fn summarise(
         })
         .filter(|c| c.kind != format!("{:?}", RowKind::Interpolation) || c.max_violation > 0.0)
         .collect();
-    let design = model
+    let design: std::collections::BTreeMap<String, f64> = model
         .designs
         .iter()
         .zip(&tr.design_vars)
         .map(|(d, &j)| (d.name.clone(), x_full[j] * d.reference))
         .collect();
+    let design_values: Vec<f64> = model
+        .designs
+        .iter()
+        .zip(&tr.design_vars)
+        .map(|(d, &j)| x_full[j] * d.reference)
+        .collect();
+    let statics = crate::ocp::external::static_output_values(model, &design_values)
+        .unwrap_or_default()
+        .into_iter()
+        .collect();
+    let message = match (sol.message.clone(), tr.nlp.evaluation_error()) {
+        (m, None) => m,
+        (None, Some(e)) => Some(e),
+        (Some(m), Some(e)) => Some(format!("{m}; last static-block error: {e}")),
+    };
     let phases = tr
         .phases
         .iter()
@@ -382,7 +400,7 @@ fn summarise(
     SolutionFile {
         model: model.name.clone(),
         status: status_name(sol.status),
-        message: sol.message.clone(),
+        message,
         objective: sol.objective,
         iterations: sol.iterations,
         solve_time_s: transcription_s + st.time_total,
@@ -400,6 +418,7 @@ fn summarise(
         constraint_violation: sol.constraint_violation,
         dual_infeasibility: sol.inf_du,
         design,
+        statics,
         phases,
         constraints,
         violated,

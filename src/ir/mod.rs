@@ -9,11 +9,15 @@
 
 pub mod expr;
 pub mod ptms;
+pub mod statics;
 
 pub use expr::{BinOp, ExprArena, ExprId, ExprNode, UnOp};
 pub use ptms::{
     Component, ComponentSymbol, Connection, EdgeDef, ExternalDef, GraphDef, InstanceDef, PortDef,
     SourceDef, StaticBlock, SymbolKind, VertexDef,
+};
+pub use statics::{
+    AnalysisDef, Primitive, PrimitiveUse, Source, SplineDef, StaticEval, WingDef, WingSpacing,
 };
 
 use crate::diagnostics::Span;
@@ -336,6 +340,6 @@ pub struct Model {
     pub components: Vec<Component>,
     /// PTMS instance graphs (checked, not assembled).
     pub graphs: Vec<GraphDef>,
-    /// Static (design-level) blocks (names checked, not lowered).
+    /// Static (design-level) blocks, with their external evaluations.
     pub statics: Vec<StaticBlock>,
 }

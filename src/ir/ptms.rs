@@ -131,13 +131,18 @@ pub struct GraphDef {
     pub span: Span,
 }
 
-/// A static block: only its names are recorded until static evaluation exists.
+/// A static block: its object names, its outputs (expressions of design variables and of
+/// the synthetic primitive variables, see [`super::statics`]) and what must be evaluated
+/// outside the expressions.
 #[derive(Clone, Debug, Serialize)]
 pub struct StaticBlock {
     pub name: String,
     /// `(kind, name)` of each object definition (`("wing", "w")`).
     pub objects: Vec<(String, String)>,
     pub outputs: Vec<String>,
+    /// The outputs as expressions (same order as `outputs`).
+    pub output_exprs: Vec<super::Output>,
+    pub eval: super::statics::StaticEval,
     #[serde(skip)]
     pub span: Span,
 }

@@ -2,6 +2,7 @@
 
 pub mod collocation;
 pub mod controls;
+pub mod external;
 pub mod grid;
 pub mod node_fn;
 pub mod solution;

@@ -16,7 +16,7 @@
 //! patterns and the scatter lists are computed once, and each evaluation is a
 //! batched tape sweep plus one pass over the scatter lists.
 
-use crate::ad::{HessianPlan, JacobianPlan, Tape};
+use crate::ad::{HessianPlan, JacobianPlan, Pattern, Tape};
 use crate::solve::Nlp;
 use std::collections::HashMap;
 
@@ -45,12 +45,50 @@ impl InputMap {
     }
 }
 
-/// A tape evaluated over `n_points` points, with its derivative plans.
+/// A vector function computed outside the expression tapes (the static
+/// blocks' wing → vortex lattice evaluation, `super::external`), with exact
+/// derivatives supplied by the evaluator itself. Dense: every output may
+/// depend on every input.
+///
+/// On bad input (a design that cannot be meshed) an evaluator writes NaN
+/// values (the optimiser then rejects the point) and keeps the reason for
+/// [`External::last_error`].
+pub trait External: Send {
+    fn n_in(&self) -> usize;
+    fn n_out(&self) -> usize;
+    /// Values `y = g(x)` (`n_out`).
+    fn values(&mut self, x: &[f64], y: &mut [f64]);
+    /// Values and the dense Jacobian, row-major `jac[o * n_in + i] = ∂g_o/∂x_i`.
+    fn jacobian(&mut self, x: &[f64], y: &mut [f64], jac: &mut [f64]);
+    /// The Hessian of `Σ_o w_o g_o`, packed lower triangle row-major
+    /// (`h[i (i + 1) / 2 + j]`, `j <= i`).
+    fn hessian(&mut self, x: &[f64], w: &[f64], h: &mut [f64]);
+    /// Why the last evaluation failed, if it did.
+    fn last_error(&self) -> Option<String> {
+        None
+    }
+}
+
+/// What computes a block's outputs.
+pub enum BlockFn {
+    /// A compiled expression tape with its derivative plans.
+    Tape {
+        tape: Tape,
+        jac: JacobianPlan,
+        hess: HessianPlan,
+    },
+    /// An external evaluator with dense patterns.
+    External {
+        f: Box<dyn External>,
+        jac: Pattern,
+        hess: Pattern,
+    },
+}
+
+/// A block function evaluated over `n_points` points, with its derivative plans.
 pub struct Block {
     pub name: String,
-    pub tape: Tape,
-    pub jac: JacobianPlan,
-    pub hess: HessianPlan,
+    pub func: BlockFn,
     pub n_points: usize,
     /// `inputs[i * n_points + k]`: input `i` at point `k`.
     pub inputs: Vec<InputMap>,
@@ -72,11 +110,124 @@ impl Block {
         let hess = HessianPlan::new(&tape);
         Block {
             name: name.into(),
-            tape,
-            jac,
-            hess,
+            func: BlockFn::Tape { tape, jac, hess },
             n_points,
             inputs,
+        }
+    }
+
+    /// A block of an external evaluator over `n_points` points (dense patterns).
+    pub fn external(
+        name: impl Into<String>,
+        f: Box<dyn External>,
+        n_points: usize,
+        inputs: Vec<InputMap>,
+    ) -> Self {
+        let (ni, no) = (f.n_in(), f.n_out());
+        assert_eq!(inputs.len(), ni * n_points, "block input map size");
+        let jac = Pattern::from_rows(ni, vec![(0..ni).collect(); no]);
+        let hess = Pattern::from_rows(ni, (0..ni).map(|i| (0..=i).collect()).collect());
+        Block {
+            name: name.into(),
+            func: BlockFn::External { f, jac, hess },
+            n_points,
+            inputs,
+        }
+    }
+
+    pub fn n_inputs(&self) -> usize {
+        match &self.func {
+            BlockFn::Tape { tape, .. } => tape.n_inputs(),
+            BlockFn::External { f, .. } => f.n_in(),
+        }
+    }
+    pub fn n_outputs(&self) -> usize {
+        match &self.func {
+            BlockFn::Tape { tape, .. } => tape.n_outputs(),
+            BlockFn::External { f, .. } => f.n_out(),
+        }
+    }
+    /// The Jacobian pattern (outputs × inputs).
+    pub fn jac_pattern(&self) -> &Pattern {
+        match &self.func {
+            BlockFn::Tape { jac, .. } => jac.pattern(),
+            BlockFn::External { jac, .. } => jac,
+        }
+    }
+    /// The lower-triangle Hessian pattern (inputs × inputs).
+    pub fn hess_pattern(&self) -> &Pattern {
+        match &self.func {
+            BlockFn::Tape { hess, .. } => hess.pattern(),
+            BlockFn::External { hess, .. } => hess,
+        }
+    }
+    /// Why the last evaluation of an external block failed, if it did.
+    pub fn last_error(&self) -> Option<String> {
+        match &self.func {
+            BlockFn::Tape { .. } => None,
+            BlockFn::External { f, .. } => f.last_error(),
+        }
+    }
+
+    /// Values at every point (`x`, `y` in the `[i * n_points + k]` layout).
+    fn eval_values(&mut self, x: &[f64], y: &mut [f64], work: &mut Vec<f64>) {
+        let np = self.n_points;
+        match &mut self.func {
+            BlockFn::Tape { tape, .. } => tape.eval_batch(np, x, y, work),
+            BlockFn::External { f, .. } => {
+                let (ni, no) = (f.n_in(), f.n_out());
+                let (mut xk, mut yk) = (vec![0.0; ni], vec![0.0; no]);
+                for k in 0..np {
+                    (0..ni).for_each(|i| xk[i] = x[i * np + k]);
+                    f.values(&xk, &mut yk);
+                    (0..no).for_each(|o| y[o * np + k] = yk[o]);
+                }
+            }
+        }
+    }
+
+    /// Jacobian entries (`[e * n_points + k]`, CSR order of the pattern) and values.
+    fn eval_jacobian(&mut self, x: &[f64], jac: &mut [f64], y: &mut [f64]) {
+        let np = self.n_points;
+        match &mut self.func {
+            BlockFn::Tape {
+                tape, jac: plan, ..
+            } => plan.eval_batch(tape, np, x, jac, y),
+            BlockFn::External { f, .. } => {
+                let (ni, no) = (f.n_in(), f.n_out());
+                let (mut xk, mut yk, mut jk) = (vec![0.0; ni], vec![0.0; no], vec![0.0; ni * no]);
+                for k in 0..np {
+                    (0..ni).for_each(|i| xk[i] = x[i * np + k]);
+                    f.jacobian(&xk, &mut yk, &mut jk);
+                    (0..no).for_each(|o| y[o * np + k] = yk[o]);
+                    (0..ni * no).for_each(|e| jac[e * np + k] = jk[e]);
+                }
+            }
+        }
+    }
+
+    /// Hessian entries of `Σ w · outputs` (`[e * n_points + k]`, pattern order).
+    fn eval_hessian(&mut self, x: &[f64], w: &[f64], hess: &mut [f64]) {
+        let np = self.n_points;
+        match &mut self.func {
+            BlockFn::Tape {
+                tape, hess: plan, ..
+            } => plan.eval_batch(tape, np, x, w, hess),
+            BlockFn::External { f, .. } => {
+                let (ni, no) = (f.n_in(), f.n_out());
+                let nh = ni * (ni + 1) / 2;
+                let (mut xk, mut wk, mut hk) = (vec![0.0; ni], vec![0.0; no], vec![0.0; nh]);
+                for k in 0..np {
+                    (0..ni).for_each(|i| xk[i] = x[i * np + k]);
+                    (0..no).for_each(|o| wk[o] = w[o * np + k]);
+                    if wk.iter().all(|&v| v == 0.0) {
+                        hk.fill(0.0);
+                    } else {
+                        f.hessian(&xk, &wk, &mut hk);
+                    }
+                    (0..nh).for_each(|e| hess[e * np + k] = hk[e]);
+                }
+            }
         }
     }
 }
@@ -403,7 +554,7 @@ impl StructuredNlp {
         for c in &asm.couplings {
             let b = &asm.blocks[c.block];
             let np = b.n_points;
-            let pat = b.jac.pattern();
+            let pat = b.jac_pattern();
             let start = pat.row_ptr()[c.output];
             for (p, &i) in pat.row(c.output).iter().enumerate() {
                 let src = ((start + p) * np + c.point) as u32;
@@ -450,8 +601,7 @@ impl StructuredNlp {
         for (bi, b) in asm.blocks.iter().enumerate() {
             let np = b.n_points;
             let mut used: Vec<usize> = b
-                .hess
-                .pattern()
+                .hess_pattern()
                 .iter()
                 .flat_map(|(i1, i2)| [i1, i2])
                 .filter(|&i| (0..np).any(|k| !b.inputs[i * np + k].terms.is_empty()))
@@ -498,8 +648,7 @@ impl StructuredNlp {
             }
             // Where each pattern entry goes in the dense triangle.
             let pos: Vec<Option<usize>> = b
-                .hess
-                .pattern()
+                .hess_pattern()
                 .iter()
                 .map(|(i1, i2)| {
                     let d1 = used.binary_search(&i1).ok()?;
@@ -519,11 +668,11 @@ impl StructuredNlp {
             .map(|(b, (nd, pos))| {
                 let np = b.n_points;
                 BlockWork {
-                    x: vec![0.0; b.tape.n_inputs() * np],
-                    values: vec![0.0; b.tape.n_outputs() * np],
-                    jac: vec![0.0; b.jac.pattern().nnz() * np],
-                    weights: vec![0.0; b.tape.n_outputs() * np],
-                    hess: vec![0.0; b.hess.nnz() * np],
+                    x: vec![0.0; b.n_inputs() * np],
+                    values: vec![0.0; b.n_outputs() * np],
+                    jac: vec![0.0; b.jac_pattern().nnz() * np],
+                    weights: vec![0.0; b.n_outputs() * np],
+                    hess: vec![0.0; b.hess_pattern().nnz() * np],
                     tape_work: vec![],
                     n_dense: *nd,
                     dense_pos: pos.clone(),
@@ -571,9 +720,8 @@ impl StructuredNlp {
         }
         let t = std::time::Instant::now();
         self.fill_inputs(x);
-        for (b, w) in self.asm.blocks.iter().zip(self.work.iter_mut()) {
-            b.tape
-                .eval_batch(b.n_points, &w.x, &mut w.values, &mut w.tape_work);
+        for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
+            b.eval_values(&w.x, &mut w.values, &mut w.tape_work);
         }
         self.values_at = Some(x.to_vec());
         self.stats.n_values += 1;
@@ -587,14 +735,22 @@ impl StructuredNlp {
         }
         let t = std::time::Instant::now();
         self.fill_inputs(x);
-        for (b, w) in self.asm.blocks.iter().zip(self.work.iter_mut()) {
-            b.jac
-                .eval_batch(&b.tape, b.n_points, &w.x, &mut w.jac, &mut w.values);
+        for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
+            b.eval_jacobian(&w.x, &mut w.jac, &mut w.values);
         }
         self.values_at = Some(x.to_vec());
         self.jac_at = Some(x.to_vec());
         self.stats.n_jacobians += 1;
         self.stats.time_jacobians += t.elapsed().as_secs_f64();
+    }
+
+    /// The first evaluation error of an external block at the last point
+    /// evaluated (`block name: message`), if any.
+    pub fn evaluation_error(&self) -> Option<String> {
+        self.asm
+            .blocks
+            .iter()
+            .find_map(|b| b.last_error().map(|e| format!("{}: {e}", b.name)))
     }
 
     /// Value of output `o` of block `b` at point `k` after an evaluation.
@@ -751,10 +907,9 @@ impl StructuredNlp {
             let np = self.asm.blocks[cp.block].n_points;
             self.work[cp.block].weights[cp.output * np + cp.point] += mult * cp.coeff;
         }
-        for (b, w) in self.asm.blocks.iter().zip(self.work.iter_mut()) {
+        for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
             let np = b.n_points;
-            b.hess
-                .eval_batch(&b.tape, np, &w.x, &w.weights, &mut w.hess);
+            b.eval_hessian(&w.x, &w.weights, &mut w.hess);
             w.dense.iter_mut().for_each(|v| *v = 0.0);
             for (e, pos) in w.dense_pos.iter().enumerate() {
                 if let Some(d) = pos {

@@ -17,6 +17,7 @@
 //! reference (`defect_ref`, `ref`), and every variable by its reference.
 
 use super::controls::{node_controls, SparseMatrix};
+use super::external::StaticEvaluator;
 use super::grid::{Grid, SegmentScheme};
 use super::node_fn::{NodeFnError, NodeFunction};
 use super::structured::{Assembly, Block, InputMap, StructuredNlp, OBJECTIVE};
@@ -385,6 +386,8 @@ pub fn transcribe(model: &Model, grid: &GridOverride) -> Result<Transcribed, Tra
         }
     }
 
+    add_static_blocks(model, &design_vars, &design_maps, &mut asm, &mut row_groups)?;
+
     Ok(Transcribed {
         nlp: StructuredNlp::new(asm),
         phases,
@@ -392,6 +395,51 @@ pub fn transcribe(model: &Model, grid: &GridOverride) -> Result<Transcribed, Tra
         row_groups,
         phase_inputs,
     })
+}
+
+/// The static blocks: one external block per static block with primitives, its inputs the
+/// design variables feeding its wings, and one equality row `z_j / ref_j − g_j(d) / ref_j = 0`
+/// per primitive (`ir::statics`).
+fn add_static_blocks(
+    model: &Model,
+    design_vars: &[usize],
+    design_maps: &[InputMap],
+    asm: &mut Assembly,
+    groups: &mut Vec<RowGroup>,
+) -> Result<(), TranscribeError> {
+    for s in &model.statics {
+        if s.eval.uses.is_empty() {
+            continue;
+        }
+        let ev = StaticEvaluator::new(&s.eval).map_err(|e| TranscribeError::Model(e.0))?;
+        let inputs: Vec<InputMap> = ev
+            .inputs()
+            .iter()
+            .map(|&i| design_maps[i].clone())
+            .collect();
+        let block = asm.blocks.len();
+        asm.blocks.push(Block::external(
+            format!("static {}", s.name),
+            Box::new(ev),
+            1,
+            inputs,
+        ));
+        for (o, u) in s.eval.uses.iter().enumerate() {
+            let d = &model.designs[u.design];
+            let label = format!("{} = vlm/wing value", u.label);
+            let r = asm.add_row(label.clone(), 0.0, 0.0);
+            asm.linear(r, design_vars[u.design], 1.0);
+            asm.couple(r, block, 0, o, -1.0 / d.reference);
+            groups.push(RowGroup {
+                label,
+                phase: None,
+                kind: RowKind::Model,
+                rows: vec![r],
+                nodes: vec![],
+            });
+        }
+    }
+    Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -40,10 +40,12 @@
 //! | E504 | connection between mismatched domains |
 //! | E505 | edge to an unknown vertex or port |
 //! | E506 | bad instance arguments (missing parameter) |
-//! | E601 | a static block's outputs are not available (static evaluation is not implemented) |
+//! | E601 | unknown output or field of a static block or of one of its objects |
+//! | E602 | bad static object (wing fields, splines, knots, mesh, `vlm`, `polar_fit`) |
+//! | E603 | a static block cannot be evaluated at the initial design (e.g. a negative chord) |
 //! | W501 | vertex no edge touches |
 //! | W502 | graph checked but not assembled |
-//! | W601 | static block checked but not evaluated |
+//! | W601 | (no longer emitted: static blocks are evaluated) |
 
 pub const UNKNOWN_NAME: &str = "E101";
 pub const DUPLICATE: &str = "E102";
@@ -84,6 +86,8 @@ pub const DOMAIN_MISMATCH: &str = "E504";
 pub const EDGE_ENDPOINT: &str = "E505";
 pub const INSTANCE_ARGS: &str = "E506";
 pub const STATIC_UNAVAILABLE: &str = "E601";
+pub const STATIC_BAD_OBJECT: &str = "E602";
+pub const STATIC_EVAL: &str = "E603";
 pub const UNTOUCHED_VERTEX: &str = "W501";
 pub const GRAPH_NOT_ASSEMBLED: &str = "W502";
 pub const STATIC_NOT_EVALUATED: &str = "W601";

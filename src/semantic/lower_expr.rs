@@ -550,6 +550,9 @@ impl<'a> Checker<'a> {
             );
             return None;
         };
+        if let Some(r) = self.static_member(&b.name, field, span) {
+            return r;
+        }
         if ctx.locals.iter().any(|(n, _)| *n == b.name) {
             self.emit(
                 Diagnostic::error(codes::WRONG_KIND, format!("`{}` has no members", b.name))
@@ -573,17 +576,7 @@ impl<'a> Checker<'a> {
                 }
             }
             Sym::Phase(p) => self.phase_member(ctx, p, field, span),
-            Sym::Static => {
-                self.emit(
-                    Diagnostic::error(
-                        codes::STATIC_UNAVAILABLE,
-                        format!("the outputs of static block `{}` are not available", b.name),
-                    )
-                    .with_primary(span, "static evaluation (wing, VLM) is not implemented yet")
-                    .with_hint("use a `param` with the value for now"),
-                );
-                None
-            }
+            Sym::Static => self.static_output(s.span, field, span),
             other => {
                 self.emit(
                     Diagnostic::error(

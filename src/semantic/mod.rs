@@ -20,6 +20,8 @@ mod objective;
 mod phase;
 mod phase_vars;
 mod scope;
+mod static_block;
+mod static_wing;
 mod suggest;
 mod tables;
 mod unit_expr;
@@ -165,11 +167,11 @@ impl<'a> Checker<'a> {
                     ast::Item::Link(l) => self.lower_link(l, &scope),
                     ast::Item::Constraint(c) => self.lower_model_constraint(c, &scope),
                     ast::Item::Graph(g) => self.lower_graph(g, &scope),
-                    ast::Item::Static(s) => self.lower_static(s, &scope),
                     _ => {}
                 }
             }
         }
+        self.lower_all_statics();
         if phases.iter().all(Option::is_some) {
             self.model.phases = phases.into_iter().flatten().collect();
             for p in 0..self.model.phases.len() {
@@ -251,6 +253,7 @@ impl<'a> Checker<'a> {
             }
             ast::Item::Static(s) => {
                 self.statics.push(s.name.name.clone());
+                self.declare_static(s, scope);
                 (&s.name, Sym::Static)
             }
             ast::Item::Component(c) => {

@@ -192,8 +192,12 @@ pub struct Checker<'a> {
     pub phases: Vec<PhaseScope>,
     /// US 1976 tables by quantity (`T`, `p`, `rho`, `a`), built on first use.
     pub atmosphere: HashMap<&'static str, usize>,
-    /// The static blocks' names (their outputs are not available yet).
+    /// The static blocks' names.
     pub statics: Vec<String>,
+    /// The static blocks, lowered on first use (`static_block.rs`).
+    pub static_slots: Vec<super::static_block::StaticSlot<'a>>,
+    /// The static blocks being lowered (innermost last).
+    pub static_frames: Vec<super::static_block::StaticFrame>,
     pub components: Vec<&'a ast::ComponentDef>,
     /// Checked components by their index in `components`.
     pub comp_infos: HashMap<usize, super::graph::CompInfo>,
@@ -230,6 +234,8 @@ impl<'a> Checker<'a> {
             phases: vec![],
             atmosphere: HashMap::new(),
             statics: vec![],
+            static_slots: vec![],
+            static_frames: vec![],
             components: vec![],
             comp_infos: HashMap::new(),
         }

@@ -1,0 +1,458 @@
+//! The external block of a static block: `g(d)`, the vortex-lattice primitives of its
+//! wings as a function of the design variables feeding them (see [`crate::ir::statics`]).
+//!
+//! - Values: the wing sections from the B-splines of chord, x-shear and twist in
+//!   `eta = y / (b/2)` (leading edge `x_le = 0.25 (c(0) − c(eta)) + s(eta)`,
+//!   `spec/explorer.md` §1), [`Mesh::from_sections`], one [`Vlm`] per wing (one
+//!   factorisation) and one [`Vlm::analyse`] per analysis.
+//! - Jacobian: exact, forward mode with num-dual `DualSVec64<N>` carrying all inputs at
+//!   once (`N` padded to 4, 8, 12 or 16; the lattice solve re-uses the real factorisation,
+//!   [`crate::aero::linsolve`]).
+//! - Hessian of `Σ w_o g_o`: forward finite differences of the exact Jacobian,
+//!   `H e_k ≈ (J(x + h e_k) − J(x))ᵀ w / h` with `h = 1e-6 max(1, |x_k|)` (truncation
+//!   `O(h)` times the third derivatives, rounding `O(ε |J| / h)`: about 1e-6 relative),
+//!   symmetrised; `n` extra Jacobians per new `x` (central differences would double that
+//!   for an accuracy the SQP does not need). The second-order tensor of every output is
+//!   computed once per `x` and cached, so any weighting costs only a contraction.
+//!   (Second-order duals would need the lattice's linear solve generalised to
+//!   second-order parts, which `aero::linsolve` does not offer.)
+//! - Values, Jacobian and tensor are cached for the last `x`.
+
+use super::structured::External;
+use crate::aero::{LinearSolveDual, Mesh, Sections, Spacing, Vlm};
+use crate::interp::bspline::BSplineBasis;
+use crate::ir::{Primitive, Source, SplineDef, StaticEval, WingDef, WingSpacing};
+use num_dual::DualSVec64;
+
+/// Relative step of the finite differences of the Jacobian (Hessian).
+pub const FD_STEP: f64 = 1e-6;
+
+/// A wing with its B-spline bases built (checked once).
+struct Wing {
+    def: WingDef,
+    chord: BSplineBasis,
+    xshear: BSplineBasis,
+    twist: BSplineBasis,
+    eta: Vec<f64>,
+}
+
+/// Why a static block could not be evaluated; the message names the model line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct StaticError(pub String);
+
+fn basis(w: &WingDef, what: &str, s: &SplineDef) -> Result<BSplineBasis, StaticError> {
+    let b = BSplineBasis::new(s.knots.clone(), s.order).map_err(|e| {
+        StaticError(format!(
+            "{}: wing `{}`: the {what} B-spline: {e}",
+            w.location, w.name
+        ))
+    })?;
+    if b.n_points() != s.points.len() {
+        return Err(StaticError(format!(
+            "{}: wing `{}`: the {what} has {} control points, but its knots (order {}) need {}",
+            w.location,
+            w.name,
+            s.points.len(),
+            s.order,
+            b.n_points()
+        )));
+    }
+    Ok(b)
+}
+
+/// The evaluator of one static block's primitives.
+pub struct StaticEvaluator {
+    wings: Vec<Wing>,
+    eval: StaticEval,
+    /// `Model::designs` indices of the inputs, in input order.
+    inputs: Vec<usize>,
+    /// Whether each wing needs a lattice (some aerodynamic primitive of it is used).
+    needs_vlm: Vec<bool>,
+    cache_values: Option<(Vec<f64>, Vec<f64>)>,
+    cache_jac: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// `x` and `T[o][i (i+1)/2 + j] = ∂²g_o/∂x_i∂x_j` (lower triangle).
+    cache_tensor: Option<(Vec<f64>, Vec<Vec<f64>>)>,
+    last_error: Option<String>,
+}
+
+impl StaticEvaluator {
+    /// Checks the wings (knots, control-point counts, panels, span) and builds the bases.
+    pub fn new(eval: &StaticEval) -> Result<Self, StaticError> {
+        let mut wings = vec![];
+        for w in &eval.wings {
+            if w.n_span == 0 || w.n_chord == 0 {
+                return Err(StaticError(format!(
+                    "{}: wing `{}`: the mesh needs at least one panel in each direction, got {} spanwise × {} chordwise",
+                    w.location, w.name, w.n_span, w.n_chord
+                )));
+            }
+            let spacing = match w.spacing {
+                WingSpacing::Uniform => Spacing::Uniform,
+                WingSpacing::Cosine => Spacing::SineTip,
+            };
+            wings.push(Wing {
+                chord: basis(w, "chord", &w.chord)?,
+                xshear: basis(w, "x-shear", &w.xshear)?,
+                twist: basis(w, "twist", &w.twist)?,
+                eta: spacing.stations(w.n_span),
+                def: w.clone(),
+            });
+        }
+        let mut needs_vlm = vec![false; wings.len()];
+        for u in &eval.uses {
+            match u.what {
+                Primitive::Cl(a)
+                | Primitive::Cdi(a)
+                | Primitive::CdiNear(a)
+                | Primitive::Efficiency(a) => needs_vlm[eval.analyses[a].wing] = true,
+                _ => {}
+            }
+        }
+        Ok(StaticEvaluator {
+            wings,
+            inputs: eval.inputs(),
+            eval: eval.clone(),
+            needs_vlm,
+            cache_values: None,
+            cache_jac: None,
+            cache_tensor: None,
+            last_error: None,
+        })
+    }
+
+    /// `Model::designs` indices of the inputs, in input order.
+    pub fn inputs(&self) -> &[usize] {
+        &self.inputs
+    }
+
+    /// The primitives at the full design vector `designs` (physical values).
+    pub fn values_at_designs(&self, designs: &[f64]) -> Result<Vec<f64>, StaticError> {
+        let x: Vec<f64> = self.inputs.iter().map(|&i| designs[i]).collect();
+        self.eval_generic::<f64>(&x)
+    }
+
+    /// Values of the primitives, generic over the dual type (the inputs carry the seeds).
+    pub fn eval_generic<D: LinearSolveDual + Copy>(&self, x: &[D]) -> Result<Vec<D>, StaticError> {
+        let src = |s: Source| -> D {
+            match s {
+                Source::Const(v) => D::from(v),
+                Source::Design(i) => match self.inputs.binary_search(&i) {
+                    Ok(k) => x[k],
+                    Err(_) => D::from(f64::NAN),
+                },
+            }
+        };
+        let mut meshes: Vec<Option<Mesh<D>>> = Vec::with_capacity(self.wings.len());
+        let mut vlms: Vec<Option<Vlm<D>>> = Vec::with_capacity(self.wings.len());
+        for (wi, w) in self.wings.iter().enumerate() {
+            let at =
+                |e: &str| StaticError(format!("{}: wing `{}`: {e}", w.def.location, w.def.name));
+            let b = src(w.def.span);
+            if !(b.re().is_finite() && b.re() > 0.0) {
+                return Err(at(&format!(
+                    "the span is {} m; it must be positive",
+                    b.re()
+                )));
+            }
+            let combine = |basis: &BSplineBasis, pts: &[Source], eta: f64| -> D {
+                basis
+                    .eval(eta)
+                    .iter()
+                    .zip(pts)
+                    .fold(D::zero(), |acc, (n, p)| acc + src(*p) * *n)
+            };
+            let c0 = combine(&w.chord, &w.def.chord.points, 0.0);
+            let n = w.eta.len();
+            let mut s = Sections {
+                y: Vec::with_capacity(n),
+                x_le: Vec::with_capacity(n),
+                chord: Vec::with_capacity(n),
+                twist: Vec::with_capacity(n),
+            };
+            for (j, &eta) in w.eta.iter().enumerate() {
+                let c = combine(&w.chord, &w.def.chord.points, eta);
+                let y = b * (0.5 * eta);
+                if c.re().is_nan() || c.re() <= 0.0 {
+                    return Err(at(&format!(
+                        "the chord is {:.6} m at spanwise station {j} (y = {:.4} m); every chord must be positive (a B-spline can dip below zero between its control points)",
+                        c.re(),
+                        y.re()
+                    )));
+                }
+                s.x_le
+                    .push((c0 - c) * 0.25 + combine(&w.xshear, &w.def.xshear.points, eta));
+                s.twist.push(combine(&w.twist, &w.def.twist.points, eta));
+                s.y.push(y);
+                s.chord.push(c);
+            }
+            let mesh = Mesh::from_sections(&s, w.def.n_chord).map_err(|e| at(&e.to_string()))?;
+            if self.needs_vlm[wi] {
+                vlms.push(Some(
+                    Vlm::new(mesh.clone()).map_err(|e| at(&e.to_string()))?,
+                ));
+            } else {
+                vlms.push(None);
+            }
+            meshes.push(Some(mesh));
+        }
+        let mut sols = vec![None; self.eval.analyses.len()];
+        let mut out = Vec::with_capacity(self.eval.uses.len());
+        for u in &self.eval.uses {
+            let v = match u.what {
+                Primitive::Area(w) => meshes[w].as_ref().map(|m| m.area()),
+                Primitive::Mac(w) => meshes[w].as_ref().map(|m| m.mean_aerodynamic_chord()),
+                Primitive::AspectRatio(w) => meshes[w].as_ref().map(|m| m.aspect_ratio()),
+                Primitive::Span(w) => meshes[w].as_ref().map(|m| m.span()),
+                Primitive::Cl(a)
+                | Primitive::Cdi(a)
+                | Primitive::CdiNear(a)
+                | Primitive::Efficiency(a) => {
+                    let an = &self.eval.analyses[a];
+                    let Some(vlm) = vlms[an.wing].as_ref() else {
+                        return Err(StaticError(format!(
+                            "analysis `{}` has no lattice",
+                            an.name
+                        )));
+                    };
+                    if sols[a].is_none() {
+                        let sol = vlm.analyse(D::from(an.alpha)).map_err(|e| {
+                            StaticError(format!(
+                                "{}: analysis `{}`: {e}",
+                                self.wings[an.wing].def.location, an.name
+                            ))
+                        })?;
+                        sols[a] = Some(sol);
+                    }
+                    let sol = sols[a].as_ref();
+                    sol.map(|s| match u.what {
+                        Primitive::Cl(_) => s.cl,
+                        Primitive::Cdi(_) => s.cdi,
+                        Primitive::CdiNear(_) => vlm.near_field_cdi(s),
+                        _ => s.span_efficiency,
+                    })
+                }
+            };
+            match v {
+                Some(v) => out.push(v),
+                None => return Err(StaticError(format!("`{}` could not be evaluated", u.label))),
+            }
+        }
+        Ok(out)
+    }
+
+    /// Values and the dense row-major Jacobian at `x` (exact, forward mode).
+    pub fn eval_jacobian(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+        let n = x.len();
+        match n {
+            0 => self.eval_generic::<f64>(x).map(|v| (v, vec![])),
+            1..=4 => self.jac_n::<4>(x),
+            5..=8 => self.jac_n::<8>(x),
+            9..=12 => self.jac_n::<12>(x),
+            13..=16 => self.jac_n::<16>(x),
+            _ => self.jac_chunked(x),
+        }
+    }
+
+    fn jac_n<const N: usize>(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+        self.jac_block::<N>(x, 0)
+            .map(|(v, jb)| (v, jb.into_iter().flatten().collect()))
+    }
+
+    /// Columns `start .. start + N` of the Jacobian (rows `o`, `jb[o][k]`).
+    #[allow(clippy::type_complexity)]
+    fn jac_block<const N: usize>(
+        &self,
+        x: &[f64],
+        start: usize,
+    ) -> Result<(Vec<f64>, Vec<Vec<f64>>), StaticError> {
+        let n = x.len();
+        let width = N.min(n - start);
+        let xd: Vec<DualSVec64<N>> = x
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let mut eps = [0.0; N];
+                if i >= start && i < start + width {
+                    eps[i - start] = 1.0;
+                }
+                DualSVec64::<N>::from_parts(v, &eps)
+            })
+            .collect();
+        let y = self.eval_generic(&xd)?;
+        let mut parts = [0.0; N];
+        let vals = y.iter().map(|v| v.re).collect();
+        let jb = y
+            .iter()
+            .map(|v| {
+                v.derivative_parts(&mut parts);
+                parts[..width].to_vec()
+            })
+            .collect();
+        Ok((vals, jb))
+    }
+
+    /// More than 16 inputs: blocks of 16 directions.
+    fn jac_chunked(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+        let n = x.len();
+        let mut vals = vec![];
+        let mut rows: Vec<Vec<f64>> = vec![];
+        for start in (0..n).step_by(16) {
+            let (v, jb) = self.jac_block::<16>(x, start)?;
+            if rows.is_empty() {
+                rows = vec![Vec::with_capacity(n); v.len()];
+            }
+            vals = v;
+            for (r, b) in rows.iter_mut().zip(jb) {
+                r.extend(b);
+            }
+        }
+        Ok((vals, rows.into_iter().flatten().collect()))
+    }
+
+    /// The lower-triangle second-derivative tensor of every output (see the module notes).
+    fn tensor(&self, x: &[f64]) -> Result<Vec<Vec<f64>>, StaticError> {
+        let n = x.len();
+        let no = self.eval.uses.len();
+        let j0 = match &self.cache_jac {
+            Some((cx, _, cj)) if cx == x => cj.clone(),
+            _ => self.eval_jacobian(x)?.1,
+        };
+        // dj[k][o * n + i] = (J(x + h e_k) − J(x))[o][i] / h
+        let mut dj = Vec::with_capacity(n);
+        let mut xp = x.to_vec();
+        for k in 0..n {
+            xp[k] = x[k] + FD_STEP * x[k].abs().max(1.0);
+            let h = xp[k] - x[k];
+            let (_, jp) = self.eval_jacobian(&xp)?;
+            xp[k] = x[k];
+            dj.push(
+                jp.iter()
+                    .zip(&j0)
+                    .map(|(a, b)| (a - b) / h)
+                    .collect::<Vec<f64>>(),
+            );
+        }
+        Ok((0..no)
+            .map(|o| {
+                let mut t = vec![0.0; n * (n + 1) / 2];
+                for i in 0..n {
+                    for j in 0..=i {
+                        t[i * (i + 1) / 2 + j] = 0.5 * (dj[i][o * n + j] + dj[j][o * n + i]);
+                    }
+                }
+                t
+            })
+            .collect())
+    }
+
+    fn fail(&mut self, e: StaticError, outs: &mut [&mut [f64]]) {
+        self.last_error = Some(e.0);
+        for o in outs.iter_mut() {
+            o.fill(f64::NAN);
+        }
+    }
+}
+
+impl External for StaticEvaluator {
+    fn n_in(&self) -> usize {
+        self.inputs.len()
+    }
+    fn n_out(&self) -> usize {
+        self.eval.uses.len()
+    }
+    fn values(&mut self, x: &[f64], y: &mut [f64]) {
+        if let Some((cx, cy)) = &self.cache_values {
+            if cx == x {
+                y.copy_from_slice(cy);
+                return;
+            }
+        }
+        match self.eval_generic::<f64>(x) {
+            Ok(v) => {
+                self.last_error = None;
+                y.copy_from_slice(&v);
+                self.cache_values = Some((x.to_vec(), v));
+            }
+            Err(e) => self.fail(e, &mut [y]),
+        }
+    }
+    fn jacobian(&mut self, x: &[f64], y: &mut [f64], jac: &mut [f64]) {
+        if let Some((cx, cy, cj)) = &self.cache_jac {
+            if cx == x {
+                y.copy_from_slice(cy);
+                jac.copy_from_slice(cj);
+                return;
+            }
+        }
+        match self.eval_jacobian(x) {
+            Ok((v, j)) => {
+                self.last_error = None;
+                y.copy_from_slice(&v);
+                jac.copy_from_slice(&j);
+                self.cache_values = Some((x.to_vec(), v.clone()));
+                self.cache_jac = Some((x.to_vec(), v, j));
+            }
+            Err(e) => self.fail(e, &mut [y, jac]),
+        }
+    }
+    fn hessian(&mut self, x: &[f64], w: &[f64], h: &mut [f64]) {
+        let fresh = !matches!(&self.cache_tensor, Some((cx, _)) if cx == x);
+        if fresh {
+            match self.tensor(x) {
+                Ok(t) => self.cache_tensor = Some((x.to_vec(), t)),
+                Err(e) => return self.fail(e, &mut [h]),
+            }
+        }
+        h.fill(0.0);
+        if let Some((_, t)) = &self.cache_tensor {
+            for (wo, to) in w.iter().zip(t) {
+                if *wo != 0.0 {
+                    h.iter_mut().zip(to).for_each(|(a, b)| *a += wo * b);
+                }
+            }
+        }
+    }
+    fn last_error(&self) -> Option<String> {
+        self.last_error.clone()
+    }
+}
+
+/// The outputs of every static block (`block.name`, value) at the design vector `designs`
+/// (physical values, `Model::designs` order), by compiling their expressions.
+pub fn static_output_values(
+    model: &crate::ir::Model,
+    designs: &[f64],
+) -> Result<Vec<(String, f64)>, String> {
+    use crate::ad::{Graph, Tape};
+    use crate::ir::VarRef;
+    let mut graph = Graph::new();
+    let inputs: Vec<_> = (0..model.designs.len()).map(|i| graph.input(i)).collect();
+    let params: Vec<_> = model
+        .params
+        .iter()
+        .map(|p| graph.constant(p.value))
+        .collect();
+    let nan = graph.constant(f64::NAN);
+    let mut memo = std::collections::HashMap::new();
+    let mut names = vec![];
+    let mut outs = vec![];
+    for s in &model.statics {
+        for o in &s.output_exprs {
+            let mut leaf = |v: VarRef| match v {
+                VarRef::Design(i) => inputs.get(i).copied().unwrap_or(nan),
+                VarRef::Param(i) => params.get(i).copied().unwrap_or(nan),
+                _ => nan,
+            };
+            let n = graph
+                .try_import(&model.exprs, o.expr, &model.tables, &mut leaf, &mut memo)
+                .map_err(|e| e.to_string())?;
+            names.push(format!("{}.{}", s.name, o.name));
+            outs.push(n);
+        }
+    }
+    let tape = Tape::try_compile(&graph, model.designs.len(), &outs).map_err(|e| e.to_string())?;
+    let mut y = vec![0.0; outs.len()];
+    tape.eval(designs, &mut y, &mut Vec::new());
+    Ok(names.into_iter().zip(y).collect())
+}

@@ -42,6 +42,8 @@ enum Object {
     Wing(usize),
     Analysis(usize),
     Polar(HashMap<&'static str, Typed>),
+    /// An object whose definition had errors (uses of it report nothing more).
+    Failed,
 }
 
 /// The block being lowered.
@@ -73,6 +75,7 @@ fn fields_of(obj: &Object) -> &'static str {
         Object::Wing(_) => "area, mac, AR, span",
         Object::Analysis(_) => "CL, CDi, CDi_near, e, alpha",
         Object::Polar(_) => "CL_alpha, CL0, k, CD0",
+        Object::Failed => "",
     }
 }
 
@@ -160,6 +163,9 @@ impl<'a> Checker<'a> {
         span: Span,
     ) -> Option<Option<Typed>> {
         let obj = self.static_frames.last()?.objects.get(base)?.clone();
+        if let Object::Failed = obj {
+            return Some(None);
+        }
         if let (Object::Analysis(a), "alpha") = (&obj, field.name.as_str()) {
             let alpha = self.static_frames.last()?.eval.analyses[*a].alpha;
             return Some(Some(Typed::scalar(self.b.konst(alpha), Dim::NONE)));
@@ -318,6 +324,7 @@ impl<'a> Checker<'a> {
                             ),
                             "unknown kind",
                         );
+                        self.static_failed_object(&o.name.name);
                         ok = false;
                         continue;
                     }
@@ -328,7 +335,10 @@ impl<'a> Checker<'a> {
                             let i = frame.eval.wings.len() - 1;
                             frame.objects.insert(o.name.name.clone(), Object::Wing(i));
                         }
-                        None => ok = false,
+                        None => {
+                            self.static_failed_object(&o.name.name);
+                            ok = false
+                        }
                     }
                 }
                 ast::StaticEntry::Let(l) => {
@@ -348,14 +358,20 @@ impl<'a> Checker<'a> {
                                     .objects
                                     .insert(l.name.name.clone(), Object::Analysis(i));
                             }
-                            None => ok = false,
+                            None => {
+                                self.static_failed_object(&l.name.name);
+                                ok = false
+                            }
                         },
                         Some(("polar_fit", args)) => match self.lower_polar(&mut ctx, l, args) {
                             Some(p) => {
                                 let frame = self.static_frames.last_mut()?;
                                 frame.objects.insert(l.name.name.clone(), Object::Polar(p));
                             }
-                            None => ok = false,
+                            None => {
+                                self.static_failed_object(&l.name.name);
+                                ok = false
+                            }
                         },
                         _ => match self.static_value(&mut ctx, &l.value, l.unit.as_ref()) {
                             Some(t) => ctx.locals.push((l.name.name.clone(), t)),
@@ -420,6 +436,12 @@ impl<'a> Checker<'a> {
         Some((outputs, output_exprs, objects))
     }
 
+    fn static_failed_object(&mut self, name: &str) {
+        if let Some(f) = self.static_frames.last_mut() {
+            f.objects.insert(name.to_string(), Object::Failed);
+        }
+    }
+
     /// A `let` or `output` value with an optional declared unit.
     fn static_value(
         &mut self,
@@ -463,6 +485,7 @@ impl<'a> Checker<'a> {
                 (None, ast::ExprKind::Ident(i)) if wing.is_none() => {
                     match self.static_frames.last()?.objects.get(&i.name) {
                         Some(Object::Wing(w)) => wing = Some(*w),
+                        Some(Object::Failed) => return None,
                         _ => {
                             self.bad_wing(
                                 a.value.span,
@@ -533,6 +556,7 @@ impl<'a> Checker<'a> {
         for i in &names {
             let a = match self.static_frames.last()?.objects.get(&i.name) {
                 Some(Object::Analysis(a)) => *a,
+                Some(Object::Failed) => return None,
                 _ => {
                     self.bad_wing(
                         i.span,

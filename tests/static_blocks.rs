@@ -1,0 +1,292 @@
+//! Static blocks (wing → VLM → polar fit) in the language and in the NLP:
+//! - the block's primitives and polar outputs against direct `mdl::aero` calls (1e-12 rel.);
+//! - the external block's Jacobian against central differences of its values (1e-6 rel.);
+//! - its Hessian of `wᵀg` against central second differences of `wᵀg` (1e-4 rel.);
+//! - the whole NLP's constraint Jacobian columns of the shape variables, with the synthetic
+//!   primitive variables `z` eliminated (`z = g(d)`), against central differences of the
+//!   NLP constraints with `z` re-solved at every perturbed design (1e-6 rel.);
+//! - a design that cannot be meshed gives NaN and an error naming the model line.
+
+use mdl::aero::{Planform, PolarFit, Spacing, Vlm, EXPLORER_CD_PAR};
+use mdl::ir::Model;
+use mdl::ocp::external::{static_output_values, StaticEvaluator};
+use mdl::ocp::structured::External;
+use mdl::ocp::transcribe::{transcribe, GridOverride};
+use mdl::solve::Nlp;
+use std::path::Path;
+
+fn load(path: &str) -> Model {
+    match mdl::semantic::load_file(Path::new(path)) {
+        Ok(l) => l.model,
+        Err(f) => panic!(
+            "{path}: {}",
+            mdl::diagnostics::render::render(&f.sources, &f.diagnostics, false)
+        ),
+    }
+}
+
+fn design_values(m: &Model) -> Vec<f64> {
+    m.designs.iter().map(|d| d.init).collect()
+}
+
+fn group(m: &Model, g: &str) -> Vec<f64> {
+    m.designs
+        .iter()
+        .filter(|d| d.group == g)
+        .map(|d| d.init)
+        .collect()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+/// Reference: the Explorer wing built directly with the aero API (planform → mesh → VLM).
+#[test]
+fn values_match_direct_aero_calls() {
+    let m = load("models/explorer/vehicle.mdl");
+    let s = &m.statics[0];
+    let ev = StaticEvaluator::new(&s.eval).expect("evaluator");
+    let g = ev.values_at_designs(&design_values(&m)).expect("values");
+    let pf = Planform::<f64>::explorer(group(&m, "chord"), group(&m, "shear")).expect("planform");
+    let vlm = Vlm::new(pf.mesh(20, 2, Spacing::SineTip).expect("mesh")).expect("vlm");
+    let s1 = vlm.analyse(2f64.to_radians()).expect("a1");
+    let s2 = vlm.analyse(6f64.to_radians()).expect("a2");
+    let direct = |label: &str| match label {
+        "aero.w.area" => vlm.area(),
+        "aero.a1.CL" => s1.cl,
+        "aero.a1.CDi" => s1.cdi,
+        "aero.a2.CL" => s2.cl,
+        "aero.a2.CDi" => s2.cdi,
+        other => panic!("unexpected primitive {other}"),
+    };
+    assert_eq!(s.eval.uses.len(), 5);
+    for (u, v) in s.eval.uses.iter().zip(&g) {
+        let r = direct(&u.label);
+        assert!(rel(*v, r) < 1e-12, "{}: {v} vs direct {r}", u.label);
+        // The synthetic variable starts at the value (consistent initial point).
+        assert!(rel(m.designs[u.design].init, r) < 1e-12, "{} init", u.label);
+    }
+    // Outputs (the polar fit as expressions) at the initial design.
+    let fit = PolarFit::from_vlm(&vlm, 2f64.to_radians(), 6f64.to_radians(), EXPLORER_CD_PAR)
+        .expect("fit");
+    let outs = static_output_values(&m, &design_values(&m)).expect("outputs");
+    let get = |n: &str| outs.iter().find(|(k, _)| k == n).map(|x| x.1).expect(n);
+    assert!(rel(get("aero.CLa"), fit.cl_alpha) < 1e-12);
+    assert!(rel(get("aero.CL0"), fit.cl0) < 1e-12);
+    assert!(rel(get("aero.k"), fit.k) < 1e-12);
+    assert!(rel(get("aero.CD0"), fit.cd0_vlm + fit.cd_par) < 1e-12);
+    assert!(rel(get("aero.S"), vlm.area()) < 1e-12);
+    // Spec: baseline S about 15.74 m².
+    assert!(
+        (get("aero.S") - 15.74).abs() < 0.01,
+        "S = {}",
+        get("aero.S")
+    );
+}
+
+fn evaluator_and_x(path: &str) -> (StaticEvaluator, Vec<f64>) {
+    let m = load(path);
+    let ev = StaticEvaluator::new(&m.statics[0].eval).expect("evaluator");
+    let x: Vec<f64> = ev.inputs().iter().map(|&i| m.designs[i].init).collect();
+    (ev, x)
+}
+
+/// Central differences of the values, h = 1e-6: truncation ~1e-12, rounding ~1e-10.
+#[test]
+fn external_jacobian_matches_central_differences() {
+    let (mut ev, x) = evaluator_and_x("models/explorer/wing_drag_min.mdl");
+    let (n, no) = (ev.n_in(), ev.n_out());
+    assert_eq!(
+        n, 14,
+        "chord 5 + free and fixed shear 5 + twist 5 minus nothing fixed here"
+    );
+    let (mut y, mut jac) = (vec![0.0; no], vec![0.0; no * n]);
+    ev.jacobian(&x, &mut y, &mut jac);
+    let h = 1e-6;
+    for k in 0..n {
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        xp[k] += h;
+        xm[k] -= h;
+        let (mut yp, mut ym) = (vec![0.0; no], vec![0.0; no]);
+        ev.values(&xp, &mut yp);
+        ev.values(&xm, &mut ym);
+        for o in 0..no {
+            let fd = (yp[o] - ym[o]) / (2.0 * h);
+            let scale = (0..n).map(|i| jac[o * n + i].abs()).fold(1e-12, f64::max);
+            assert!(
+                (jac[o * n + k] - fd).abs() <= 1e-6 * scale,
+                "output {o} input {k}: {} vs fd {fd}",
+                jac[o * n + k]
+            );
+        }
+    }
+}
+
+/// Reference: central second differences of the values of `wᵀg`, h = 1e-4 (truncation
+/// ~1e-8, rounding ~1e-8 relative); tolerance 1e-4 of the largest entry.
+#[test]
+fn external_hessian_matches_second_differences() {
+    let (mut ev, x) = evaluator_and_x("models/explorer/vehicle.mdl");
+    let (n, no) = (ev.n_in(), ev.n_out());
+    let w: Vec<f64> = (0..no)
+        .map(|o| 1.0 + 0.37 * o as f64 * if o % 2 == 0 { 1.0 } else { -1.0 })
+        .collect();
+    let mut h = vec![0.0; n * (n + 1) / 2];
+    let t = std::time::Instant::now();
+    ev.hessian(&x, &w, &mut h);
+    eprintln!(
+        "hessian of {no} outputs over {n} inputs: {:.1} ms",
+        t.elapsed().as_secs_f64() * 1e3
+    );
+    let f = |ev: &mut StaticEvaluator, x: &[f64]| {
+        let mut y = vec![0.0; no];
+        ev.values(x, &mut y);
+        y.iter().zip(&w).map(|(a, b)| a * b).sum::<f64>()
+    };
+    let hs = 1e-4;
+    let hmax = h.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    assert!(hmax > 0.0);
+    for i in 0..n {
+        for j in 0..=i {
+            let mut p = |di: f64, dj: f64| {
+                let mut xx = x.clone();
+                xx[i] += di;
+                xx[j] += dj;
+                f(&mut ev, &xx)
+            };
+            let fd = (p(hs, hs) - p(hs, -hs) - p(-hs, hs) + p(-hs, -hs)) / (4.0 * hs * hs);
+            let a = h[i * (i + 1) / 2 + j];
+            assert!(
+                (a - fd).abs() <= 1e-4 * hmax,
+                "H[{i}][{j}] = {a} vs fd {fd} (max {hmax})"
+            );
+        }
+    }
+}
+
+/// The chain rule through `z`: total derivative of every non-`z` row with respect to each
+/// shape variable, `∂c/∂d + ∂c/∂z · dz/dd` with `dz/dd` read off the `z` rows, against
+/// central differences (h = 1e-5 scaled) of the constraints with `z = g(d)` re-solved.
+#[test]
+fn nlp_jacobian_shape_columns_match_fd_with_z_eliminated() {
+    let m = load("models/explorer/vehicle.mdl");
+    let grid = GridOverride {
+        segments: Some(4),
+        ..GridOverride::default()
+    };
+    let mut tr = transcribe(&m, &grid).expect("transcribe");
+    let ev = StaticEvaluator::new(&m.statics[0].eval).expect("evaluator");
+    let red = tr.nlp.reduction.clone();
+    let nlp = &mut tr.nlp;
+    let (n, mrows) = (nlp.n(), nlp.m());
+    let x0 = nlp.asm.var_init.clone();
+    let free = |a: usize| red.free_index[a];
+    // Rows of z: label ends with "vlm/wing value".
+    let z_rows: Vec<usize> = (0..mrows)
+        .filter(|&r| nlp.constraint_name(r).ends_with("= vlm/wing value"))
+        .collect();
+    assert_eq!(z_rows.len(), 5);
+    let uses = &m.statics[0].eval.uses;
+    let z_cols: Vec<usize> = uses
+        .iter()
+        .map(|u| free(tr.design_vars[u.design]).expect("z free"))
+        .collect();
+    // Dense Jacobian.
+    let (ri, ci) = nlp.jacobian_structure();
+    let mut vals = vec![0.0; ri.len()];
+    nlp.jacobian_values(&x0, &mut vals);
+    let mut jac = vec![vec![0.0; n]; mrows];
+    for ((r, c), v) in ri.iter().zip(&ci).zip(&vals) {
+        jac[*r][*c] += v;
+    }
+    // The NLP variables with the physical design values: `z = g(d)` re-solved.
+    let with_z = |x: &[f64]| -> Vec<f64> {
+        let full = red.expand(x);
+        let d: Vec<f64> = m
+            .designs
+            .iter()
+            .zip(&tr.design_vars)
+            .map(|(dv, &j)| full[j] * dv.reference)
+            .collect();
+        let g = ev.values_at_designs(&d).expect("g");
+        let mut x = x.to_vec();
+        for ((u, &c), gv) in uses.iter().zip(&z_cols).zip(g) {
+            x[c] = gv / m.designs[u.design].reference;
+        }
+        x
+    };
+    // x0 is consistent: re-solving z changes nothing.
+    let x0z = with_z(&x0);
+    for &c in &z_cols {
+        assert!((x0z[c] - x0[c]).abs() < 1e-12);
+    }
+    let shape: Vec<usize> = m
+        .designs
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.group == "chord" || d.group == "shear")
+        .filter_map(|(i, _)| free(tr.design_vars[i]))
+        .collect();
+    assert_eq!(shape.len(), 9, "5 chord + 4 free shear points");
+    let h = 1e-5;
+    let mut checked = 0;
+    for &j in &shape {
+        // dz_c/dx_j from the z rows: x_z − g/ref = 0 → dx_z/dx_j = −∂row/∂x_j.
+        let dz: Vec<f64> = z_rows.iter().map(|&r| -jac[r][j]).collect();
+        let (mut xp, mut xm) = (x0.clone(), x0.clone());
+        xp[j] += h;
+        xm[j] -= h;
+        let (xp, xm) = (with_z(&xp), with_z(&xm));
+        let (mut cp, mut cm) = (vec![0.0; mrows], vec![0.0; mrows]);
+        nlp.constraints(&xp, &mut cp);
+        nlp.constraints(&xm, &mut cm);
+        let total: Vec<f64> = (0..mrows)
+            .map(|r| {
+                jac[r][j]
+                    + z_cols
+                        .iter()
+                        .zip(&dz)
+                        .map(|(&c, d)| jac[r][c] * d)
+                        .sum::<f64>()
+            })
+            .collect();
+        let scale = total.iter().fold(1e-12f64, |a, b| a.max(b.abs()));
+        for r in (0..mrows).filter(|r| !z_rows.contains(r)) {
+            let fd = (cp[r] - cm[r]) / (2.0 * h);
+            assert!(
+                (total[r] - fd).abs() <= 1e-6 * scale.max(total[r].abs()),
+                "row {} ({}), column {j}: {} vs fd {fd}",
+                r,
+                nlp.constraint_name(r),
+                total[r]
+            );
+            if total[r].abs() > 1e-8 * scale {
+                checked += 1;
+            }
+        }
+    }
+    // The trajectory rows really depend on the shape (through CLa, CL0, k, CD0, S).
+    assert!(checked > 100, "only {checked} non-zero shape derivatives");
+}
+
+/// A chord B-spline dipping below zero at an evaluation: NaN values, and the error names
+/// the wing's line in the model file.
+#[test]
+fn negative_chord_at_evaluation_names_the_line() {
+    let (mut ev, mut x) = evaluator_and_x("models/explorer/vehicle.mdl");
+    let text = std::fs::read_to_string("models/lib/wing.mdl").expect("wing.mdl");
+    let line = text
+        .lines()
+        .position(|l| l.contains("wing w {"))
+        .expect("wing line")
+        + 1;
+    // inputs are sorted design indices: chord[0..5] first.
+    x[2] = -0.8;
+    let mut y = vec![0.0; ev.n_out()];
+    ev.values(&x, &mut y);
+    assert!(y.iter().all(|v| v.is_nan()));
+    let e = ev.last_error().expect("an error");
+    assert!(e.contains(&format!("wing.mdl:{line}")), "{e}");
+    assert!(e.contains("chord"), "{e}");
+}

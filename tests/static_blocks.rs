@@ -98,8 +98,8 @@ fn external_jacobian_matches_central_differences() {
     let (mut ev, x) = evaluator_and_x("models/explorer/wing_drag_min.mdl");
     let (n, no) = (ev.n_in(), ev.n_out());
     assert_eq!(
-        n, 14,
-        "chord 5 + free and fixed shear 5 + twist 5 minus nothing fixed here"
+        n, 15,
+        "chord 5 + shear 5 (the fixed root point included) + twist 5"
     );
     let (mut y, mut jac) = (vec![0.0; no], vec![0.0; no * n]);
     ev.jacobian(&x, &mut y, &mut jac);
@@ -135,9 +135,23 @@ fn external_hessian_matches_second_differences() {
     let mut h = vec![0.0; n * (n + 1) / 2];
     let t = std::time::Instant::now();
     ev.hessian(&x, &w, &mut h);
+    let t_h = t.elapsed().as_secs_f64();
+    // Timings (reported, not asserted): a fresh point, so nothing is cached.
+    let (mut y, mut jac) = (vec![0.0; no], vec![0.0; no * n]);
+    let mut xj = x.clone();
+    xj[0] += 1e-3;
+    let t = std::time::Instant::now();
+    ev.jacobian(&xj, &mut y, &mut jac);
+    let t_j = t.elapsed().as_secs_f64();
+    xj[0] += 1e-3;
+    let t = std::time::Instant::now();
+    ev.values(&xj, &mut y);
+    let t_v = t.elapsed().as_secs_f64();
     eprintln!(
-        "hessian of {no} outputs over {n} inputs: {:.1} ms",
-        t.elapsed().as_secs_f64() * 1e3
+        "static block, {no} outputs over {n} inputs: values {:.2} ms, Jacobian {:.2} ms, Hessian {:.1} ms",
+        t_v * 1e3,
+        t_j * 1e3,
+        t_h * 1e3
     );
     let f = |ev: &mut StaticEvaluator, x: &[f64]| {
         let mut y = vec![0.0; no];

@@ -396,7 +396,10 @@ impl<'a> Checker<'a> {
                 }
                 ast::StaticEntry::Constraint(c) => {
                     match self.lower_constraint(&mut ctx, &c.constraint, Where::Path) {
-                        Some(k) => self.model.constraints.push(k),
+                        Some(mut k) => {
+                            k.label = format!("{block}: {}", k.label);
+                            self.model.constraints.push(k)
+                        }
                         None => ok = false,
                     }
                 }

@@ -22,6 +22,7 @@
 //! | E302 | bad table data (CSV ragged rows, unknown column, bad cell, too few points, lengths) |
 //! | E303 | table axis not strictly increasing |
 //! | E304 | unknown interpolation method, or one that does not fit the table's arity |
+//! | E305 | results of an earlier solve unreadable, or without the phase/series named |
 //! | E401 | phase without `time` |
 //! | E402 | bad `time` (no duration, negative duration) |
 //! | E403 | state without `der` equation |
@@ -42,11 +43,12 @@
 //! | E506 | bad instance arguments (missing parameter) |
 //! | E507 | bad connection: an unbound port left unconnected, or a connection that does not join exactly one vertex to one unbound port |
 //! | E508 | graph assembly: a self loop, an edge between two externals, a non-constant initial value, a zero capacitance on a dynamic vertex |
-//! | E601 | a static block's outputs are not available (static evaluation is not implemented) |
+//! | E601 | unknown output or field of a static block or of one of its objects |
+//! | E602 | bad static object (wing fields, splines, knots, mesh, `vlm`, `polar_fit`) |
+//! | E603 | a static block cannot be evaluated at the initial design (e.g. a negative chord) |
 //! | W501 | vertex no edge touches |
-//! | E305 | results of an earlier solve unreadable, or without the phase/series named |
-//! | W502 | graph checked but not assembled (no longer emitted: every graph without errors is lowered) |
-//! | W601 | static block checked but not evaluated |
+//! | W502 | (no longer emitted: every graph without errors is lowered) |
+//! | W601 | (no longer emitted: static blocks are evaluated) |
 
 pub const UNKNOWN_NAME: &str = "E101";
 pub const DUPLICATE: &str = "E102";
@@ -90,6 +92,8 @@ pub const INSTANCE_ARGS: &str = "E506";
 pub const BAD_CONNECTION: &str = "E507";
 pub const GRAPH_ASSEMBLY: &str = "E508";
 pub const STATIC_UNAVAILABLE: &str = "E601";
+pub const STATIC_BAD_OBJECT: &str = "E602";
+pub const STATIC_EVAL: &str = "E603";
 pub const UNTOUCHED_VERTEX: &str = "W501";
 pub const GRAPH_NOT_ASSEMBLED: &str = "W502";
 pub const STATIC_NOT_EVALUATED: &str = "W601";

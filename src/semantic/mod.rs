@@ -23,6 +23,8 @@ mod phase_vars;
 mod results;
 mod scope;
 mod sequence;
+mod static_block;
+mod static_wing;
 mod suggest;
 mod tables;
 mod unit_expr;
@@ -171,11 +173,11 @@ impl<'a> Checker<'a> {
                     ast::Item::Objective(o) => self.lower_objective(o, &scope),
                     ast::Item::Link(l) => self.lower_link(l, &scope),
                     ast::Item::Constraint(c) => self.lower_model_constraint(c, &scope),
-                    ast::Item::Static(s) => self.lower_static(s, &scope),
                     _ => {}
                 }
             }
         }
+        self.lower_all_statics();
         if phases.iter().all(Option::is_some) {
             self.model.phases = phases.into_iter().flatten().collect();
             for p in 0..self.model.phases.len() {
@@ -257,6 +259,7 @@ impl<'a> Checker<'a> {
             }
             ast::Item::Static(s) => {
                 self.statics.push(s.name.name.clone());
+                self.declare_static(s, scope);
                 (&s.name, Sym::Static)
             }
             ast::Item::Component(c) => {

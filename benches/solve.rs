@@ -4,13 +4,18 @@
 //! wall time and time per iteration against the number of NLP variables.
 //!
 //! `cargo bench --bench solve` prints a table after criterion's own output.
+//! For experiments (`cargo bench --bench solve -- nomatch` skips criterion):
+//! - `SOLVE_BENCH_CASES=B2` runs only the table rows whose name contains it;
+//! - `SOLVE_BENCH_REPS=1` sets the best-of count (default 3);
+//! - `SOLVE_BENCH_SQP="line_search=merit,qp_tol=1e-8"` overrides SQP
+//!   settings (see `sqp_override`).
 
 use criterion::{criterion_group, Criterion};
 use mdl::api::Interpreter;
 use mdl::driver::{solve_model, SolveOptions};
 use mdl::ir::TranscriptionKind;
 use mdl::ocp::transcribe::GridOverride;
-use mdl::solve::PrintLevel;
+use mdl::solve::{LineSearch, PrintLevel, SqpSettings};
 use std::time::Duration;
 
 fn options(kind: TranscriptionKind, segments: usize, order: usize) -> SolveOptions {
@@ -23,7 +28,52 @@ fn options(kind: TranscriptionKind, segments: usize, order: usize) -> SolveOptio
         ..SolveOptions::default()
     };
     o.settings.print_level = PrintLevel::Silent;
+    if let Ok(spec) = std::env::var("SOLVE_BENCH_SQP") {
+        sqp_override(&mut o.settings, &spec);
+    }
     o
+}
+
+/// Applies `name=value,...` to the SQP settings (experiments only; panics
+/// on a typo so that a misspelt run is not mistaken for a measurement).
+fn sqp_override(s: &mut SqpSettings, spec: &str) {
+    for item in spec.split(',').filter(|t| !t.trim().is_empty()) {
+        let (k, v) = item
+            .split_once('=')
+            .unwrap_or_else(|| panic!("SOLVE_BENCH_SQP: `{item}` is not name=value"));
+        let (k, v) = (k.trim(), v.trim());
+        let num = || -> f64 { v.parse().unwrap_or_else(|_| panic!("{k}: bad number {v}")) };
+        let flag = || -> bool { v.parse().unwrap_or_else(|_| panic!("{k}: bad bool {v}")) };
+        match k {
+            "line_search" => {
+                s.line_search = match v {
+                    "filter" => LineSearch::Filter,
+                    "merit" => LineSearch::Merit,
+                    _ => panic!("line_search: filter or merit"),
+                }
+            }
+            "full_multiplier_step" => s.full_multiplier_step = flag(),
+            "qp_tol" => s.qp_tol = num(),
+            "qp_tol_factor" => s.qp_tol_factor = num(),
+            "qp_tol_max" => s.qp_tol_max = num(),
+            "qp_equilibrate" => s.qp_equilibrate = flag(),
+            "qp_refine" => s.qp_refine = flag(),
+            "qp_max_iter" => s.qp_max_iter = num() as u32,
+            "nonmonotone_memory" => s.nonmonotone_memory = num() as usize,
+            "second_order_correction" => s.second_order_correction = flag(),
+            "convexify_augmented" => s.convexify_augmented = flag(),
+            "tol" => s.tol = num(),
+            "max_iter" => s.max_iter = num() as usize,
+            "print_level" => {
+                s.print_level = match num() as u32 {
+                    0 => PrintLevel::Silent,
+                    1 => PrintLevel::Summary,
+                    _ => PrintLevel::Iterations,
+                }
+            }
+            _ => panic!("SOLVE_BENCH_SQP: unknown setting {k}"),
+        }
+    }
 }
 
 fn load(path: &str) -> Interpreter {
@@ -64,10 +114,18 @@ fn report() {
         "other ms",
         "ms/iter"
     );
+    let only = std::env::var("SOLVE_BENCH_CASES").unwrap_or_default();
+    let reps: usize = std::env::var("SOLVE_BENCH_REPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(3);
     let run = |name: &str, m: &Interpreter, o: SolveOptions| {
-        // Best of 3 to damp the noise of a shared machine.
+        if !name.contains(only.as_str()) {
+            return;
+        }
+        // Best of `reps` to damp the noise of a shared machine.
         let mut best: Option<mdl::driver::SolutionFile> = None;
-        for _ in 0..3 {
+        for _ in 0..reps.max(1) {
             let out = solve_model(&m.model, &o).expect("solves");
             if best
                 .as_ref()

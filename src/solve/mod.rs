@@ -15,6 +15,7 @@
 
 mod bfgs;
 mod dense;
+mod filter;
 mod kkt;
 mod log;
 mod multipliers;
@@ -30,6 +31,6 @@ mod vecops;
 pub use dense::{DenseNlp, HessianFn, ScalarFn, VectorFn};
 pub use log::{header as log_header, IterationInfo};
 pub use nlp::Nlp;
-pub use settings::{HessianMode, PrintLevel, SettingsError, SqpSettings};
+pub use settings::{HessianMode, LineSearch, PrintLevel, SettingsError, SqpSettings};
 pub use solution::{Solution, SolveStats, Status};
 pub use sqp::{Sqp, WarmStart};

@@ -65,7 +65,7 @@ pub(crate) fn least_squares_multipliers(
         gl: &lo,
         gu: &hi,
     };
-    let mut qp = Qp::new(&pat, false, 50, 1e-8, false);
+    let mut qp = Qp::new(&pat, false, 50, 1e-8, false, true);
     qp.set_hessian(&[], 1.0);
     qp.set_gradient(g, 0.0);
     qp.set_jacobian(jac);

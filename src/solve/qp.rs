@@ -100,8 +100,16 @@ fn fixed(lo: f64, hi: f64) -> bool {
 
 impl Qp {
     /// Builds the patterns (no Clarabel call yet). `elastic` adds slacks.
-    /// `refine` enables Clarabel's iterative refinement of each KKT solve.
-    pub fn new(pat: &QpPattern, elastic: bool, max_iter: u32, tol: f64, refine: bool) -> Qp {
+    /// `refine` enables Clarabel's iterative refinement of each KKT solve,
+    /// `equilibrate` its Ruiz equilibration.
+    pub fn new(
+        pat: &QpPattern,
+        elastic: bool,
+        max_iter: u32,
+        tol: f64,
+        refine: bool,
+        equilibrate: bool,
+    ) -> Qp {
         let (n, m) = (pat.n, pat.m);
         // Rows: zero cone first, then nonnegative cone.
         let mut rows = Vec::new();
@@ -256,6 +264,7 @@ impl Qp {
             tol_feas: tol,
             tol_ktratio: tol.max(1e-10),
             iterative_refinement_enable: refine,
+            equilibrate_enable: equilibrate,
             ..DefaultSettings::default()
         };
         let mut q = vec![0.0; nv];
@@ -330,6 +339,23 @@ impl Qp {
                 Row::VarLo(i) => x[i] - self.xl[i],
                 Row::SlackNonneg => 0.0,
             };
+        }
+    }
+
+    /// Sets the feasibility and gap tolerance of the following solves.
+    pub fn set_tolerance(&mut self, tol: f64) {
+        if self.settings.tol_feas == tol {
+            return;
+        }
+        self.settings.tol_gap_abs = tol;
+        self.settings.tol_gap_rel = tol;
+        self.settings.tol_feas = tol;
+        self.settings.tol_ktratio = tol.max(1e-10);
+        if let Some(s) = self.solver.as_mut() {
+            if s.update_settings(self.settings.clone()).is_err() {
+                // Not an allowed update: rebuild on the next solve.
+                self.solver = None;
+            }
         }
     }
 

@@ -15,6 +15,17 @@ pub enum HessianMode {
     Bfgs,
 }
 
+/// How trial steps are accepted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineSearch {
+    /// Filter line search (Wächter & Biegler 2006) with second-order
+    /// correction; falls back to the ℓ1 merit search for a step it cannot
+    /// accept and for elastic steps.
+    Filter,
+    /// Backtracking on the (nonmonotone) ℓ1 exact-penalty merit function.
+    Merit,
+}
+
 /// How much the optimiser prints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum PrintLevel {
@@ -52,6 +63,11 @@ pub struct SqpSettings {
     pub hessian: HessianMode,
     /// What to print.
     pub print_level: PrintLevel,
+    /// Filter or ℓ1-merit line search.
+    pub line_search: LineSearch,
+    /// After an accepted step take the QP multipliers as they are
+    /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of `λ ← λ + α(λ̂ − λ)`.
+    pub full_multiplier_step: bool,
     /// Armijo constant η of the sufficient-decrease test.
     pub armijo: f64,
     /// Backtracking factor applied to the step length after a rejection.
@@ -130,6 +146,15 @@ pub struct SqpSettings {
     /// and changed neither the SQP iterates' convergence nor the answers
     /// (B1, B2 measured); the SQP itself corrects inexact steps.
     pub qp_refine: bool,
+    /// Clarabel's Ruiz equilibration of the QP data (computed on the first
+    /// QP and kept).
+    pub qp_equilibrate: bool,
+    /// QP tolerance relative to the SQP's progress: each QP is solved to
+    /// `max(qp_tol, min(qp_tol_max, qp_tol_factor · KKT error))`.
+    /// 0 = always `qp_tol`.
+    pub qp_tol_factor: f64,
+    /// Loosest adaptive QP tolerance.
+    pub qp_tol_max: f64,
 }
 
 impl Default for SqpSettings {
@@ -145,6 +170,8 @@ impl Default for SqpSettings {
             max_time: f64::INFINITY,
             hessian: HessianMode::Exact,
             print_level: PrintLevel::Silent,
+            line_search: LineSearch::Filter,
+            full_multiplier_step: false,
             armijo: 1e-4,
             backtrack: 0.5,
             min_step: 1e-12,
@@ -175,6 +202,9 @@ impl Default for SqpSettings {
             multiplier_init_max: 1e4,
             hessian_fallback_convexified: true,
             qp_refine: false,
+            qp_equilibrate: true,
+            qp_tol_factor: 0.0,
+            qp_tol_max: 1e-6,
         }
     }
 }
@@ -274,6 +304,14 @@ impl SqpSettings {
             });
         }
         open_unit("qp_tol", self.qp_tol)?;
+        open_unit("qp_tol_max", self.qp_tol_max)?;
+        if !(self.qp_tol_factor >= 0.0 && self.qp_tol_factor.is_finite()) {
+            return Err(SettingsError::Invalid {
+                name: "qp_tol_factor",
+                value: self.qp_tol_factor,
+                reason: "must be finite and >= 0",
+            });
+        }
         positive("multiplier_init_max", self.multiplier_init_max)?;
         positive("aug_init", self.aug_init)?;
         positive("active_tol", self.active_tol)?;

@@ -29,6 +29,7 @@
 //! are returned unscaled.
 
 use super::bfgs::Bfgs;
+use super::filter::{Filter, Verdict};
 use super::kkt::{kkt, Kkt, KktInput};
 use super::log::{header, IterationInfo};
 use super::multipliers::least_squares_multipliers;
@@ -36,7 +37,7 @@ use super::nlp::Nlp;
 use super::qp::{Qp, QpPattern, QpStatus};
 use super::regularise::{Augmentation, DeltaParams, Regulariser, RhoParams};
 use super::scaled::Scaled;
-use super::settings::{HessianMode, PrintLevel, SettingsError, SqpSettings};
+use super::settings::{HessianMode, LineSearch, PrintLevel, SettingsError, SqpSettings};
 use super::solution::{Solution, SolveStats, Status};
 use super::vecops::{
     all_finite, dot, grad_lagrangian, jac_times, l1_violation, norm_inf, predict_active, sym_quad,
@@ -333,7 +334,14 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         gl: &gl,
         gu: &gu,
     };
-    let mut qp = Qp::new(&pattern, false, s.qp_max_iter, s.qp_tol, s.qp_refine);
+    let mut qp = Qp::new(
+        &pattern,
+        false,
+        s.qp_max_iter,
+        s.qp_tol,
+        s.qp_refine,
+        s.qp_equilibrate,
+    );
     let mut eqp: Option<Qp> = None;
     let mut aug = if use_aug {
         let p_nnz = qp.p_upper().2.len();
@@ -419,6 +427,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     // (f, ℓ1 violation) of the last iterates, for the nonmonotone test.
     let mut history: Vec<(f64, f64)> = Vec::with_capacity(s.nonmonotone_memory);
     let viol_start = l1_violation(&c, &gl, &gu);
+    let mut filter = Filter::new(viol_start);
     let mut info = IterationInfo {
         iter: 0,
         objective: 0.0,
@@ -621,7 +630,14 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         qp.set_jacobian(&jac);
         qp.set_constant(&c, &x);
 
-        // --- Plain QP, or elastic QP when inconsistent.
+        // --- Plain QP, or elastic QP when inconsistent. The QP tolerance
+        // may follow the SQP's progress (inexact SQP far from a solution).
+        let qp_tol = if s.qp_tol_factor > 0.0 {
+            (s.qp_tol_factor * r.error).min(s.qp_tol_max).max(s.qp_tol)
+        } else {
+            s.qp_tol
+        };
+        qp.set_tolerance(qp_tol);
         let mut qp_iters = 0;
         if !elastic {
             match solve_qp(&mut qp, &mut p.stats) {
@@ -657,8 +673,17 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             // The elastic QP (rare, degenerate or inconsistent
             // linearisations) always refines its KKT solves: without it HS013
             // stalls at f = 0.9989 instead of 1.
-            let e =
-                eqp.get_or_insert_with(|| Qp::new(&pattern, true, s.qp_max_iter, s.qp_tol, true));
+            let e = eqp.get_or_insert_with(|| {
+                Qp::new(
+                    &pattern,
+                    true,
+                    s.qp_max_iter,
+                    s.qp_tol,
+                    true,
+                    s.qp_equilibrate,
+                )
+            });
+            e.set_tolerance(qp_tol);
             e.copy_hessian_from(&qp);
             e.set_jacobian(&jac);
             e.set_constant(&c, &x);
@@ -762,10 +787,18 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         // infeasibility far from the feasible set.
         let viol_cap = viol0.max(1e-4 * viol_start.max(1.0));
 
-        // --- Backtracking line search with second-order correction.
+        // --- Line search with second-order correction: the filter
+        // (plain QP steps), else the ℓ1 merit function; the merit search is
+        // also the filter's fallback when α falls below α_min (where IPOPT
+        // would enter its restoration phase).
+        let mut filter_mode = s.line_search == LineSearch::Filter && !used_elastic;
+        let filter_alpha_min = filter.alpha_min(gd, viol0).max(s.min_step);
+        // A direction with D ≈ 0 is a converged step: accept it.
+        let converged_dir = ddir > -1e-16 * phi0.abs().max(1.0);
         let mut alpha = 1.0;
         let mut trials = 0;
         let mut soc_used = false;
+        let mut verdict = Verdict::Reject;
         let mut f_trial;
         let accepted = loop {
             trials += 1;
@@ -776,16 +809,22 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             p.constraints(&x_trial, &mut c_trial);
             let viol_trial = l1_violation(&c_trial, &gl, &gu);
             let phi = f_trial + merit_mu * viol_trial;
-            // A direction with D ≈ 0 is a converged step: accept it.
-            if phi.is_finite()
-                && (phi <= phi0 + s.armijo * alpha * ddir
+            let ok = if !phi.is_finite() {
+                false
+            } else if converged_dir {
+                true
+            } else if filter_mode {
+                verdict = filter.test(viol0, f, viol_trial, f_trial, alpha, gd, s.armijo);
+                verdict != Verdict::Reject
+            } else {
+                phi <= phi0 + s.armijo * alpha * ddir
                     || (viol_trial <= viol_cap && phi <= phi_ref + s.armijo * alpha * ddir)
-                    || ddir > -1e-16 * phi0.abs().max(1.0))
-            {
+            };
+            if ok {
                 break true;
             }
             // SOC only where the Maratos effect shows: the full step made the
-            // constraint violation worse (N&W §18.3).
+            // constraint violation worse (N&W §18.3; W&B 2006 §2.4).
             if alpha == 1.0 && s.second_order_correction && phi.is_finite() && viol_trial > viol0 {
                 for j in 0..m {
                     clin[j] = c_trial[j] - jd[j];
@@ -809,9 +848,15 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     let phis = fs + merit_mu * viol_s;
                     x_trial = xs;
                     c_trial = cs;
-                    let ok = phis <= phi0 + s.armijo * ddir
-                        || (viol_s <= viol_cap && phis <= phi_ref + s.armijo * ddir);
-                    if phis.is_finite() && ok {
+                    let ok = phis.is_finite()
+                        && if filter_mode {
+                            verdict = filter.test(viol0, f, viol_s, fs, 1.0, gd, s.armijo);
+                            verdict != Verdict::Reject
+                        } else {
+                            phis <= phi0 + s.armijo * ddir
+                                || (viol_s <= viol_cap && phis <= phi_ref + s.armijo * ddir)
+                        };
+                    if ok {
                         f_trial = fs;
                         soc_used = true;
                         p.stats.n_soc_accepted += 1;
@@ -820,6 +865,13 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 }
             }
             alpha *= s.backtrack;
+            if filter_mode && alpha < filter_alpha_min {
+                // The filter cannot accept a step along d: fall back to the
+                // merit function for this iteration.
+                filter_mode = false;
+                alpha = 1.0;
+                continue;
+            }
             if alpha < s.min_step {
                 break false;
             }
@@ -839,9 +891,26 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             return finish(&mut p, status, iter, &x, &c, f, &lam, &zl, &zu, r);
         }
         bfgs_restarted = false;
+        if s.line_search == LineSearch::Filter {
+            if !filter_mode {
+                // Merit (fallback or elastic) step: remember the point left,
+                // and start afresh if the new one is dominated (IPOPT resets
+                // its filter after restoration in the same spirit).
+                filter.augment(viol0, f);
+                if !filter.acceptable(l1_violation(&c_trial, &gl, &gu), f_trial) {
+                    filter.clear();
+                }
+            } else if verdict == Verdict::HType {
+                filter.augment(viol0, f);
+            }
+        }
 
         // --- Accept the step.
-        let alpha_mult = if soc_used { 1.0 } else { alpha };
+        let alpha_mult = if soc_used || s.full_multiplier_step {
+            1.0
+        } else {
+            alpha
+        };
         x_old.copy_from_slice(&x);
         g_old.copy_from_slice(&g);
         jac_old.copy_from_slice(&jac);

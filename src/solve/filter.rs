@@ -52,12 +52,13 @@ pub(crate) struct Filter {
 
 impl Filter {
     /// A filter for a solve starting with violation `theta0`:
-    /// θ_max = 1e4·max(1, θ₀), θ_min = 1e-4·max(1, θ₀) (W&B §3.1).
-    pub fn new(theta0: f64) -> Filter {
+    /// θ_max = `theta_max_factor`·max(1, θ₀) (W&B §3.1: factor 1e4),
+    /// θ_min = 1e-4·max(1, θ₀).
+    pub fn new(theta0: f64, theta_max_factor: f64) -> Filter {
         let t = theta0.max(1.0);
         Filter {
             entries: Vec::new(),
-            theta_max: 1e4 * t,
+            theta_max: theta_max_factor * t,
             theta_min: 1e-4 * t,
         }
     }
@@ -149,7 +150,7 @@ mod tests {
 
     #[test]
     fn dominated_points_are_rejected() {
-        let mut fl = Filter::new(1.0);
+        let mut fl = Filter::new(1.0, 1e4);
         fl.augment(1.0, 10.0);
         // Worse in both θ and f than the entry (1−1e-5, 10−1e-8).
         assert!(!fl.acceptable(1.0, 10.0));
@@ -160,7 +161,7 @@ mod tests {
 
     #[test]
     fn augment_drops_dominated_entries() {
-        let mut fl = Filter::new(1.0);
+        let mut fl = Filter::new(1.0, 1e4);
         fl.augment(1.0, 10.0);
         fl.augment(2.0, 12.0);
         assert_eq!(fl.len(), 2);
@@ -171,7 +172,7 @@ mod tests {
 
     #[test]
     fn f_type_needs_armijo_h_type_needs_progress() {
-        let fl = Filter::new(1.0);
+        let fl = Filter::new(1.0, 1e4);
         // θ = 0 ≤ θ_min and gd < 0: switching holds, Armijo decides.
         // f + ηαgd = 1 − 1e-4 · 1 · 1.
         assert_eq!(fl.test(0.0, 1.0, 0.0, 0.9, 1.0, -1.0, 1e-4), Verdict::FType);

@@ -319,6 +319,35 @@ impl Augmentation {
         })
     }
 
+    /// Adds `scale · (J_Aᵀ r + E_Bᵀ r_B)` to `out`: the gradient at `d = 0`
+    /// of `½‖r + J_A d‖² + ½‖r_B + E_B d‖²`, over the rows that
+    /// [`Augmentation::assemble`] includes. `r` (per constraint) and `r_B`
+    /// (per variable) are the residuals from the targets.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_linear_term(
+        &self,
+        jac_rows: &[usize],
+        jac_cols: &[usize],
+        jac: &[f64],
+        active_rows: &[bool],
+        r: &[f64],
+        active_bounds: &[bool],
+        r_bounds: &[f64],
+        scale: f64,
+        out: &mut [f64],
+    ) {
+        for (k, (&j, &i)) in jac_rows.iter().zip(jac_cols).enumerate() {
+            if active_rows[j] && self.row_start[j + 1] > self.row_start[j] {
+                out[i] += scale * jac[k] * r[j];
+            }
+        }
+        for (i, &act) in active_bounds.iter().enumerate() {
+            if act {
+                out[i] += scale * r_bounds[i];
+            }
+        }
+    }
+
     /// Assembles `J_Aᵀ J_A + E_Bᵀ E_B`; returns `false` if it is zero.
     pub fn assemble(&mut self, jac: &[f64], active_rows: &[bool], active_bounds: &[bool]) -> bool {
         self.values.iter_mut().for_each(|v| *v = 0.0);

@@ -65,6 +65,9 @@ pub struct SqpSettings {
     pub print_level: PrintLevel,
     /// Filter or ℓ1-merit line search.
     pub line_search: LineSearch,
+    /// The filter's upper bound on the constraint violation is
+    /// `filter_theta_max · max(1, θ₀)` (W&B 2006: 1e4).
+    pub filter_theta_max: f64,
     /// After an accepted step take the QP multipliers as they are
     /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of `λ ← λ + α(λ̂ − λ)`.
     pub full_multiplier_step: bool,
@@ -114,6 +117,10 @@ pub struct SqpSettings {
     /// Convexify with the augmented-Lagrangian term `ρ J_AᵀJ_A` over the
     /// predicted active set before falling back to a shift `δI`.
     pub convexify_augmented: bool,
+    /// Use `½ρ‖c_A − t_A + J_A d‖²` (targets `t` the active sides) rather
+    /// than `½ρ‖J_A d‖²`, so that the QP multipliers are not shifted by
+    /// `ρ (c_A − t_A)`.
+    pub aug_linear_term: bool,
     /// First trial ρ of the augmented-Lagrangian convexification.
     pub aug_init: f64,
     /// Largest ρ before falling back to `δI`.
@@ -171,7 +178,8 @@ impl Default for SqpSettings {
             hessian: HessianMode::Exact,
             print_level: PrintLevel::Silent,
             line_search: LineSearch::Filter,
-            full_multiplier_step: false,
+            filter_theta_max: 1e4,
+            full_multiplier_step: true,
             armijo: 1e-4,
             backtrack: 0.5,
             min_step: 1e-12,
@@ -191,6 +199,7 @@ impl Default for SqpSettings {
             delta_max: 1e40,
             delta_growth: 8.0,
             convexify_augmented: true,
+            aug_linear_term: true,
             aug_init: 1.0,
             aug_max: 1e6,
             aug_growth: 10.0,
@@ -262,6 +271,7 @@ impl SqpSettings {
         open_unit("min_step", self.min_step)?;
         open_unit("penalty_rho", self.penalty_rho)?;
         positive("penalty_init", self.penalty_init)?;
+        positive("filter_theta_max", self.filter_theta_max)?;
         positive("elastic_penalty", self.elastic_penalty)?;
         positive("elastic_lambda_max", self.elastic_lambda_max)?;
         if !(self.elastic_penalty_max >= self.elastic_penalty) {

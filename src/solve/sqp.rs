@@ -427,7 +427,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     // (f, ℓ1 violation) of the last iterates, for the nonmonotone test.
     let mut history: Vec<(f64, f64)> = Vec::with_capacity(s.nonmonotone_memory);
     let viol_start = l1_violation(&c, &gl, &gu);
-    let mut filter = Filter::new(viol_start);
+    let mut filter = Filter::new(viol_start, s.filter_theta_max);
     let mut info = IterationInfo {
         iter: 0,
         objective: 0.0,
@@ -610,12 +610,35 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                         )
                     }
                 }
-                // No change to the linear term is needed: on the linearised
-                // active constraints ½ρ‖J_A d‖² is constant, and d = 0 stays
-                // a fixed point exactly at KKT points of the NLP.
+                // The term is ½ρ‖c_A − t_A + J_A d‖² (t: the targeted
+                // side) and its bound analogue: zero with zero gradient on
+                // the linearised active set, so the QP multipliers are those
+                // of the unaugmented QP. (With ½ρ‖J_A d‖² alone they carry
+                // −ρ J_A d = ρ (c_A − t_A), which near a solution with
+                // ρ ≈ 1e5 left a dual-infeasibility floor of 3e-8 on B2
+                // Radau 60×3.) d = 0 stays a fixed point at KKT points.
                 if rho_aug > 0.0 {
                     if let Some(a) = aug.as_ref() {
                         qp.add_scaled(&a.values, rho_aug);
+                        if s.aug_linear_term {
+                            for j in 0..m {
+                                target[j] = c[j] - target[j];
+                            }
+                            for i in 0..n {
+                                bound_target[i] = x[i] - bound_target[i];
+                            }
+                            a.add_linear_term(
+                                &jr,
+                                &jc,
+                                &jac,
+                                &active_rows,
+                                &target,
+                                &active_bounds,
+                                &bound_target,
+                                rho_aug,
+                                &mut gq,
+                            );
+                        }
                     }
                 }
                 qp.add_diagonal(delta);

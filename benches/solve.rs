@@ -55,6 +55,7 @@ fn sqp_override(s: &mut SqpSettings, spec: &str) {
             "full_multiplier_step" => s.full_multiplier_step = flag(),
             "filter_theta_max" => s.filter_theta_max = num(),
             "aug_linear_term" => s.aug_linear_term = flag(),
+            "aug_linear_inequalities" => s.aug_linear_inequalities = flag(),
             "qp_tol" => s.qp_tol = num(),
             "qp_tol_factor" => s.qp_tol_factor = num(),
             "qp_tol_max" => s.qp_tol_max = num(),

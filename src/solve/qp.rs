@@ -92,6 +92,8 @@ pub(crate) struct Qp {
     pub iterations: usize,
     /// `true` when the last solve had to build the Clarabel problem.
     pub rebuilt: bool,
+    /// Clarabel's status of the last solve, for messages.
+    pub last_status: String,
 }
 
 fn fixed(lo: f64, hi: f64) -> bool {
@@ -295,6 +297,7 @@ impl Qp {
             z_upper: vec![0.0; n],
             iterations: 0,
             rebuilt: false,
+            last_status: String::new(),
         }
     }
 
@@ -387,7 +390,10 @@ impl Qp {
                 self.settings.clone(),
             ) {
                 Ok(s) => self.solver = Some(s),
-                Err(_) => return QpStatus::Failed,
+                Err(e) => {
+                    self.last_status = format!("setup error: {e:?}");
+                    return QpStatus::Failed;
+                }
             }
             self.rebuilt = true;
         }
@@ -397,6 +403,7 @@ impl Qp {
         solver.solve();
         let sol = &solver.solution;
         self.iterations = sol.iterations as usize;
+        self.last_status = format!("{:?}", sol.status);
         let status = match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => QpStatus::Solved,
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {

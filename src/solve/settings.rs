@@ -121,6 +121,9 @@ pub struct SqpSettings {
     /// than `½ρ‖J_A d‖²`, so that the QP multipliers are not shifted by
     /// `ρ (c_A − t_A)`.
     pub aug_linear_term: bool,
+    /// Include inequalities and bounds in that linear term (else equalities
+    /// only).
+    pub aug_linear_inequalities: bool,
     /// First trial ρ of the augmented-Lagrangian convexification.
     pub aug_init: f64,
     /// Largest ρ before falling back to `δI`.
@@ -200,6 +203,7 @@ impl Default for SqpSettings {
             delta_growth: 8.0,
             convexify_augmented: true,
             aug_linear_term: true,
+            aug_linear_inequalities: false,
             aug_init: 1.0,
             aug_max: 1e6,
             aug_growth: 10.0,

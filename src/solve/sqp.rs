@@ -621,11 +621,18 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     if let Some(a) = aug.as_ref() {
                         qp.add_scaled(&a.values, rho_aug);
                         if s.aug_linear_term {
+                            // Inequalities and bounds only on request:
+                            // a predicted-active row that the QP leaves
+                            // inactive would make d = 0 a fixed point away
+                            // from KKT points (B1 Radau 40×3 stalled at
+                            // inf_du 3e-6).
+                            let all = s.aug_linear_inequalities;
                             for j in 0..m {
-                                target[j] = c[j] - target[j];
+                                let eq = gl[j] == gu[j];
+                                target[j] = if eq || all { c[j] - target[j] } else { 0.0 };
                             }
                             for i in 0..n {
-                                bound_target[i] = x[i] - bound_target[i];
+                                bound_target[i] = if all { x[i] - bound_target[i] } else { 0.0 };
                             }
                             a.add_linear_term(
                                 &jr,
@@ -667,24 +674,13 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 // Huge multipliers mean nearly inconsistent linearised
                 // constraints: treat as inconsistent (as SNOPT does).
                 QpStatus::Solved if norm_inf(&qp.lambda) <= s.elastic_lambda_max => {}
-                QpStatus::Solved | QpStatus::Infeasible => {
+                // A failed plain QP (Clarabel stalls on nearly degenerate
+                // data) gets the elastic QP, which always has a strictly
+                // feasible start and refines its KKT solves.
+                QpStatus::Solved | QpStatus::Infeasible | QpStatus::Failed => {
                     elastic = true;
                     mu_saved = mu;
                     rho = rho.max(10.0 * norm_inf(&lam)).min(s.elastic_penalty_max);
-                }
-                QpStatus::Failed => {
-                    return finish(
-                        &mut p,
-                        Status::NumericalError,
-                        iter,
-                        &x,
-                        &c,
-                        f,
-                        &lam,
-                        &zl,
-                        &zu,
-                        r,
-                    )
                 }
             }
             qp_iters += qp.iterations;
@@ -715,7 +711,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 let st = solve_qp(e, &mut p.stats);
                 qp_iters += e.iterations;
                 if st != QpStatus::Solved {
-                    return finish(
+                    let mut sol = finish(
                         &mut p,
                         Status::NumericalError,
                         iter,
@@ -727,6 +723,11 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                         &zu,
                         r,
                     );
+                    sol.message = Some(format!(
+                        "the QP subproblem failed (Clarabel: {})",
+                        e.last_status
+                    ));
+                    return sol;
                 }
                 if e.max_slack() <= s.constr_viol_tol {
                     // Linearisation consistent again: back to the plain QP.

@@ -57,8 +57,6 @@ fn sqp_override(s: &mut SqpSettings, spec: &str) {
             "aug_linear_term" => s.aug_linear_term = flag(),
             "aug_linear_inequalities" => s.aug_linear_inequalities = flag(),
             "qp_tol" => s.qp_tol = num(),
-            "qp_tol_factor" => s.qp_tol_factor = num(),
-            "qp_tol_max" => s.qp_tol_max = num(),
             "qp_equilibrate" => s.qp_equilibrate = flag(),
             "qp_refine" => s.qp_refine = flag(),
             "qp_max_iter" => s.qp_max_iter = num() as u32,

@@ -51,7 +51,11 @@ fn maratos_example_both_line_searches() {
             "{ls:?}: λ = {}",
             sol.lambda[0]
         );
-        assert!(sol.iterations <= 20, "{ls:?}: {} iterations", sol.iterations);
+        assert!(
+            sol.iterations <= 20,
+            "{ls:?}: {} iterations",
+            sol.iterations
+        );
     }
 }
 

@@ -2,9 +2,10 @@
 //!
 //! - [`Nlp`]: the problem interface (IPOPT `TNLP` style, fixed patterns);
 //!   [`DenseNlp`] builds one from closures for small problems.
-//! - [`Sqp`]: line-search SQP with an ℓ1 merit function, second-order
-//!   correction, elastic mode, exact (regularised) or BFGS Hessians and
-//!   IPOPT-style scaling and termination (Nocedal & Wright ch. 18).
+//! - [`Sqp`]: line-search SQP with a filter (Wächter & Biegler 2006) or an
+//!   ℓ1 merit function, second-order correction, elastic mode, exact
+//!   (regularised) or BFGS Hessians and IPOPT-style scaling and termination
+//!   (Nocedal & Wright ch. 18).
 //! - [`Solution`], [`Status`], [`SolveStats`]: outcomes are statuses.
 //!
 //! This module knows nothing about the modelling language.

@@ -345,23 +345,6 @@ impl Qp {
         }
     }
 
-    /// Sets the feasibility and gap tolerance of the following solves.
-    pub fn set_tolerance(&mut self, tol: f64) {
-        if self.settings.tol_feas == tol {
-            return;
-        }
-        self.settings.tol_gap_abs = tol;
-        self.settings.tol_gap_rel = tol;
-        self.settings.tol_feas = tol;
-        self.settings.tol_ktratio = tol.max(1e-10);
-        if let Some(s) = self.solver.as_mut() {
-            if s.update_settings(self.settings.clone()).is_err() {
-                // Not an allowed update: rebuild on the next solve.
-                self.solver = None;
-            }
-        }
-    }
-
     /// Drops the Clarabel problem so that the next solve rebuilds it (new
     /// equilibration from the current data).
     pub fn reset(&mut self) {

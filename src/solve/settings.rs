@@ -63,13 +63,18 @@ pub struct SqpSettings {
     pub hessian: HessianMode,
     /// What to print.
     pub print_level: PrintLevel,
-    /// Filter or ℓ1-merit line search.
+    /// Filter or ℓ1-merit line search. Filter (with the two settings
+    /// below) measured on B2 Radau 15×3: 96 → 17 iterations; merit alone
+    /// with them: see the bench (`SOLVE_BENCH_SQP=line_search=merit`).
     pub line_search: LineSearch,
     /// The filter's upper bound on the constraint violation is
     /// `filter_theta_max · max(1, θ₀)` (W&B 2006: 1e4).
     pub filter_theta_max: f64,
     /// After an accepted step take the QP multipliers as they are
-    /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of `λ ← λ + α(λ̂ − λ)`.
+    /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of `λ ← λ + α(λ̂ − λ)`:
+    /// short steps no longer leave the Hessian with stale multipliers
+    /// (B2 Radau 15×3 with the filter: 43 → 30 iterations; B1 Radau 20×3
+    /// to 160×3 do not converge in 200 iterations without it).
     pub full_multiplier_step: bool,
     /// Armijo constant η of the sufficient-decrease test.
     pub armijo: f64,
@@ -78,7 +83,8 @@ pub struct SqpSettings {
     /// Smallest step length before the line search is declared failed.
     pub min_step: f64,
     /// Number of past merit values the Armijo test may compare against
-    /// (nonmonotone line search, Grippo et al. 1986); 0 = monotone.
+    /// (nonmonotone line search, Grippo et al. 1986); 0 = monotone. Used by
+    /// the merit line search (also the filter's fallback).
     /// Default 8 (was 4): B2 min time to climb 118 → 96 iterations, B2
     /// Gauss–Lobatto 85 → 74; 0 does not converge on B2.
     pub nonmonotone_memory: usize,
@@ -119,10 +125,14 @@ pub struct SqpSettings {
     pub convexify_augmented: bool,
     /// Use `½ρ‖c_A − t_A + J_A d‖²` (targets `t` the active sides) rather
     /// than `½ρ‖J_A d‖²`, so that the QP multipliers are not shifted by
-    /// `ρ (c_A − t_A)`.
+    /// `ρ (c_A − t_A)`. B2 Radau 15×3: 30 → 17 iterations, Gauss–Lobatto
+    /// 12×3 75 → 27, Radau 60×3 61 (acceptable level) → 23 (Solved); B1
+    /// Radau 40×3 to 160×3 take more (17–25 → 28–54).
     pub aug_linear_term: bool,
     /// Include inequalities and bounds in that linear term (else equalities
-    /// only).
+    /// only). Off: a predicted-active inequality that the QP leaves inactive
+    /// makes `d = 0` a fixed point away from KKT points (B1 Radau 40×3
+    /// stalled at inf_du 3e-6).
     pub aug_linear_inequalities: bool,
     /// First trial ρ of the augmented-Lagrangian convexification.
     pub aug_init: f64,
@@ -157,14 +167,8 @@ pub struct SqpSettings {
     /// (B1, B2 measured); the SQP itself corrects inexact steps.
     pub qp_refine: bool,
     /// Clarabel's Ruiz equilibration of the QP data (computed on the first
-    /// QP and kept).
+    /// QP and kept). Off was no faster on B2 and stalled Radau 60×3.
     pub qp_equilibrate: bool,
-    /// QP tolerance relative to the SQP's progress: each QP is solved to
-    /// `max(qp_tol, min(qp_tol_max, qp_tol_factor · KKT error))`.
-    /// 0 = always `qp_tol`.
-    pub qp_tol_factor: f64,
-    /// Loosest adaptive QP tolerance.
-    pub qp_tol_max: f64,
 }
 
 impl Default for SqpSettings {
@@ -216,8 +220,6 @@ impl Default for SqpSettings {
             hessian_fallback_convexified: true,
             qp_refine: false,
             qp_equilibrate: true,
-            qp_tol_factor: 0.0,
-            qp_tol_max: 1e-6,
         }
     }
 }
@@ -318,14 +320,6 @@ impl SqpSettings {
             });
         }
         open_unit("qp_tol", self.qp_tol)?;
-        open_unit("qp_tol_max", self.qp_tol_max)?;
-        if !(self.qp_tol_factor >= 0.0 && self.qp_tol_factor.is_finite()) {
-            return Err(SettingsError::Invalid {
-                name: "qp_tol_factor",
-                value: self.qp_tol_factor,
-                reason: "must be finite and >= 0",
-            });
-        }
         positive("multiplier_init_max", self.multiplier_init_max)?;
         positive("aug_init", self.aug_init)?;
         positive("active_tol", self.active_tol)?;

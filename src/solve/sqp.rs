@@ -1,28 +1,37 @@
-//! Line-search SQP with an ℓ1 exact-penalty merit function (Nocedal &
-//! Wright, *Numerical Optimization*, 2nd ed., ch. 18, Algorithm 18.3):
+//! Line-search SQP (Nocedal & Wright, *Numerical Optimization*, 2nd ed.,
+//! ch. 18) with a filter line search (Wächter & Biegler 2006) or an ℓ1
+//! exact-penalty merit function (N&W Algorithm 18.3):
 //!
 //! 0. Multipliers start from their least-squares estimate (IPOPT's rule, see
 //!    [`super::multipliers`]), so the first QP already has the constraint
 //!    curvature.
 //! 1. QP subproblem at `x_k` (see [`super::qp`]): exact Hessian convexified
-//!    on its fixed pattern (augmented Lagrangian, else the problem's own
-//!    structure-preserving convexification, else `H + δI`; see
-//!    [`super::regularise`]), or dense damped BFGS (see [`super::bfgs`]).
-//! 2. If the linearised constraints are inconsistent (QP primal infeasible)
-//!    the *elastic* QP is solved instead: violations are allowed through
-//!    slacks penalised by `ρ` and the merit penalty is `ρ`. Once the elastic
-//!    slacks vanish the method returns to the plain QP. When an elastic step
-//!    is stationary but the violation is not zero, `ρ` grows; at
-//!    `elastic_penalty_max` the problem is declared `Infeasible`
+//!    on its fixed pattern (augmented Lagrangian `½ρ‖c_E + J_E d‖²` on the
+//!    equalities, `½ρ‖J_A d‖²` on predicted-active inequalities and bounds,
+//!    else the problem's own structure-preserving convexification, else
+//!    `H + δI`; see [`super::regularise`]), or dense damped BFGS (see
+//!    [`super::bfgs`]).
+//! 2. If the linearised constraints are inconsistent (QP primal infeasible,
+//!    or the QP failed) the *elastic* QP is solved instead: violations are
+//!    allowed through slacks penalised by `ρ` and the merit penalty is `ρ`.
+//!    Once the elastic slacks vanish the method returns to the plain QP.
+//!    When an elastic step is stationary but the violation is not zero, `ρ`
+//!    grows; at `elastic_penalty_max` the problem is declared `Infeasible`
 //!    (SNOPT-style elastic mode: Gill, Murray & Saunders 2005).
 //! 3. Penalty update (N&W eq. 18.36): `μ ≥ (gᵀd + ½dᵀHd) / ((1−ρ)‖c‖₁)`,
 //!    which makes `d` a descent direction of `φ(x; μ) = f + μ‖viol(c)‖₁`.
-//! 4. Backtracking on the Armijo condition
-//!    `φ(x + αd) ≤ φ(x) + η α D(φ; d)`, `D = gᵀd − μ(‖viol(c)‖₁ −
-//!    ‖viol(c + Jd)‖₁)` (N&W eq. 18.29). When the full step is rejected a
-//!    second-order correction is tried (N&W §18.3, Maratos effect): the same
-//!    QP with the constraint constant shifted to `c(x+d) − Jd`.
-//! 5. Multipliers: `λ ← λ + α(λ̂ − λ)` with the QP multipliers `λ̂`.
+//! 4. Line search, with a second-order correction when the full step is
+//!    rejected and increased the violation (N&W §18.3, Maratos effect: the
+//!    same QP with the constraint constant shifted to `c(x+d) − Jd`):
+//!    - filter (default, see [`super::filter`]): `(θ, f)` with `θ` the ℓ1
+//!      violation must be acceptable to the filter and improve θ or f
+//!      (h-type), or satisfy Armijo on `f` when the switching condition
+//!      holds (f-type). Below W&B's `α_min` (where IPOPT restores
+//!      feasibility) and for elastic steps it falls back to the merit search;
+//!    - merit: backtracking on `φ(x + αd) ≤ φ_ref + η α D(φ; d)`,
+//!      `D = gᵀd − μ(‖viol(c)‖₁ − ‖viol(c + Jd)‖₁)` (N&W eq. 18.29), `φ_ref`
+//!      the nonmonotone reference (Grippo, Lampariello & Lucidi 1986).
+//! 5. Multipliers: the QP's `λ̂` (default), or `λ ← λ + α(λ̂ − λ)`.
 //! 6. Termination on IPOPT-scaled KKT residuals (see [`super::kkt`]).
 //!
 //! All of it works on the scaled problem (see [`super::scaled`]); results
@@ -660,14 +669,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         qp.set_jacobian(&jac);
         qp.set_constant(&c, &x);
 
-        // --- Plain QP, or elastic QP when inconsistent. The QP tolerance
-        // may follow the SQP's progress (inexact SQP far from a solution).
-        let qp_tol = if s.qp_tol_factor > 0.0 {
-            (s.qp_tol_factor * r.error).min(s.qp_tol_max).max(s.qp_tol)
-        } else {
-            s.qp_tol
-        };
-        qp.set_tolerance(qp_tol);
+        // --- Plain QP, or elastic QP when inconsistent.
         let mut qp_iters = 0;
         if !elastic {
             match solve_qp(&mut qp, &mut p.stats) {
@@ -702,7 +704,6 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     s.qp_equilibrate,
                 )
             });
-            e.set_tolerance(qp_tol);
             e.copy_hessian_from(&qp);
             e.set_jacobian(&jac);
             e.set_constant(&c, &x);

@@ -12,7 +12,11 @@
 
 // Index loops over parallel arrays read like the formulas; `!(a >= b)` is
 // deliberate in `validate()` so that NaN settings are rejected.
-#![allow(clippy::needless_range_loop, clippy::nonminimal_bool)]
+#![allow(
+    clippy::needless_range_loop,
+    clippy::nonminimal_bool,
+    clippy::neg_cmp_op_on_partial_ord
+)]
 
 mod bfgs;
 mod dense;

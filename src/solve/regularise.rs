@@ -113,7 +113,7 @@ impl Regulariser {
                 }
             }
         }
-        if diag.iter().any(|&d| d == usize::MAX) {
+        if diag.contains(&usize::MAX) {
             return None;
         }
         Some(Regulariser {

@@ -66,12 +66,17 @@ pub struct WarmStart {
     pub z_upper: Option<Vec<f64>>,
 }
 
+/// Receives the log lines.
+type LogSink = Box<dyn FnMut(&str)>;
+/// Receives every iteration's data.
+type IterationCallback = Box<dyn FnMut(&IterationInfo)>;
+
 /// The SQP optimiser. Holds only settings and the log sink, so one `Sqp` can
 /// solve many problems.
 pub struct Sqp {
     settings: SqpSettings,
-    log: Option<Box<dyn FnMut(&str)>>,
-    iter_callback: Option<Box<dyn FnMut(&IterationInfo)>>,
+    log: Option<LogSink>,
+    iter_callback: Option<IterationCallback>,
 }
 
 impl std::fmt::Debug for Sqp {

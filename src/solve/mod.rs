@@ -2,19 +2,25 @@
 //!
 //! - [`Nlp`]: the problem interface (IPOPT `TNLP` style, fixed patterns);
 //!   [`DenseNlp`] builds one from closures for small problems.
-//! - [`Sqp`]: line-search SQP with an ℓ1 merit function, second-order
-//!   correction, elastic mode, exact (regularised) or BFGS Hessians and
-//!   IPOPT-style scaling and termination (Nocedal & Wright ch. 18).
+//! - [`Sqp`]: line-search SQP with a filter (Wächter & Biegler 2006) or an
+//!   ℓ1 merit function, second-order correction, elastic mode, exact
+//!   (regularised) or BFGS Hessians and IPOPT-style scaling and termination
+//!   (Nocedal & Wright ch. 18).
 //! - [`Solution`], [`Status`], [`SolveStats`]: outcomes are statuses.
 //!
 //! This module knows nothing about the modelling language.
 
 // Index loops over parallel arrays read like the formulas; `!(a >= b)` is
 // deliberate in `validate()` so that NaN settings are rejected.
-#![allow(clippy::needless_range_loop, clippy::nonminimal_bool)]
+#![allow(
+    clippy::needless_range_loop,
+    clippy::nonminimal_bool,
+    clippy::neg_cmp_op_on_partial_ord
+)]
 
 mod bfgs;
 mod dense;
+mod filter;
 mod kkt;
 mod log;
 mod multipliers;
@@ -30,6 +36,6 @@ mod vecops;
 pub use dense::{DenseNlp, HessianFn, ScalarFn, VectorFn};
 pub use log::{header as log_header, IterationInfo};
 pub use nlp::Nlp;
-pub use settings::{HessianMode, PrintLevel, SettingsError, SqpSettings};
+pub use settings::{HessianMode, LineSearch, PrintLevel, SettingsError, SqpSettings};
 pub use solution::{Solution, SolveStats, Status};
 pub use sqp::{Sqp, WarmStart};

@@ -92,6 +92,8 @@ pub(crate) struct Qp {
     pub iterations: usize,
     /// `true` when the last solve had to build the Clarabel problem.
     pub rebuilt: bool,
+    /// Clarabel's status of the last solve, for messages.
+    pub last_status: String,
 }
 
 fn fixed(lo: f64, hi: f64) -> bool {
@@ -100,8 +102,16 @@ fn fixed(lo: f64, hi: f64) -> bool {
 
 impl Qp {
     /// Builds the patterns (no Clarabel call yet). `elastic` adds slacks.
-    /// `refine` enables Clarabel's iterative refinement of each KKT solve.
-    pub fn new(pat: &QpPattern, elastic: bool, max_iter: u32, tol: f64, refine: bool) -> Qp {
+    /// `refine` enables Clarabel's iterative refinement of each KKT solve,
+    /// `equilibrate` its Ruiz equilibration.
+    pub fn new(
+        pat: &QpPattern,
+        elastic: bool,
+        max_iter: u32,
+        tol: f64,
+        refine: bool,
+        equilibrate: bool,
+    ) -> Qp {
         let (n, m) = (pat.n, pat.m);
         // Rows: zero cone first, then nonnegative cone.
         let mut rows = Vec::new();
@@ -256,6 +266,7 @@ impl Qp {
             tol_feas: tol,
             tol_ktratio: tol.max(1e-10),
             iterative_refinement_enable: refine,
+            equilibrate_enable: equilibrate,
             ..DefaultSettings::default()
         };
         let mut q = vec![0.0; nv];
@@ -286,6 +297,7 @@ impl Qp {
             z_upper: vec![0.0; n],
             iterations: 0,
             rebuilt: false,
+            last_status: String::new(),
         }
     }
 
@@ -361,7 +373,10 @@ impl Qp {
                 self.settings.clone(),
             ) {
                 Ok(s) => self.solver = Some(s),
-                Err(_) => return QpStatus::Failed,
+                Err(e) => {
+                    self.last_status = format!("setup error: {e:?}");
+                    return QpStatus::Failed;
+                }
             }
             self.rebuilt = true;
         }
@@ -371,6 +386,7 @@ impl Qp {
         solver.solve();
         let sol = &solver.solution;
         self.iterations = sol.iterations as usize;
+        self.last_status = format!("{:?}", sol.status);
         let status = match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => QpStatus::Solved,
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {

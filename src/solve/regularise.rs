@@ -113,7 +113,7 @@ impl Regulariser {
                 }
             }
         }
-        if diag.iter().any(|&d| d == usize::MAX) {
+        if diag.contains(&usize::MAX) {
             return None;
         }
         Some(Regulariser {
@@ -317,6 +317,35 @@ impl Augmentation {
             diag_pos,
             values: vec![0.0; p_nnz],
         })
+    }
+
+    /// Adds `scale · (J_Aᵀ r + E_Bᵀ r_B)` to `out`: the gradient at `d = 0`
+    /// of `½‖r + J_A d‖² + ½‖r_B + E_B d‖²`, over the rows that
+    /// [`Augmentation::assemble`] includes. `r` (per constraint) and `r_B`
+    /// (per variable) are the residuals from the targets.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_linear_term(
+        &self,
+        jac_rows: &[usize],
+        jac_cols: &[usize],
+        jac: &[f64],
+        active_rows: &[bool],
+        r: &[f64],
+        active_bounds: &[bool],
+        r_bounds: &[f64],
+        scale: f64,
+        out: &mut [f64],
+    ) {
+        for (k, (&j, &i)) in jac_rows.iter().zip(jac_cols).enumerate() {
+            if active_rows[j] && self.row_start[j + 1] > self.row_start[j] {
+                out[i] += scale * jac[k] * r[j];
+            }
+        }
+        for (i, &act) in active_bounds.iter().enumerate() {
+            if act {
+                out[i] += scale * r_bounds[i];
+            }
+        }
     }
 
     /// Assembles `J_Aᵀ J_A + E_Bᵀ E_B`; returns `false` if it is zero.

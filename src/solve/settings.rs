@@ -15,6 +15,17 @@ pub enum HessianMode {
     Bfgs,
 }
 
+/// How trial steps are accepted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineSearch {
+    /// Filter line search (Wächter & Biegler 2006) with second-order
+    /// correction; falls back to the ℓ1 merit search for a step it cannot
+    /// accept and for elastic steps.
+    Filter,
+    /// Backtracking on the (nonmonotone) ℓ1 exact-penalty merit function.
+    Merit,
+}
+
 /// How much the optimiser prints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum PrintLevel {
@@ -52,6 +63,19 @@ pub struct SqpSettings {
     pub hessian: HessianMode,
     /// What to print.
     pub print_level: PrintLevel,
+    /// Filter or ℓ1-merit line search. Filter (with the two settings
+    /// below) measured on B2 Radau 15×3: 96 → 17 iterations; merit alone
+    /// with them: see the bench (`SOLVE_BENCH_SQP=line_search=merit`).
+    pub line_search: LineSearch,
+    /// The filter's upper bound on the constraint violation is
+    /// `filter_theta_max · max(1, θ₀)` (W&B 2006: 1e4).
+    pub filter_theta_max: f64,
+    /// After an accepted step take the QP multipliers as they are
+    /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of `λ ← λ + α(λ̂ − λ)`:
+    /// short steps no longer leave the Hessian with stale multipliers
+    /// (B2 Radau 15×3 with the filter: 43 → 30 iterations; B1 Radau 20×3
+    /// to 160×3 do not converge in 200 iterations without it).
+    pub full_multiplier_step: bool,
     /// Armijo constant η of the sufficient-decrease test.
     pub armijo: f64,
     /// Backtracking factor applied to the step length after a rejection.
@@ -59,7 +83,8 @@ pub struct SqpSettings {
     /// Smallest step length before the line search is declared failed.
     pub min_step: f64,
     /// Number of past merit values the Armijo test may compare against
-    /// (nonmonotone line search, Grippo et al. 1986); 0 = monotone.
+    /// (nonmonotone line search, Grippo et al. 1986); 0 = monotone. Used by
+    /// the merit line search (also the filter's fallback).
     /// Default 8 (was 4): B2 min time to climb 118 → 96 iterations, B2
     /// Gauss–Lobatto 85 → 74; 0 does not converge on B2.
     pub nonmonotone_memory: usize,
@@ -98,6 +123,17 @@ pub struct SqpSettings {
     /// Convexify with the augmented-Lagrangian term `ρ J_AᵀJ_A` over the
     /// predicted active set before falling back to a shift `δI`.
     pub convexify_augmented: bool,
+    /// Use `½ρ‖c_A − t_A + J_A d‖²` (targets `t` the active sides) rather
+    /// than `½ρ‖J_A d‖²`, so that the QP multipliers are not shifted by
+    /// `ρ (c_A − t_A)`. B2 Radau 15×3: 30 → 17 iterations, Gauss–Lobatto
+    /// 12×3 75 → 27, Radau 60×3 61 (acceptable level) → 23 (Solved); B1
+    /// Radau 40×3 to 160×3 take more (17–25 → 28–54).
+    pub aug_linear_term: bool,
+    /// Include inequalities and bounds in that linear term (else equalities
+    /// only). Off: a predicted-active inequality that the QP leaves inactive
+    /// makes `d = 0` a fixed point away from KKT points (B1 Radau 40×3
+    /// stalled at inf_du 3e-6).
+    pub aug_linear_inequalities: bool,
     /// First trial ρ of the augmented-Lagrangian convexification.
     pub aug_init: f64,
     /// Largest ρ before falling back to `δI`.
@@ -130,6 +166,9 @@ pub struct SqpSettings {
     /// and changed neither the SQP iterates' convergence nor the answers
     /// (B1, B2 measured); the SQP itself corrects inexact steps.
     pub qp_refine: bool,
+    /// Clarabel's Ruiz equilibration of the QP data (computed on the first
+    /// QP and kept). Off was no faster on B2 and stalled Radau 60×3.
+    pub qp_equilibrate: bool,
 }
 
 impl Default for SqpSettings {
@@ -145,6 +184,9 @@ impl Default for SqpSettings {
             max_time: f64::INFINITY,
             hessian: HessianMode::Exact,
             print_level: PrintLevel::Silent,
+            line_search: LineSearch::Filter,
+            filter_theta_max: 1e4,
+            full_multiplier_step: true,
             armijo: 1e-4,
             backtrack: 0.5,
             min_step: 1e-12,
@@ -164,6 +206,8 @@ impl Default for SqpSettings {
             delta_max: 1e40,
             delta_growth: 8.0,
             convexify_augmented: true,
+            aug_linear_term: true,
+            aug_linear_inequalities: false,
             aug_init: 1.0,
             aug_max: 1e6,
             aug_growth: 10.0,
@@ -175,6 +219,7 @@ impl Default for SqpSettings {
             multiplier_init_max: 1e4,
             hessian_fallback_convexified: true,
             qp_refine: false,
+            qp_equilibrate: true,
         }
     }
 }
@@ -232,6 +277,7 @@ impl SqpSettings {
         open_unit("min_step", self.min_step)?;
         open_unit("penalty_rho", self.penalty_rho)?;
         positive("penalty_init", self.penalty_init)?;
+        positive("filter_theta_max", self.filter_theta_max)?;
         positive("elastic_penalty", self.elastic_penalty)?;
         positive("elastic_lambda_max", self.elastic_lambda_max)?;
         if !(self.elastic_penalty_max >= self.elastic_penalty) {

@@ -1,34 +1,44 @@
-//! Line-search SQP with an ℓ1 exact-penalty merit function (Nocedal &
-//! Wright, *Numerical Optimization*, 2nd ed., ch. 18, Algorithm 18.3):
+//! Line-search SQP (Nocedal & Wright, *Numerical Optimization*, 2nd ed.,
+//! ch. 18) with a filter line search (Wächter & Biegler 2006) or an ℓ1
+//! exact-penalty merit function (N&W Algorithm 18.3):
 //!
 //! 0. Multipliers start from their least-squares estimate (IPOPT's rule, see
 //!    [`super::multipliers`]), so the first QP already has the constraint
 //!    curvature.
 //! 1. QP subproblem at `x_k` (see [`super::qp`]): exact Hessian convexified
-//!    on its fixed pattern (augmented Lagrangian, else the problem's own
-//!    structure-preserving convexification, else `H + δI`; see
-//!    [`super::regularise`]), or dense damped BFGS (see [`super::bfgs`]).
-//! 2. If the linearised constraints are inconsistent (QP primal infeasible)
-//!    the *elastic* QP is solved instead: violations are allowed through
-//!    slacks penalised by `ρ` and the merit penalty is `ρ`. Once the elastic
-//!    slacks vanish the method returns to the plain QP. When an elastic step
-//!    is stationary but the violation is not zero, `ρ` grows; at
-//!    `elastic_penalty_max` the problem is declared `Infeasible`
+//!    on its fixed pattern (augmented Lagrangian `½ρ‖c_E + J_E d‖²` on the
+//!    equalities, `½ρ‖J_A d‖²` on predicted-active inequalities and bounds,
+//!    else the problem's own structure-preserving convexification, else
+//!    `H + δI`; see [`super::regularise`]), or dense damped BFGS (see
+//!    [`super::bfgs`]).
+//! 2. If the linearised constraints are inconsistent (QP primal infeasible,
+//!    or the QP failed) the *elastic* QP is solved instead: violations are
+//!    allowed through slacks penalised by `ρ` and the merit penalty is `ρ`.
+//!    Once the elastic slacks vanish the method returns to the plain QP.
+//!    When an elastic step is stationary but the violation is not zero, `ρ`
+//!    grows; at `elastic_penalty_max` the problem is declared `Infeasible`
 //!    (SNOPT-style elastic mode: Gill, Murray & Saunders 2005).
 //! 3. Penalty update (N&W eq. 18.36): `μ ≥ (gᵀd + ½dᵀHd) / ((1−ρ)‖c‖₁)`,
 //!    which makes `d` a descent direction of `φ(x; μ) = f + μ‖viol(c)‖₁`.
-//! 4. Backtracking on the Armijo condition
-//!    `φ(x + αd) ≤ φ(x) + η α D(φ; d)`, `D = gᵀd − μ(‖viol(c)‖₁ −
-//!    ‖viol(c + Jd)‖₁)` (N&W eq. 18.29). When the full step is rejected a
-//!    second-order correction is tried (N&W §18.3, Maratos effect): the same
-//!    QP with the constraint constant shifted to `c(x+d) − Jd`.
-//! 5. Multipliers: `λ ← λ + α(λ̂ − λ)` with the QP multipliers `λ̂`.
+//! 4. Line search, with a second-order correction when the full step is
+//!    rejected and increased the violation (N&W §18.3, Maratos effect: the
+//!    same QP with the constraint constant shifted to `c(x+d) − Jd`):
+//!    - filter (default, see [`super::filter`]): `(θ, f)` with `θ` the ℓ1
+//!      violation must be acceptable to the filter and improve θ or f
+//!      (h-type), or satisfy Armijo on `f` when the switching condition
+//!      holds (f-type). Below W&B's `α_min` (where IPOPT restores
+//!      feasibility) and for elastic steps it falls back to the merit search;
+//!    - merit: backtracking on `φ(x + αd) ≤ φ_ref + η α D(φ; d)`,
+//!      `D = gᵀd − μ(‖viol(c)‖₁ − ‖viol(c + Jd)‖₁)` (N&W eq. 18.29), `φ_ref`
+//!      the nonmonotone reference (Grippo, Lampariello & Lucidi 1986).
+//! 5. Multipliers: the QP's `λ̂` (default), or `λ ← λ + α(λ̂ − λ)`.
 //! 6. Termination on IPOPT-scaled KKT residuals (see [`super::kkt`]).
 //!
 //! All of it works on the scaled problem (see [`super::scaled`]); results
 //! are returned unscaled.
 
 use super::bfgs::Bfgs;
+use super::filter::{Filter, Verdict};
 use super::kkt::{kkt, Kkt, KktInput};
 use super::log::{header, IterationInfo};
 use super::multipliers::least_squares_multipliers;
@@ -36,7 +46,7 @@ use super::nlp::Nlp;
 use super::qp::{Qp, QpPattern, QpStatus};
 use super::regularise::{Augmentation, DeltaParams, Regulariser, RhoParams};
 use super::scaled::Scaled;
-use super::settings::{HessianMode, PrintLevel, SettingsError, SqpSettings};
+use super::settings::{HessianMode, LineSearch, PrintLevel, SettingsError, SqpSettings};
 use super::solution::{Solution, SolveStats, Status};
 use super::vecops::{
     all_finite, dot, grad_lagrangian, jac_times, l1_violation, norm_inf, predict_active, sym_quad,
@@ -56,12 +66,17 @@ pub struct WarmStart {
     pub z_upper: Option<Vec<f64>>,
 }
 
+/// Receives the log lines.
+type LogSink = Box<dyn FnMut(&str)>;
+/// Receives every iteration's data.
+type IterationCallback = Box<dyn FnMut(&IterationInfo)>;
+
 /// The SQP optimiser. Holds only settings and the log sink, so one `Sqp` can
 /// solve many problems.
 pub struct Sqp {
     settings: SqpSettings,
-    log: Option<Box<dyn FnMut(&str)>>,
-    iter_callback: Option<Box<dyn FnMut(&IterationInfo)>>,
+    log: Option<LogSink>,
+    iter_callback: Option<IterationCallback>,
 }
 
 impl std::fmt::Debug for Sqp {
@@ -333,7 +348,14 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         gl: &gl,
         gu: &gu,
     };
-    let mut qp = Qp::new(&pattern, false, s.qp_max_iter, s.qp_tol, s.qp_refine);
+    let mut qp = Qp::new(
+        &pattern,
+        false,
+        s.qp_max_iter,
+        s.qp_tol,
+        s.qp_refine,
+        s.qp_equilibrate,
+    );
     let mut eqp: Option<Qp> = None;
     let mut aug = if use_aug {
         let p_nnz = qp.p_upper().2.len();
@@ -419,6 +441,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     // (f, ℓ1 violation) of the last iterates, for the nonmonotone test.
     let mut history: Vec<(f64, f64)> = Vec::with_capacity(s.nonmonotone_memory);
     let viol_start = l1_violation(&c, &gl, &gu);
+    let mut filter = Filter::new(viol_start, s.filter_theta_max);
     let mut info = IterationInfo {
         iter: 0,
         objective: 0.0,
@@ -601,12 +624,42 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                         )
                     }
                 }
-                // No change to the linear term is needed: on the linearised
-                // active constraints ½ρ‖J_A d‖² is constant, and d = 0 stays
-                // a fixed point exactly at KKT points of the NLP.
+                // The term is ½ρ‖c_A − t_A + J_A d‖² (t: the targeted
+                // side) and its bound analogue: zero with zero gradient on
+                // the linearised active set, so the QP multipliers are those
+                // of the unaugmented QP. (With ½ρ‖J_A d‖² alone they carry
+                // −ρ J_A d = ρ (c_A − t_A), which near a solution with
+                // ρ ≈ 1e5 left a dual-infeasibility floor of 3e-8 on B2
+                // Radau 60×3.) d = 0 stays a fixed point at KKT points.
                 if rho_aug > 0.0 {
                     if let Some(a) = aug.as_ref() {
                         qp.add_scaled(&a.values, rho_aug);
+                        if s.aug_linear_term {
+                            // Inequalities and bounds only on request:
+                            // a predicted-active row that the QP leaves
+                            // inactive would make d = 0 a fixed point away
+                            // from KKT points (B1 Radau 40×3 stalled at
+                            // inf_du 3e-6).
+                            let all = s.aug_linear_inequalities;
+                            for j in 0..m {
+                                let eq = gl[j] == gu[j];
+                                target[j] = if eq || all { c[j] - target[j] } else { 0.0 };
+                            }
+                            for i in 0..n {
+                                bound_target[i] = if all { x[i] - bound_target[i] } else { 0.0 };
+                            }
+                            a.add_linear_term(
+                                &jr,
+                                &jc,
+                                &jac,
+                                &active_rows,
+                                &target,
+                                &active_bounds,
+                                &bound_target,
+                                rho_aug,
+                                &mut gq,
+                            );
+                        }
                     }
                 }
                 qp.add_diagonal(delta);
@@ -628,24 +681,13 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 // Huge multipliers mean nearly inconsistent linearised
                 // constraints: treat as inconsistent (as SNOPT does).
                 QpStatus::Solved if norm_inf(&qp.lambda) <= s.elastic_lambda_max => {}
-                QpStatus::Solved | QpStatus::Infeasible => {
+                // A failed plain QP (Clarabel stalls on nearly degenerate
+                // data) gets the elastic QP, which always has a strictly
+                // feasible start and refines its KKT solves.
+                QpStatus::Solved | QpStatus::Infeasible | QpStatus::Failed => {
                     elastic = true;
                     mu_saved = mu;
                     rho = rho.max(10.0 * norm_inf(&lam)).min(s.elastic_penalty_max);
-                }
-                QpStatus::Failed => {
-                    return finish(
-                        &mut p,
-                        Status::NumericalError,
-                        iter,
-                        &x,
-                        &c,
-                        f,
-                        &lam,
-                        &zl,
-                        &zu,
-                        r,
-                    )
                 }
             }
             qp_iters += qp.iterations;
@@ -657,8 +699,16 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             // The elastic QP (rare, degenerate or inconsistent
             // linearisations) always refines its KKT solves: without it HS013
             // stalls at f = 0.9989 instead of 1.
-            let e =
-                eqp.get_or_insert_with(|| Qp::new(&pattern, true, s.qp_max_iter, s.qp_tol, true));
+            let e = eqp.get_or_insert_with(|| {
+                Qp::new(
+                    &pattern,
+                    true,
+                    s.qp_max_iter,
+                    s.qp_tol,
+                    true,
+                    s.qp_equilibrate,
+                )
+            });
             e.copy_hessian_from(&qp);
             e.set_jacobian(&jac);
             e.set_constant(&c, &x);
@@ -667,7 +717,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 let st = solve_qp(e, &mut p.stats);
                 qp_iters += e.iterations;
                 if st != QpStatus::Solved {
-                    return finish(
+                    let mut sol = finish(
                         &mut p,
                         Status::NumericalError,
                         iter,
@@ -679,6 +729,11 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                         &zu,
                         r,
                     );
+                    sol.message = Some(format!(
+                        "the QP subproblem failed (Clarabel: {})",
+                        e.last_status
+                    ));
+                    return sol;
                 }
                 if e.max_slack() <= s.constr_viol_tol {
                     // Linearisation consistent again: back to the plain QP.
@@ -762,10 +817,18 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         // infeasibility far from the feasible set.
         let viol_cap = viol0.max(1e-4 * viol_start.max(1.0));
 
-        // --- Backtracking line search with second-order correction.
+        // --- Line search with second-order correction: the filter
+        // (plain QP steps), else the ℓ1 merit function; the merit search is
+        // also the filter's fallback when α falls below α_min (where IPOPT
+        // would enter its restoration phase).
+        let mut filter_mode = s.line_search == LineSearch::Filter && !used_elastic;
+        let filter_alpha_min = filter.alpha_min(gd, viol0).max(s.min_step);
+        // A direction with D ≈ 0 is a converged step: accept it.
+        let converged_dir = ddir > -1e-16 * phi0.abs().max(1.0);
         let mut alpha = 1.0;
         let mut trials = 0;
         let mut soc_used = false;
+        let mut verdict = Verdict::Reject;
         let mut f_trial;
         let accepted = loop {
             trials += 1;
@@ -776,16 +839,22 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             p.constraints(&x_trial, &mut c_trial);
             let viol_trial = l1_violation(&c_trial, &gl, &gu);
             let phi = f_trial + merit_mu * viol_trial;
-            // A direction with D ≈ 0 is a converged step: accept it.
-            if phi.is_finite()
-                && (phi <= phi0 + s.armijo * alpha * ddir
+            let ok = if !phi.is_finite() {
+                false
+            } else if converged_dir {
+                true
+            } else if filter_mode {
+                verdict = filter.test(viol0, f, viol_trial, f_trial, alpha, gd, s.armijo);
+                verdict != Verdict::Reject
+            } else {
+                phi <= phi0 + s.armijo * alpha * ddir
                     || (viol_trial <= viol_cap && phi <= phi_ref + s.armijo * alpha * ddir)
-                    || ddir > -1e-16 * phi0.abs().max(1.0))
-            {
+            };
+            if ok {
                 break true;
             }
             // SOC only where the Maratos effect shows: the full step made the
-            // constraint violation worse (N&W §18.3).
+            // constraint violation worse (N&W §18.3; W&B 2006 §2.4).
             if alpha == 1.0 && s.second_order_correction && phi.is_finite() && viol_trial > viol0 {
                 for j in 0..m {
                     clin[j] = c_trial[j] - jd[j];
@@ -809,9 +878,15 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     let phis = fs + merit_mu * viol_s;
                     x_trial = xs;
                     c_trial = cs;
-                    let ok = phis <= phi0 + s.armijo * ddir
-                        || (viol_s <= viol_cap && phis <= phi_ref + s.armijo * ddir);
-                    if phis.is_finite() && ok {
+                    let ok = phis.is_finite()
+                        && if filter_mode {
+                            verdict = filter.test(viol0, f, viol_s, fs, 1.0, gd, s.armijo);
+                            verdict != Verdict::Reject
+                        } else {
+                            phis <= phi0 + s.armijo * ddir
+                                || (viol_s <= viol_cap && phis <= phi_ref + s.armijo * ddir)
+                        };
+                    if ok {
                         f_trial = fs;
                         soc_used = true;
                         p.stats.n_soc_accepted += 1;
@@ -820,6 +895,13 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 }
             }
             alpha *= s.backtrack;
+            if filter_mode && alpha < filter_alpha_min {
+                // The filter cannot accept a step along d: fall back to the
+                // merit function for this iteration.
+                filter_mode = false;
+                alpha = 1.0;
+                continue;
+            }
             if alpha < s.min_step {
                 break false;
             }
@@ -839,9 +921,26 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             return finish(&mut p, status, iter, &x, &c, f, &lam, &zl, &zu, r);
         }
         bfgs_restarted = false;
+        if s.line_search == LineSearch::Filter {
+            if !filter_mode {
+                // Merit (fallback or elastic) step: remember the point left,
+                // and start afresh if the new one is dominated (IPOPT resets
+                // its filter after restoration in the same spirit).
+                filter.augment(viol0, f);
+                if !filter.acceptable(l1_violation(&c_trial, &gl, &gu), f_trial) {
+                    filter.clear();
+                }
+            } else if verdict == Verdict::HType {
+                filter.augment(viol0, f);
+            }
+        }
 
         // --- Accept the step.
-        let alpha_mult = if soc_used { 1.0 } else { alpha };
+        let alpha_mult = if soc_used || s.full_multiplier_step {
+            1.0
+        } else {
+            alpha
+        };
         x_old.copy_from_slice(&x);
         g_old.copy_from_slice(&g);
         jac_old.copy_from_slice(&jac);

@@ -678,3 +678,38 @@ fn graph_command_lists_draws_and_checks_energy() {
     assert!(svg.contains("<svg") && svg.contains("batt.soc"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Graph members are usable outside their phase as `PHASE.inst.name`: an objective
+/// `minimize final(f.m1.T)` becomes a final-time boundary term on the state `m1.T` (the
+/// reference is the lowering's own index of that state), and a path constraint in the phase
+/// uses `m2.T` directly.
+#[test]
+fn graph_members_in_objective_and_constraints() {
+    let text = RC
+        .replace("minimize f.duration", "minimize final(f.m1.T)")
+        .replace(
+            "transcription radau",
+            "path m2.T <= 400 [K]\n    transcription radau",
+        );
+    let m = load_text(&text);
+    let i1 = state_index(&m, "m1.T");
+    let obj = m.objective.as_ref().expect("objective");
+    let mdl::ir::ObjectiveTerm::Boundary {
+        phase, at, expr, ..
+    } = &obj.terms[0]
+    else {
+        panic!("not a boundary term: {:?}", obj.terms[0]);
+    };
+    assert_eq!((*phase, *at), (0, mdl::ir::Where::Final));
+    assert_eq!(
+        m.exprs.get(*expr),
+        &mdl::ir::ExprNode::Var(VarRef::State(i1))
+    );
+    let c = &m.phases[0].constraints[0];
+    let i2 = state_index(&m, "m2.T");
+    assert_eq!(
+        m.exprs.get(c.expr),
+        &mdl::ir::ExprNode::Var(VarRef::State(i2))
+    );
+    assert_eq!(c.bounds.upper, 400.0);
+}

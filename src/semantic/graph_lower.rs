@@ -131,6 +131,50 @@ impl<'a> Checker<'a> {
         Some(None)
     }
 
+    /// `P.inst.name` (in the objective, links, or phase `P` itself): a graph member
+    /// of phase `P`, with the phase recorded as `P.x` records it. `None` when the
+    /// expression is not of that form.
+    pub(super) fn phase_graph_member(
+        &mut self,
+        ctx: &mut Ctx,
+        base: &ast::Expr,
+        field: &ast::Ident,
+        span: Span,
+    ) -> Option<Option<Typed>> {
+        let ast::ExprKind::Field {
+            base: pbase,
+            field: inst,
+        } = &base.kind
+        else {
+            return None;
+        };
+        let ast::ExprKind::Ident(pn) = &pbase.kind else {
+            return None;
+        };
+        if ctx.locals.iter().any(|(n, _)| *n == pn.name) {
+            return None;
+        }
+        let Some(super::scope::Sym::Phase(p)) = self.lookup(ctx, &pn.name).map(|s| s.sym) else {
+            return None;
+        };
+        if ctx.outside {
+            if ctx.used_phase.is_some_and(|q| q != p) {
+                return None;
+            }
+            ctx.used_phase = Some(p);
+            if ctx.at.is_none() && ctx.bare_phase_ref.is_none() {
+                ctx.bare_phase_ref = Some(span);
+            }
+        } else if ctx.scope.phase != Some(p) {
+            return None;
+        }
+        let inner = Ctx::in_scope(&Scope {
+            phase: Some(p),
+            module: None,
+        });
+        self.graph_member(&inner, &inst.name, &field.name, span)
+    }
+
     /// Appends the states, algebraic variables and outputs of phase `p`'s graphs.
     pub(super) fn append_graph_vars(
         &self,

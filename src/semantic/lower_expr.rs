@@ -541,6 +541,9 @@ impl<'a> Checker<'a> {
         span: Span,
     ) -> Option<Typed> {
         let ast::ExprKind::Ident(b) = &base.kind else {
+            if let Some(t) = self.phase_graph_member(ctx, base, field, span) {
+                return t;
+            }
             self.emit(
                 Diagnostic::error(
                     codes::WRONG_KIND,

@@ -356,7 +356,7 @@ const ALGEBRAICS: [&str; 7] = [
 /// The equations of explorer.md section 4, written out by hand: state rates (in the order of
 /// [`STATES`]) and residuals (W for the fluid and bus vertices, N for the thrust equation
 /// that fixes `eta`; order of [`ALGEBRAICS`]). `s` = states, `z` = algebraics, `inp` =
-/// (tau_gen, mdot_1, mdot_2, mdot_hx, h, v, T_req, A_1..A_4, A_hx, m_tank).
+/// (tau_gen, mdot_1, mdot_2, mdot_hx, h, v, T_req, A_gen, A_rect, A_inv, A_mot, A_hx, m_tank).
 fn hand(s: &[f64; 6], z: &[f64; 7], inp: &[f64; 13]) -> ([f64; 6], [f64; 7]) {
     let [t_gen, t_rect, t_inv, t_mot, t_tank, soc] = *s;
     let [f_gen, f_rect, f_inv, f_mot, f_hx, v_bus, eta] = *z;
@@ -405,17 +405,17 @@ fn hand(s: &[f64; 6], z: &[f64; 7], inp: &[f64; 13]) -> ([f64; 6], [f64; 7]) {
 
 fn explorer_inputs(m: &Model) -> [f64; 13] {
     let names = [
-        "cruise.tau_gen",
-        "cruise.mdot_1",
-        "cruise.mdot_2",
-        "cruise.mdot_hx",
-        "cruise.h",
-        "cruise.v",
-        "cruise.T_req",
-        "A_1",
-        "A_2",
-        "A_3",
-        "A_4",
+        "climb.tau_gen",
+        "climb.mdot_1",
+        "climb.mdot_2",
+        "climb.mdot_hx",
+        "climb.h",
+        "climb.v",
+        "climb.T_req",
+        "A_gen",
+        "A_rect",
+        "A_inv",
+        "A_mot",
         "A_hx",
         "m_tank",
     ];

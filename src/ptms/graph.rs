@@ -29,6 +29,30 @@ pub enum Domain {
 }
 
 impl Domain {
+    /// The scaling reference of a vertex of this domain (SI): the magnitude
+    /// the optimiser sees as 1. A state's collocation defects use the same
+    /// reference; an algebraic vertex's power balance is scaled by
+    /// [`Domain::BALANCE_REF`].
+    pub fn reference(self) -> f64 {
+        match self {
+            Domain::Temperature => 100.0,
+            Domain::Voltage => 100.0,
+            Domain::Current => 100.0,
+            Domain::AngularVelocity => 100.0,
+            Domain::Torque => 10.0,
+            Domain::Soc => 1.0,
+            Domain::Energy => 1e6,
+            Domain::Power => 1e4,
+            Domain::Pressure => 1e5,
+            Domain::MassFlow => 0.1,
+        }
+    }
+
+    /// Scale of a vertex power balance (W): the powers of an aircraft PTMS are
+    /// kilowatts to tens of kilowatts (coolant advection `mdot c_p theta`
+    /// terms reach 1e5 W, but they largely cancel).
+    pub const BALANCE_REF: f64 = 1e4;
+
     /// Every domain, in the order of the language reference.
     pub const ALL: [Domain; 10] = [
         Domain::Temperature,

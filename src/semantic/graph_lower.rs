@@ -636,6 +636,7 @@ impl<'a> Checker<'a> {
                 return;
             }
             let guess = Self::default_guess(initial, Bounds::FREE, bounds);
+            let reference = g.vertices[k].domain.reference();
             if let Some(rate) = asm.rate_of(id) {
                 def.states.push(ir::State {
                     name,
@@ -644,8 +645,8 @@ impl<'a> Checker<'a> {
                     initial,
                     final_: Bounds::FREE,
                     guess,
-                    reference: 1.0,
-                    defect_ref: 1.0,
+                    reference,
+                    defect_ref: reference,
                     rate,
                     span: built[ii].span,
                 });
@@ -655,9 +656,9 @@ impl<'a> Checker<'a> {
                     unit,
                     bounds,
                     guess,
-                    reference: 1.0,
+                    reference,
                     residual,
-                    residual_ref: 1.0,
+                    residual_ref: crate::ptms::Domain::BALANCE_REF,
                     span: built[ii].span,
                 });
             }

@@ -112,6 +112,12 @@ fn run(
             });
         }
     }
+    // Results of an earlier study that cannot be read are the cause of every
+    // error that follows from them (a phase without its duration, tables
+    // without points): report them alone.
+    if diags.iter().any(|d| d.code == codes::RESULTS) {
+        diags.retain(|d| d.code == codes::RESULTS || !d.is_error());
+    }
     sort_dedup(&mut diags);
     Err(Failed {
         sources,

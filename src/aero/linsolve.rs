@@ -175,8 +175,9 @@ impl<D: LinearSolveDual> DualLu<D> {
         })
     }
 
-    /// Solves `A₀ X = R` in place for all columns of `R`.
-    fn solve_real_in_place(&self, rhs: MatMut<'_, f64>) {
+    /// Solves `A₀ X = R` in place for all columns of `R` (one real factorisation, many
+    /// right-hand sides).
+    pub fn solve_real_in_place(&self, rhs: MatMut<'_, f64>) {
         let n = self.n;
         let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
         let mut buf = MemBuffer::new(solve::solve_in_place_scratch::<usize, f64>(
@@ -185,6 +186,25 @@ impl<D: LinearSolveDual> DualLu<D> {
             Par::Seq,
         ));
         solve::solve_in_place(
+            self.lu.as_ref(),
+            self.lu.as_ref(),
+            perm,
+            rhs,
+            Par::Seq,
+            MemStack::new(&mut buf),
+        );
+    }
+
+    /// Solves the transposed system `A₀ᵀ X = R` in place (adjoint solves).
+    pub fn solve_real_transpose_in_place(&self, rhs: MatMut<'_, f64>) {
+        let n = self.n;
+        let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
+        let mut buf = MemBuffer::new(solve::solve_transpose_in_place_scratch::<usize, f64>(
+            n,
+            rhs.ncols(),
+            Par::Seq,
+        ));
+        solve::solve_transpose_in_place(
             self.lu.as_ref(),
             self.lu.as_ref(),
             perm,

@@ -11,6 +11,9 @@
 //! This module knows nothing about the modelling language.
 
 pub mod error;
+pub mod fast_vlm;
+pub mod kernel_grad;
+pub mod lattice;
 pub mod linsolve;
 pub mod mesh;
 pub mod planform;
@@ -20,6 +23,8 @@ pub mod vlm;
 pub mod vortex;
 
 pub use error::AeroError;
+pub use fast_vlm::FastVlm;
+pub use lattice::Lattice;
 pub use linsolve::{solve_dual, DualLu, LinearSolveDual};
 pub use mesh::{Mesh, Sections, Spacing};
 pub use planform::{

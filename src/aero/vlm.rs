@@ -25,6 +25,7 @@
 use num_dual::DualNum;
 
 use super::error::AeroError;
+use super::lattice::Lattice;
 use super::linsolve::{DualLu, LinearSolveDual};
 use super::mesh::Mesh;
 use super::vortex::{
@@ -86,53 +87,17 @@ impl<D: LinearSolveDual + Copy> Vlm<D> {
     /// Builds the panels, the influence matrix `A_ip = v_p(x_i) · n_i` (unit horseshoe `p`
     /// and its mirror image at collocation point `i`) and its factorisation.
     pub fn new(mesh: Mesh<D>) -> Result<Self, AeroError> {
-        let (ns, nc) = (mesh.n_span(), mesh.n_chord());
-        let mut legs = Vec::with_capacity((ns + 1) * nc);
-        for j in 0..=ns {
-            for k in 0..nc {
-                legs.push(lerp(mesh.point(j, k), mesh.point(j, k + 1), 0.25));
-            }
-        }
-        let np = ns * nc;
-        let (mut a, mut b) = (Vec::with_capacity(np), Vec::with_capacity(np));
-        let (mut colloc, mut normal) = (Vec::with_capacity(np), Vec::with_capacity(np));
-        for j in 0..ns {
-            for k in 0..nc {
-                let (p00, p01) = (mesh.point(j, k), mesh.point(j, k + 1));
-                let (p10, p11) = (mesh.point(j + 1, k), mesh.point(j + 1, k + 1));
-                a.push(legs[j * nc + k]);
-                b.push(legs[(j + 1) * nc + k]);
-                colloc.push(scale(
-                    add(lerp(p00, p01, 0.75), lerp(p10, p11, 0.75)),
-                    D::from(0.5),
-                ));
-                // n = (inboard TE − outboard LE) × (outboard TE − inboard LE), normalised.
-                let n = cross(sub(p01, p10), sub(p11, p00));
-                let len = dot(n, n).sqrt();
-                if len.re() <= 0.0 || !len.re().is_finite() {
-                    return Err(AeroError::NonFinite {
-                        what: format!("the normal of panel (strip {j}, chordwise {k})"),
-                        value: len.re(),
-                    });
-                }
-                normal.push(scale(n, len.recip()));
-            }
-        }
-        let mut mat = Vec::with_capacity(np * np);
-        let mut q = vec![[D::zero(); 3]; legs.len()];
-        let mut qn = vec![D::zero(); legs.len()];
-        for i in 0..np {
-            let (x, n) = (colloc[i], normal[i]);
-            leg_pairs(x, &legs, &mut q);
-            for (qni, qi) in qn.iter_mut().zip(&q) {
-                *qni = dot(*qi, n);
-            }
-            for p in 0..np {
-                let bound = segment_normal(x, a[p], b[p], n)
-                    + segment_normal(x, mirror(b[p]), mirror(a[p]), n);
-                mat.push(bound + qn[p + nc] - qn[p]);
-            }
-        }
+        let nc = mesh.n_chord();
+        let Lattice {
+            legs,
+            colloc,
+            normal,
+            ..
+        } = Lattice::new(&mesh)?;
+        let np = colloc.len();
+        let a: Vec<V3<D>> = legs[..np].to_vec();
+        let b: Vec<V3<D>> = legs[nc..nc + np].to_vec();
+        let mat = influence_matrix(&legs, &colloc, &normal, nc);
         let lu = DualLu::new(mat, np)?;
         let area = mesh.area();
         Ok(Self {
@@ -175,89 +140,9 @@ impl<D: LinearSolveDual + Copy> Vlm<D> {
         let vinf = [ca, D::zero(), sa];
         let rhs: Vec<D> = self.normal.iter().map(|n| -dot(vinf, *n)).collect();
         let gamma = self.lu.solve(&rhs)?;
-        let s = self.area;
-        let lift_half = (0..gamma.len()).fold(D::zero(), |acc, p| {
-            acc + gamma[p] * (self.b[p][1] - self.a[p][1])
-        });
-        let cl = lift_half * 4.0 / s;
-        let cdi = self.trefftz_cdi(&gamma);
-        let ar = self.mesh.aspect_ratio();
-        let span_efficiency = cl * cl / (ar * cdi * std::f64::consts::PI);
-        let strips = self.strips(&gamma);
-        Ok(VlmSolution {
-            alpha,
-            circulation: gamma,
-            cl,
-            cdi,
-            span_efficiency,
-            strips,
-        })
-    }
-
-    fn strips(&self, gamma: &[D]) -> Vec<StripLoad<D>> {
-        let nc = self.mesh.n_chord();
-        (0..self.mesh.n_span())
-            .map(|j| {
-                let (y0, y1) = (self.mesh.y(j), self.mesh.y(j + 1));
-                let width = y1 - y0;
-                let (mut g, mut l) = (D::zero(), D::zero());
-                let range = j * nc..(j + 1) * nc;
-                for ((gp, a), b) in gamma[range.clone()]
-                    .iter()
-                    .zip(&self.a[range.clone()])
-                    .zip(&self.b[range])
-                {
-                    g += *gp;
-                    l += *gp * (b[1] - a[1]);
-                }
-                let cl_c = l * 2.0 / width;
-                let chord = (self.mesh.chord(j) + self.mesh.chord(j + 1)) * 0.5;
-                StripLoad {
-                    y: (y0 + y1) * 0.5,
-                    width,
-                    chord,
-                    circulation: g,
-                    cl_c,
-                    cl: cl_c / chord,
-                }
-            })
-            .collect()
-    }
-
-    /// Trefftz-plane induced drag from the trailing-vortex sheet, projected on the plane
-    /// z = 0 (no dihedral; the twist moves the legs by a fraction of a chord at most). Far
-    /// downstream the legs at station `j` are one 2-D line vortex of strength
-    /// `σ_j = G_{j−1} − G_j` (`G` the strip circulations, `G_{−1} = G_n = 0`), mirrored as
-    /// `−σ_j` at `−y_j`. With the normal-wash `w_i` at each strip's midpoint,
-    /// `D = −(ρ/2) Σ G_i w_i Δy_i` over both halves (Katz & Plotkin §8.3 and §12.3).
-    fn trefftz_cdi(&self, gamma: &[D]) -> D {
-        let nc = self.mesh.n_chord();
-        let ns = self.mesh.n_span();
-        let g: Vec<D> = (0..ns)
-            .map(|j| {
-                gamma[j * nc..(j + 1) * nc]
-                    .iter()
-                    .fold(D::zero(), |a, b| a + *b)
-            })
-            .collect();
-        let y: Vec<D> = (0..=ns).map(|j| self.mesh.y(j)).collect();
-        let sigma: Vec<D> = (0..=ns)
-            .map(|j| {
-                let inboard = if j > 0 { g[j - 1] } else { D::zero() };
-                let outboard = if j < ns { g[j] } else { D::zero() };
-                inboard - outboard
-            })
-            .collect();
-        let mut sum = D::zero();
-        for i in 0..ns {
-            let ym = (y[i] + y[i + 1]) * 0.5;
-            // w = σ / (2π (y_m − y_j)) from the vortex at y_j, −σ / (2π (y_m + y_j)) from its image.
-            let w = (0..=ns).fold(D::zero(), |acc, j| {
-                acc + sigma[j] * ((ym - y[j]).recip() - (ym + y[j]).recip())
-            }) / TWO_PI;
-            sum += g[i] * w * (y[i + 1] - y[i]);
-        }
-        -sum * 2.0 / self.area
+        Ok(solution(
+            &self.mesh, &self.a, &self.b, self.area, alpha, gamma,
+        ))
     }
 
     /// Near-field induced drag of a solution: the Kutta–Joukowski forces on the bound segments
@@ -310,4 +195,147 @@ fn lattice_velocity<D: DualNum<Primitive = f64> + Copy>(
 ) -> V3<D> {
     let bound = add(segment(x, a, b), segment(x, mirror(b), mirror(a)));
     add(bound, sub(qb, qa))
+}
+
+/// The outputs of an analysis from its circulations (shared by [`Vlm`] and
+/// [`super::fast_vlm::FastVlm`]): lift by Kutta–Joukowski on the bound segments, the
+/// Trefftz-plane induced drag, the span efficiency and the strip loads.
+pub(crate) fn solution<D: DualNum<Primitive = f64> + Copy>(
+    mesh: &Mesh<D>,
+    a: &[V3<D>],
+    b: &[V3<D>],
+    area: D,
+    alpha: D,
+    gamma: Vec<D>,
+) -> VlmSolution<D> {
+    let cl = lift_coefficient(a, b, area, &gamma);
+    let cdi = trefftz_cdi(mesh, area, &gamma);
+    let ar = mesh.aspect_ratio();
+    let span_efficiency = cl * cl / (ar * cdi * std::f64::consts::PI);
+    let strips = strips(mesh, a, b, &gamma);
+    VlmSolution {
+        alpha,
+        circulation: gamma,
+        cl,
+        cdi,
+        span_efficiency,
+        strips,
+    }
+}
+
+/// `CL = 4 Σ_p Γ_p (b_p − a_p)_y / S` (both halves, ρ = V = 1).
+pub(crate) fn lift_coefficient<D: DualNum<Primitive = f64> + Copy>(
+    a: &[V3<D>],
+    b: &[V3<D>],
+    area: D,
+    gamma: &[D],
+) -> D {
+    let lift_half = (0..gamma.len()).fold(D::zero(), |acc, p| acc + gamma[p] * (b[p][1] - a[p][1]));
+    lift_half * 4.0 / area
+}
+
+fn strips<D: DualNum<Primitive = f64> + Copy>(
+    mesh: &Mesh<D>,
+    a: &[V3<D>],
+    b: &[V3<D>],
+    gamma: &[D],
+) -> Vec<StripLoad<D>> {
+    let nc = mesh.n_chord();
+    (0..mesh.n_span())
+        .map(|j| {
+            let (y0, y1) = (mesh.y(j), mesh.y(j + 1));
+            let width = y1 - y0;
+            let (mut g, mut l) = (D::zero(), D::zero());
+            let range = j * nc..(j + 1) * nc;
+            for ((gp, a), b) in gamma[range.clone()]
+                .iter()
+                .zip(&a[range.clone()])
+                .zip(&b[range])
+            {
+                g += *gp;
+                l += *gp * (b[1] - a[1]);
+            }
+            let cl_c = l * 2.0 / width;
+            let chord = (mesh.chord(j) + mesh.chord(j + 1)) * 0.5;
+            StripLoad {
+                y: (y0 + y1) * 0.5,
+                width,
+                chord,
+                circulation: g,
+                cl_c,
+                cl: cl_c / chord,
+            }
+        })
+        .collect()
+}
+
+/// Trefftz-plane induced drag from the trailing-vortex sheet, projected on the plane
+/// z = 0 (no dihedral; the twist moves the legs by a fraction of a chord at most). Far
+/// downstream the legs at station `j` are one 2-D line vortex of strength
+/// `σ_j = G_{j−1} − G_j` (`G` the strip circulations, `G_{−1} = G_n = 0`), mirrored as
+/// `−σ_j` at `−y_j`. With the normal-wash `w_i` at each strip's midpoint,
+/// `D = −(ρ/2) Σ G_i w_i Δy_i` over both halves (Katz & Plotkin §8.3 and §12.3).
+fn trefftz_cdi<D: DualNum<Primitive = f64> + Copy>(mesh: &Mesh<D>, area: D, gamma: &[D]) -> D {
+    let nc = mesh.n_chord();
+    let ns = mesh.n_span();
+    let g: Vec<D> = (0..ns)
+        .map(|j| {
+            gamma[j * nc..(j + 1) * nc]
+                .iter()
+                .fold(D::zero(), |a, b| a + *b)
+        })
+        .collect();
+    let y: Vec<D> = (0..=ns).map(|j| mesh.y(j)).collect();
+    trefftz_strips(&g, &y, area)
+}
+
+/// [`trefftz_cdi`] from the strip circulations `g` (`n` values) and the stations `y`
+/// (`n + 1` values).
+pub(crate) fn trefftz_strips<D: DualNum<Primitive = f64> + Copy>(g: &[D], y: &[D], area: D) -> D {
+    let ns = g.len();
+    let sigma: Vec<D> = (0..=ns)
+        .map(|j| {
+            let inboard = if j > 0 { g[j - 1] } else { D::zero() };
+            let outboard = if j < ns { g[j] } else { D::zero() };
+            inboard - outboard
+        })
+        .collect();
+    let mut sum = D::zero();
+    for i in 0..ns {
+        let ym = (y[i] + y[i + 1]) * 0.5;
+        // w = σ / (2π (y_m − y_j)) from the vortex at y_j, −σ / (2π (y_m + y_j)) from its image.
+        let w = (0..=ns).fold(D::zero(), |acc, j| {
+            acc + sigma[j] * ((ym - y[j]).recip() - (ym + y[j]).recip())
+        }) / TWO_PI;
+        sum += g[i] * w * (y[i + 1] - y[i]);
+    }
+    -sum * 2.0 / area
+}
+
+/// The row-major influence matrix `A_ip = v_p(x_i) · n_i` (unit horseshoe `p` and its mirror
+/// image at collocation point `i`), panel `p`'s bound segment from `legs[p]` to
+/// `legs[p + nc]`.
+pub(crate) fn influence_matrix<D: DualNum<Primitive = f64> + Copy>(
+    legs: &[V3<D>],
+    colloc: &[V3<D>],
+    normal: &[V3<D>],
+    nc: usize,
+) -> Vec<D> {
+    let np = colloc.len();
+    let mut mat = Vec::with_capacity(np * np);
+    let mut q = vec![[D::zero(); 3]; legs.len()];
+    let mut qn = vec![D::zero(); legs.len()];
+    for i in 0..np {
+        let (x, n) = (colloc[i], normal[i]);
+        leg_pairs(x, legs, &mut q);
+        for (qni, qi) in qn.iter_mut().zip(&q) {
+            *qni = dot(*qi, n);
+        }
+        for p in 0..np {
+            let (a, b) = (legs[p], legs[p + nc]);
+            let bound = segment_normal(x, a, b, n) + segment_normal(x, mirror(b), mirror(a), n);
+            mat.push(bound + qn[p + nc] - qn[p]);
+        }
+    }
+    mat
 }

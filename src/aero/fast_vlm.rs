@@ -1,0 +1,263 @@
+//! The vortex lattice with exact shape derivatives at a cost independent of the derivative
+//! machinery inside the `O(N²)` loops: everything `O(N²)` runs in `f64`, the dual numbers
+//! appear only in the `O(N)` geometry and outputs.
+//!
+//! Method (direct forward sensitivities with hand-written local adjoints; Griewank &
+//! Walther, "Evaluating Derivatives", 2nd ed., §15.1 for the linear system, §3.2 for the
+//! kernels): with `A(g) Γ = b(g)`, `g` the lattice geometry (leg points, collocation points,
+//! normals) and `ġ_k` its derivative in shape direction `k`,
+//!
+//! 1. `A₀ = A(g₀)` is assembled and factored once in `f64` (faer LU, [`DualLu`]);
+//! 2. `Γ_x = A₀⁻¹(−n_x)` and `Γ_z = A₀⁻¹(−n_z)`: since `V∞ = (cos α, 0, sin α)`, every
+//!    angle of attack is `Γ(α) = cos α Γ_x + sin α Γ_z`, and likewise its derivatives;
+//! 3. one more `f64` sweep over the matrix evaluates each kernel with its gradient with
+//!    respect to its own inputs ([`super::kernel_grad`]) and accumulates, per row `i` and
+//!    seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the collocation point and normal of row `i` as
+//!    3-vectors, the leg points as a dense row of `H_s`;
+//! 4. `(Ȧ_k Γ_s)_i = ∂(AΓ_s)_i/∂g · ġ_k`: one matrix product `H_s Ġ_legs` plus `O(N n)`
+//!    dot products, then all `2n` right-hand sides `ḃ_s,k − Ȧ_k Γ_s` in one multi-column
+//!    solve with the same factorisation.
+//!
+//! Compared with [`super::vlm::Vlm`] over `DualSVec64<n>` the result is the same to rounding
+//! (tested in `tests/aero_fast.rs`), and the derivative work per matrix entry is one local
+//! gradient (≈ 2–3 kernel evaluations) whatever `n` is.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+
+use super::error::AeroError;
+use super::kernel_grad::{bound_pair_normal_grad, leg_pair_normal_grad};
+use super::lattice::Lattice;
+use super::linsolve::{DualLu, LinearSolveDual};
+use super::mesh::Mesh;
+use super::vlm::{influence_matrix, solution, VlmSolution};
+use super::vortex::V3;
+
+/// Real parts and derivative parts of a list of points: `re[m]`, and `d` with row `3m + c`
+/// holding the `n` derivatives of coordinate `c` of point `m`.
+pub(crate) struct Split {
+    pub re: Vec<V3<f64>>,
+    pub d: Mat<f64>,
+}
+
+pub(crate) fn split<D: LinearSolveDual + Copy>(pts: &[V3<D>], n: usize) -> Split {
+    let mut d = Mat::<f64>::zeros(3 * pts.len(), n);
+    let mut buf = vec![0.0; n];
+    let re = pts
+        .iter()
+        .enumerate()
+        .map(|(m, p)| {
+            for c in 0..3 {
+                p[c].derivative_parts(&mut buf);
+                for (k, v) in buf.iter().enumerate() {
+                    d[(3 * m + c, k)] = *v;
+                }
+            }
+            [p[0].re(), p[1].re(), p[2].re()]
+        })
+        .collect();
+    Split { re, d }
+}
+
+/// The number of derivative directions carried by a list of points.
+pub(crate) fn n_directions<D: LinearSolveDual + Copy>(pts: &[V3<D>]) -> usize {
+    pts.iter()
+        .map(|p| D::n_directions(&p[..]))
+        .max()
+        .unwrap_or(0)
+}
+
+/// The `f64` core: the factored matrix, `Γ_x`, `Γ_z` and their derivatives (`N × n`).
+pub(crate) struct RealSolve {
+    pub lu: DualLu<f64>,
+    pub gamma: [Vec<f64>; 2],
+    pub dgamma: [Mat<f64>; 2],
+}
+
+/// Steps 1–4 of the module documentation for the split geometry.
+pub(crate) fn real_solve(
+    legs: &Split,
+    colloc: &Split,
+    normal: &Split,
+    nc: usize,
+) -> Result<RealSolve, AeroError> {
+    let np = colloc.re.len();
+    let nl = legs.re.len();
+    let n = legs.d.ncols();
+    let lu = DualLu::new(influence_matrix(&legs.re, &colloc.re, &normal.re, nc), np)?;
+    let mut g = Mat::<f64>::from_fn(np, 2, |i, s| -normal.re[i][2 * s]);
+    lu.solve_real_in_place(g.as_mut());
+    let gamma: [Vec<f64>; 2] = std::array::from_fn(|s| (0..np).map(|i| g[(i, s)]).collect());
+    for (i, v) in gamma.iter().flatten().enumerate() {
+        if !v.is_finite() {
+            return Err(AeroError::NonFinite {
+                what: format!("circulation {}", i % np),
+                value: *v,
+            });
+        }
+    }
+    if n == 0 {
+        return Ok(RealSolve {
+            lu,
+            gamma,
+            dgamma: [Mat::zeros(np, 0), Mat::zeros(np, 0)],
+        });
+    }
+    // Column i of ht[s] is ∂(A Γ_s)_i/∂(leg coordinates); gx, gn the same for the row's own
+    // collocation point and normal.
+    let mut ht = [Mat::<f64>::zeros(3 * nl, np), Mat::<f64>::zeros(3 * nl, np)];
+    let mut gx = vec![[[0.0; 3]; 2]; np];
+    let mut gn = vec![[[0.0; 3]; 2]; np];
+    for i in 0..np {
+        let (x, nrm) = (colloc.re[i], normal.re[i]);
+        let (mut ax, mut an) = ([[0.0; 3]; 2], [[0.0; 3]; 2]);
+        let [h0, h1] = &mut ht;
+        let mut col0 = h0.col_mut(i);
+        let mut col1 = h1.col_mut(i);
+        for l in 0..nl {
+            let kg = leg_pair_normal_grad(x, legs.re[l], nrm);
+            // Leg point l enters row i as +q_l for panel l − nc and −q_l for panel l.
+            let sigma = |s: usize| {
+                let up = if l >= nc { gamma[s][l - nc] } else { 0.0 };
+                let dn = if l < np { gamma[s][l] } else { 0.0 };
+                up - dn
+            };
+            let (s0, s1) = (sigma(0), sigma(1));
+            for c in 0..3 {
+                col0[3 * l + c] += s0 * kg.da[c];
+                col1[3 * l + c] += s1 * kg.da[c];
+                ax[0][c] += s0 * kg.dx[c];
+                ax[1][c] += s1 * kg.dx[c];
+                an[0][c] += s0 * kg.dn[c];
+                an[1][c] += s1 * kg.dn[c];
+            }
+        }
+        for p in 0..np {
+            let kg = bound_pair_normal_grad(x, legs.re[p], legs.re[p + nc], nrm);
+            let (w0, w1) = (gamma[0][p], gamma[1][p]);
+            for c in 0..3 {
+                col0[3 * p + c] += w0 * kg.da[c];
+                col1[3 * p + c] += w1 * kg.da[c];
+                col0[3 * (p + nc) + c] += w0 * kg.db[c];
+                col1[3 * (p + nc) + c] += w1 * kg.db[c];
+                ax[0][c] += w0 * kg.dx[c];
+                ax[1][c] += w1 * kg.dx[c];
+                an[0][c] += w0 * kg.dn[c];
+                an[1][c] += w1 * kg.dn[c];
+            }
+        }
+        gx[i] = ax;
+        gn[i] = an;
+    }
+    // rhs[:, s n + k] = ḃ_s,k − Ȧ_k Γ_s, with b_s = −n_s (s = x, z).
+    let mut rhs = Mat::<f64>::zeros(np, 2 * n);
+    for s in 0..2 {
+        let mut block = rhs.as_mut().subcols_mut(s * n, n);
+        matmul(
+            block.as_mut(),
+            Accum::Replace,
+            ht[s].transpose(),
+            legs.d.as_ref(),
+            -1.0,
+            Par::Seq,
+        );
+        for i in 0..np {
+            for k in 0..n {
+                let mut v = -normal.d[(3 * i + 2 * s, k)];
+                for c in 0..3 {
+                    v -= gx[i][s][c] * colloc.d[(3 * i + c, k)];
+                    v -= gn[i][s][c] * normal.d[(3 * i + c, k)];
+                }
+                block[(i, k)] += v;
+            }
+        }
+    }
+    lu.solve_real_in_place(rhs.as_mut());
+    let dgamma = [
+        rhs.as_ref().subcols(0, n).to_owned(),
+        rhs.as_ref().subcols(n, n).to_owned(),
+    ];
+    Ok(RealSolve { lu, gamma, dgamma })
+}
+
+/// A vortex lattice whose matrix work is all `f64`: the same analyses as
+/// [`super::vlm::Vlm`] (same outputs, same derivatives to rounding), for any
+/// [`LinearSolveDual`] type, at any angle of attack, from one factorisation and one
+/// derivative sweep (module documentation).
+pub struct FastVlm<D> {
+    mesh: Mesh<D>,
+    a: Vec<V3<D>>,
+    b: Vec<V3<D>>,
+    area: D,
+    /// `Γ_x`, `Γ_z` with their derivatives.
+    gamma: [Vec<D>; 2],
+}
+
+impl<D: LinearSolveDual + Copy> FastVlm<D> {
+    /// Builds the lattice, factors its matrix and solves for the circulations of the two
+    /// unit freestreams with their derivatives. Errors as [`super::vlm::Vlm::new`].
+    pub fn new(mesh: Mesh<D>) -> Result<Self, AeroError> {
+        let lat = Lattice::new(&mesh)?;
+        let n = n_directions(&lat.legs)
+            .max(n_directions(&lat.colloc))
+            .max(n_directions(&lat.normal));
+        let (legs, colloc, normal) = (
+            split(&lat.legs, n),
+            split(&lat.colloc, n),
+            split(&lat.normal, n),
+        );
+        let rs = real_solve(&legs, &colloc, &normal, lat.n_chord)?;
+        let np = lat.n_panels();
+        let mut buf = vec![0.0; n];
+        let gamma = std::array::from_fn(|s| {
+            (0..np)
+                .map(|i| {
+                    for (k, v) in buf.iter_mut().enumerate() {
+                        *v = rs.dgamma[s][(i, k)];
+                    }
+                    D::from_parts(rs.gamma[s][i], &buf)
+                })
+                .collect()
+        });
+        let a = (0..np).map(|p| lat.a(p)).collect();
+        let b = (0..np).map(|p| lat.b(p)).collect();
+        let area = mesh.area();
+        Ok(Self {
+            mesh,
+            a,
+            b,
+            area,
+            gamma,
+        })
+    }
+
+    /// The mesh analysed.
+    pub fn mesh(&self) -> &Mesh<D> {
+        &self.mesh
+    }
+
+    /// Reference area: the projected area of both halves (m²).
+    pub fn area(&self) -> D {
+        self.area
+    }
+
+    /// Analysis at angle of attack `alpha` (rad): `Γ = cos α Γ_x + sin α Γ_z`, then the
+    /// outputs of [`super::vlm::Vlm::analyse`]. Costs `O(N + n_span²)`.
+    pub fn analyse(&self, alpha: D) -> Result<VlmSolution<D>, AeroError> {
+        if !alpha.re().is_finite() {
+            return Err(AeroError::NonFinite {
+                what: "the angle of attack".into(),
+                value: alpha.re(),
+            });
+        }
+        let (sa, ca) = alpha.sin_cos();
+        let gamma = self.gamma[0]
+            .iter()
+            .zip(&self.gamma[1])
+            .map(|(gx, gz)| *gx * ca + *gz * sa)
+            .collect();
+        Ok(solution(
+            &self.mesh, &self.a, &self.b, self.area, alpha, gamma,
+        ))
+    }
+}

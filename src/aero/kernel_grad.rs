@@ -1,0 +1,171 @@
+//! Normal-wash kernels of the lattice with their gradients with respect to every geometric
+//! input, by hand-written reverse-mode differentiation (Griewank & Walther, "Evaluating
+//! Derivatives", 2nd ed., §3.2: each intermediate's adjoint is the sum over its uses) of the
+//! Biot–Savart formulas of [`super::vortex`] (Katz & Plotkin, "Low-Speed Aerodynamics",
+//! 2nd ed., eqs. 10.115–10.117).
+//!
+//! Generic over the number type: with `f64` they give the local gradients of the
+//! derivative path of [`super::fast_vlm`]; with a forward dual number they give
+//! gradient-times-direction products of the second-order path of [`super::hessian`]
+//! (forward over reverse). The on-line tests look at real parts only, as in
+//! [`super::vortex`], and a field point on a vortex line gets zero value and zero gradient.
+
+use num_dual::DualNum;
+
+use super::vortex::{add, cross, dot, mirror, scale, sub, V3};
+
+const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
+/// Same threshold as [`super::vortex`].
+const ON_LINE_SIN2: f64 = 1e-24;
+
+/// Value and gradient of a normal-wash kernel `f(x, n, ·)`.
+#[derive(Clone, Copy, Debug)]
+pub struct KernelGrad<D> {
+    /// The normal wash `v · n`.
+    pub value: D,
+    /// `∂f/∂x` (field point).
+    pub dx: V3<D>,
+    /// `∂f/∂n` (normal): the induced velocity itself.
+    pub dn: V3<D>,
+    /// `∂f/∂a`: the segment's first end, or the leg point.
+    pub da: V3<D>,
+    /// `∂f/∂b`: the segment's second end (zero for a leg pair).
+    pub db: V3<D>,
+}
+
+impl<D: DualNum<Primitive = f64> + Copy> KernelGrad<D> {
+    fn zero() -> Self {
+        let z = [D::zero(); 3];
+        Self {
+            value: D::zero(),
+            dx: z,
+            dn: z,
+            da: z,
+            db: z,
+        }
+    }
+}
+
+/// `n · v(x)` of the unit segment `a → b` (the one-division form of K&P eq. 10.115 used by
+/// [`super::vortex::segment`]) and its gradient.
+#[inline]
+pub fn segment_normal_grad<D: DualNum<Primitive = f64> + Copy>(
+    x: V3<D>,
+    a: V3<D>,
+    b: V3<D>,
+    n: V3<D>,
+) -> KernelGrad<D> {
+    let r1 = sub(x, a);
+    let r2 = sub(x, b);
+    let c = cross(r1, r2);
+    let c2 = dot(c, c);
+    let r1s = dot(r1, r1);
+    let r2s = dot(r2, r2);
+    if c2.re() <= ON_LINE_SIN2 * r1s.re() * r2s.re() || r1s.re() == 0.0 || r2s.re() == 0.0 {
+        return KernelGrad::zero();
+    }
+    let (l1, l2) = (r1s.sqrt(), r2s.sqrt());
+    let l12 = l1 * l2;
+    let d = dot(r1, r2);
+    let inv_den = (l12 * (l12 + d) * FOUR_PI).recip();
+    let k = (l1 + l2) * inv_den;
+    let cn = dot(c, n);
+    // Reverse sweep, seeded with ∂f/∂f = 1.
+    let gc = scale(n, k);
+    let t = cn * inv_den; // ∂f/∂(l1 + l2)
+    let gden = -(t * k); // ∂f/∂den, den = 4π (l12² + l12 d)
+    let gl12 = gden * (l12 * 2.0 + d) * FOUR_PI;
+    let gd = gden * l12 * FOUR_PI;
+    let gl1 = t + gl12 * l2;
+    let gl2 = t + gl12 * l1;
+    let gr1 = add(
+        add(scale(r1, gl1 / l1), scale(r2, gd)),
+        cross(r2, gc), // ∂(gc · (r1 × r2))/∂r1 = r2 × gc
+    );
+    let gr2 = add(
+        add(scale(r2, gl2 / l2), scale(r1, gd)),
+        cross(gc, r1), // ∂(gc · (r1 × r2))/∂r2 = gc × r1
+    );
+    KernelGrad {
+        value: cn * k,
+        dx: add(gr1, gr2),
+        dn: scale(c, k),
+        da: [-gr1[0], -gr1[1], -gr1[2]],
+        db: [-gr2[0], -gr2[1], -gr2[2]],
+    }
+}
+
+/// `n · v(x)` of the unit semi-infinite line from `a` to +∞ along +x (K&P eq. 10.117 with
+/// θ₂ → π, as [`super::vortex::semi_infinite_x`]) and its gradient (`db` is zero).
+#[inline]
+pub fn semi_infinite_normal_grad<D: DualNum<Primitive = f64> + Copy>(
+    x: V3<D>,
+    a: V3<D>,
+    n: V3<D>,
+) -> KernelGrad<D> {
+    let r = sub(x, a);
+    let h2 = r[1] * r[1] + r[2] * r[2];
+    let rs = h2 + r[0] * r[0];
+    if h2.re() <= ON_LINE_SIN2 * rs.re() || rs.re() == 0.0 {
+        return KernelGrad::zero();
+    }
+    let len = rs.sqrt();
+    let inv_den = (len * h2 * FOUR_PI).recip();
+    let k = (len + r[0]) * inv_den;
+    let m = r[1] * n[2] - r[2] * n[1];
+    // Reverse sweep.
+    let t = m * inv_den; // ∂f/∂(len + r_x)
+    let gden = -(t * k); // den = 4π len h2
+    let glen = t + gden * h2 * FOUR_PI;
+    let grs = glen / (len * 2.0);
+    let gh2 = gden * len * FOUR_PI + grs;
+    let grx = t + grs * r[0] * 2.0;
+    let gry = k * n[2] + gh2 * r[1] * 2.0;
+    let grz = -(k * n[1]) + gh2 * r[2] * 2.0;
+    KernelGrad {
+        value: m * k,
+        dx: [grx, gry, grz],
+        dn: [D::zero(), -(r[2] * k), r[1] * k],
+        da: [-grx, -gry, -grz],
+        db: [D::zero(); 3],
+    }
+}
+
+/// The leg pair `n · (v_leg(a) − v_leg(a'))` at `x` (`a'` the mirror image of the leg point
+/// `a`, see [`super::vlm`]) and its gradient; `da` is with respect to `a` itself.
+#[inline]
+pub fn leg_pair_normal_grad<D: DualNum<Primitive = f64> + Copy>(
+    x: V3<D>,
+    a: V3<D>,
+    n: V3<D>,
+) -> KernelGrad<D> {
+    let g1 = semi_infinite_normal_grad(x, a, n);
+    let g2 = semi_infinite_normal_grad(x, mirror(a), n);
+    KernelGrad {
+        value: g1.value - g2.value,
+        dx: sub(g1.dx, g2.dx),
+        dn: sub(g1.dn, g2.dn),
+        da: sub(g1.da, mirror(g2.da)),
+        db: [D::zero(); 3],
+    }
+}
+
+/// The bound segment `a → b` of a horseshoe plus its mirror image `b' → a'`, projected on
+/// `n` at `x`, and its gradient (`da`, `db` with respect to `a` and `b` themselves).
+#[inline]
+pub fn bound_pair_normal_grad<D: DualNum<Primitive = f64> + Copy>(
+    x: V3<D>,
+    a: V3<D>,
+    b: V3<D>,
+    n: V3<D>,
+) -> KernelGrad<D> {
+    let g1 = segment_normal_grad(x, a, b, n);
+    let g2 = segment_normal_grad(x, mirror(b), mirror(a), n);
+    KernelGrad {
+        value: g1.value + g2.value,
+        dx: add(g1.dx, g2.dx),
+        dn: add(g1.dn, g2.dn),
+        da: add(g1.da, mirror(g2.db)),
+        db: add(g1.db, mirror(g2.da)),
+    }
+}

@@ -12,6 +12,7 @@
 
 pub mod error;
 pub mod fast_vlm;
+pub mod hessian;
 pub mod kernel_grad;
 pub mod lattice;
 pub mod linsolve;
@@ -19,11 +20,13 @@ pub mod mesh;
 pub mod planform;
 pub mod polar;
 pub mod svg;
+pub mod sweep;
 pub mod vlm;
 pub mod vortex;
 
 pub use error::AeroError;
 pub use fast_vlm::FastVlm;
+pub use hessian::{vlm_hessians, ShapeHessian, VlmHessians, MAX_HESSIAN_VARIABLES};
 pub use lattice::Lattice;
 pub use linsolve::{solve_dual, DualLu, LinearSolveDual};
 pub use mesh::{Mesh, Sections, Spacing};
@@ -33,4 +36,5 @@ pub use planform::{
 };
 pub use polar::{PolarFit, EXPLORER_CD_PAR};
 pub use svg::{lift_distribution_svg, planform_svg};
+pub use sweep::{sweep, Sweep, SweepRow, SweepSettings};
 pub use vlm::{StripLoad, Vlm, VlmSolution};

@@ -11,6 +11,7 @@
 use num_dual::DualNum;
 
 use super::error::AeroError;
+use super::fast_vlm::FastVlm;
 use super::linsolve::LinearSolveDual;
 use super::vlm::Vlm;
 
@@ -107,6 +108,20 @@ impl<D: LinearSolveDual + Copy> PolarFit<D> {
     /// (rad), with the Trefftz-plane induced drag as the VLM drag.
     pub fn from_vlm(
         vlm: &Vlm<D>,
+        alpha1: f64,
+        alpha2: f64,
+        cd_par: f64,
+    ) -> Result<Self, AeroError> {
+        let s1 = vlm.analyse(D::from(alpha1))?;
+        let s2 = vlm.analyse(D::from(alpha2))?;
+        Self::from_points((s1.alpha, s1.cl, s1.cdi), (s2.alpha, s2.cl, s2.cdi), cd_par)
+    }
+}
+
+impl<D: LinearSolveDual + Copy> PolarFit<D> {
+    /// [`PolarFit::from_vlm`] on the all-`f64` derivative path ([`FastVlm`]).
+    pub fn from_vlm_fast(
+        vlm: &FastVlm<D>,
         alpha1: f64,
         alpha2: f64,
         cd_par: f64,

@@ -23,15 +23,15 @@
 //! gradient (≈ 2–3 kernel evaluations) whatever `n` is.
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
+use faer::{Accum, Mat, MatRef, Par};
 
 use super::error::AeroError;
-use super::kernel_grad::{bound_pair_normal_grad, leg_pair_normal_grad};
+use super::kernel_grad::{bound_pair_ends_grad, end, leg_pair_ends_grad};
 use super::lattice::Lattice;
 use super::linsolve::{DualLu, LinearSolveDual};
 use super::mesh::Mesh;
 use super::vlm::{influence_matrix, solution, VlmSolution};
-use super::vortex::V3;
+use super::vortex::{mirror, V3};
 
 /// Real parts and derivative parts of a list of points: `re[m]`, and `d` with row `3m + c`
 /// holding the `n` derivatives of coordinate `c` of point `m`.
@@ -84,7 +84,15 @@ pub(crate) fn real_solve(
     let np = colloc.re.len();
     let nl = legs.re.len();
     let n = legs.d.ncols();
-    let lu = DualLu::new(influence_matrix(&legs.re, &colloc.re, &normal.re, nc), np)?;
+    // With derivatives, one sweep evaluates every kernel with its local gradient (the value
+    // fills A, the gradients are kept for step 3); without, the values alone.
+    let (mat, grads) = if n == 0 {
+        (influence_matrix(&legs.re, &colloc.re, &normal.re, nc), None)
+    } else {
+        let (m, g) = influence_with_gradients(&legs.re, &colloc.re, &normal.re, nc);
+        (m, Some(g))
+    };
+    let lu = DualLu::new(mat, np)?;
     let mut g = Mat::<f64>::from_fn(np, 2, |i, s| -normal.re[i][2 * s]);
     lu.solve_real_in_place(g.as_mut());
     let gamma: [Vec<f64>; 2] = std::array::from_fn(|s| (0..np).map(|i| g[(i, s)]).collect());
@@ -96,58 +104,60 @@ pub(crate) fn real_solve(
             });
         }
     }
-    if n == 0 {
+    let Some((bound_g, leg_g)) = grads else {
         return Ok(RealSolve {
             lu,
             gamma,
             dgamma: [Mat::zeros(np, 0), Mat::zeros(np, 0)],
         });
-    }
-    // Column i of ht[s] is ∂(A Γ_s)_i/∂(leg coordinates); gx, gn the same for the row's own
-    // collocation point and normal.
-    let mut ht = [Mat::<f64>::zeros(3 * nl, np), Mat::<f64>::zeros(3 * nl, np)];
+    };
+    // Row i of h[s] (row-major, 3 nl columns) is ∂(A Γ_s)_i/∂(leg coordinates); gx, gn the
+    // same for the row's own collocation point and normal.
+    let w = 3 * nl;
+    let mut h = [vec![0.0; np * w], vec![0.0; np * w]];
     let mut gx = vec![[[0.0; 3]; 2]; np];
     let mut gn = vec![[[0.0; 3]; 2]; np];
-    for i in 0..np {
-        let (x, nrm) = (colloc.re[i], normal.re[i]);
-        let (mut ax, mut an) = ([[0.0; 3]; 2], [[0.0; 3]; 2]);
-        let [h0, h1] = &mut ht;
-        let mut col0 = h0.col_mut(i);
-        let mut col1 = h1.col_mut(i);
-        for l in 0..nl {
-            let kg = leg_pair_normal_grad(x, legs.re[l], nrm);
-            // Leg point l enters row i as +q_l for panel l − nc and −q_l for panel l.
-            let sigma = |s: usize| {
+    // Leg point l enters every row as +q_l for panel l − nc and −q_l for panel l.
+    let sigma: [Vec<f64>; 2] = std::array::from_fn(|s| {
+        (0..nl)
+            .map(|l| {
                 let up = if l >= nc { gamma[s][l - nc] } else { 0.0 };
                 let dn = if l < np { gamma[s][l] } else { 0.0 };
                 up - dn
-            };
-            let (s0, s1) = (sigma(0), sigma(1));
+            })
+            .collect()
+    });
+    let [h0, h1] = &mut h;
+    for (i, ((r0, r1), (ax, an))) in h0
+        .chunks_exact_mut(w)
+        .zip(h1.chunks_exact_mut(w))
+        .zip(gx.iter_mut().zip(gn.iter_mut()))
+        .enumerate()
+    {
+        for (l, kg) in leg_g[i * nl..(i + 1) * nl].iter().enumerate() {
+            let (s0, s1) = (sigma[0][l], sigma[1][l]);
             for c in 0..3 {
-                col0[3 * l + c] += s0 * kg.da[c];
-                col1[3 * l + c] += s1 * kg.da[c];
-                ax[0][c] += s0 * kg.dx[c];
-                ax[1][c] += s1 * kg.dx[c];
-                an[0][c] += s0 * kg.dn[c];
-                an[1][c] += s1 * kg.dn[c];
+                r0[3 * l + c] += s0 * kg[c];
+                r1[3 * l + c] += s1 * kg[c];
+                ax[0][c] += s0 * kg[3 + c];
+                ax[1][c] += s1 * kg[3 + c];
+                an[0][c] += s0 * kg[6 + c];
+                an[1][c] += s1 * kg[6 + c];
             }
         }
-        for p in 0..np {
-            let kg = bound_pair_normal_grad(x, legs.re[p], legs.re[p + nc], nrm);
+        for (p, kg) in bound_g[i * np..(i + 1) * np].iter().enumerate() {
             let (w0, w1) = (gamma[0][p], gamma[1][p]);
             for c in 0..3 {
-                col0[3 * p + c] += w0 * kg.da[c];
-                col1[3 * p + c] += w1 * kg.da[c];
-                col0[3 * (p + nc) + c] += w0 * kg.db[c];
-                col1[3 * (p + nc) + c] += w1 * kg.db[c];
-                ax[0][c] += w0 * kg.dx[c];
-                ax[1][c] += w1 * kg.dx[c];
-                an[0][c] += w0 * kg.dn[c];
-                an[1][c] += w1 * kg.dn[c];
+                r0[3 * p + c] += w0 * kg[c];
+                r1[3 * p + c] += w1 * kg[c];
+                r0[3 * (p + nc) + c] += w0 * kg[3 + c];
+                r1[3 * (p + nc) + c] += w1 * kg[3 + c];
+                ax[0][c] += w0 * kg[6 + c];
+                ax[1][c] += w1 * kg[6 + c];
+                an[0][c] += w0 * kg[9 + c];
+                an[1][c] += w1 * kg[9 + c];
             }
         }
-        gx[i] = ax;
-        gn[i] = an;
     }
     // rhs[:, s n + k] = ḃ_s,k − Ȧ_k Γ_s, with b_s = −n_s (s = x, z).
     let mut rhs = Mat::<f64>::zeros(np, 2 * n);
@@ -156,7 +166,7 @@ pub(crate) fn real_solve(
         matmul(
             block.as_mut(),
             Accum::Replace,
-            ht[s].transpose(),
+            MatRef::from_row_major_slice(&h[s], np, w),
             legs.d.as_ref(),
             -1.0,
             Par::Seq,
@@ -178,6 +188,52 @@ pub(crate) fn real_solve(
         rhs.as_ref().subcols(n, n).to_owned(),
     ];
     Ok(RealSolve { lu, gamma, dgamma })
+}
+
+/// Per-entry local gradients of the influence matrix: for panel `p` at row `i`
+/// (`[da, db, dx, dn]` of the bound pair) and for leg point `l` at row `i` (`[da, dx, dn]` of
+/// the leg pair), see [`super::kernel_grad`].
+type EntryGradients = (Vec<[f64; 12]>, Vec<[f64; 9]>);
+
+/// [`influence_matrix`] with every kernel's local gradient, in one sweep.
+fn influence_with_gradients(
+    legs: &[V3<f64>],
+    colloc: &[V3<f64>],
+    normal: &[V3<f64>],
+    nc: usize,
+) -> (Vec<f64>, EntryGradients) {
+    let (np, nl) = (colloc.len(), legs.len());
+    let mut mat = Vec::with_capacity(np * np);
+    let mut bound = Vec::with_capacity(np * np);
+    let mut leg = Vec::with_capacity(np * nl);
+    let mut qn = vec![0.0; nl];
+    let mut ends = Vec::with_capacity(nl);
+    let mut mends = Vec::with_capacity(nl);
+    for i in 0..np {
+        let (x, n) = (colloc[i], normal[i]);
+        ends.clear();
+        mends.clear();
+        ends.extend(legs.iter().map(|l| end(x, *l)));
+        mends.extend(legs.iter().map(|l| end(x, mirror(*l))));
+        for (l, q) in qn.iter_mut().enumerate() {
+            let kg = leg_pair_ends_grad(&ends[l], &mends[l], n);
+            *q = kg.value;
+            let [a0, a1, a2] = kg.da;
+            let [x0, x1, x2] = kg.dx;
+            let [n0, n1, n2] = kg.dn;
+            leg.push([a0, a1, a2, x0, x1, x2, n0, n1, n2]);
+        }
+        for p in 0..np {
+            let kg = bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], n);
+            mat.push(kg.value + qn[p + nc] - qn[p]);
+            let [a0, a1, a2] = kg.da;
+            let [b0, b1, b2] = kg.db;
+            let [x0, x1, x2] = kg.dx;
+            let [n0, n1, n2] = kg.dn;
+            bound.push([a0, a1, a2, b0, b1, b2, x0, x1, x2, n0, n1, n2]);
+        }
+    }
+    (mat, (bound, leg))
 }
 
 /// A vortex lattice whose matrix work is all `f64`: the same analyses as

@@ -169,3 +169,143 @@ pub fn bound_pair_normal_grad<D: DualNum<Primitive = f64> + Copy>(
         db: add(g1.db, mirror(g2.da)),
     }
 }
+
+/// A field point seen from one vortex end point: `r = x − a`, `|r|²`, `|r|`, `1/|r|`.
+/// Every leg point is the end of up to two bound segments and the start of one trailing
+/// leg, so one row of the matrix computes these once per leg point (and its mirror image)
+/// instead of once per kernel: a third of the square roots and divisions.
+#[derive(Clone, Copy, Debug)]
+pub struct End<D> {
+    pub r: V3<D>,
+    pub rs: D,
+    pub len: D,
+    pub inv_len: D,
+}
+
+/// The [`End`] of `a` seen from `x`.
+#[inline]
+pub fn end<D: DualNum<Primitive = f64> + Copy>(x: V3<D>, a: V3<D>) -> End<D> {
+    let r = sub(x, a);
+    let rs = dot(r, r);
+    let len = rs.sqrt();
+    let inv_len = if rs.re() == 0.0 {
+        D::zero()
+    } else {
+        len.recip()
+    };
+    End {
+        r,
+        rs,
+        len,
+        inv_len,
+    }
+}
+
+/// Value, `∂/∂r₁`, `∂/∂r₂` and `∂/∂n` of [`segment_normal_grad`] from its two ends.
+#[inline]
+pub fn segment_ends_grad<D: DualNum<Primitive = f64> + Copy>(
+    e1: &End<D>,
+    e2: &End<D>,
+    n: V3<D>,
+) -> (D, V3<D>, V3<D>, V3<D>) {
+    let (r1, r2) = (e1.r, e2.r);
+    let c = cross(r1, r2);
+    let c2 = dot(c, c);
+    let z = [D::zero(); 3];
+    if c2.re() <= ON_LINE_SIN2 * e1.rs.re() * e2.rs.re() || e1.rs.re() == 0.0 || e2.rs.re() == 0.0 {
+        return (D::zero(), z, z, z);
+    }
+    let (l1, l2) = (e1.len, e2.len);
+    let l12 = l1 * l2;
+    let d = dot(r1, r2);
+    let inv_den = (l12 * (l12 + d) * FOUR_PI).recip();
+    let k = (l1 + l2) * inv_den;
+    let cn = dot(c, n);
+    let gc = scale(n, k);
+    let t = cn * inv_den;
+    let gden = -(t * k);
+    let gl12 = gden * (l12 * 2.0 + d) * FOUR_PI;
+    let gd = gden * l12 * FOUR_PI;
+    let gl1 = t + gl12 * l2;
+    let gl2 = t + gl12 * l1;
+    let gr1 = add(
+        add(scale(r1, gl1 * e1.inv_len), scale(r2, gd)),
+        cross(r2, gc),
+    );
+    let gr2 = add(
+        add(scale(r2, gl2 * e2.inv_len), scale(r1, gd)),
+        cross(gc, r1),
+    );
+    (cn * k, gr1, gr2, scale(c, k))
+}
+
+/// Value, `∂/∂r` and `∂/∂n` of [`semi_infinite_normal_grad`] from its start point.
+#[inline]
+pub fn semi_end_grad<D: DualNum<Primitive = f64> + Copy>(
+    e: &End<D>,
+    n: V3<D>,
+) -> (D, V3<D>, V3<D>) {
+    let r = e.r;
+    let h2 = r[1] * r[1] + r[2] * r[2];
+    let z = [D::zero(); 3];
+    if h2.re() <= ON_LINE_SIN2 * e.rs.re() || e.rs.re() == 0.0 {
+        return (D::zero(), z, z);
+    }
+    let len = e.len;
+    let inv_den = (len * h2 * FOUR_PI).recip();
+    let k = (len + r[0]) * inv_den;
+    let m = r[1] * n[2] - r[2] * n[1];
+    let t = m * inv_den;
+    let gden = -(t * k);
+    let glen = t + gden * h2 * FOUR_PI;
+    let gh2 = gden * len * FOUR_PI;
+    let gl = glen * e.inv_len; // ∂|r|/∂r = r/|r|
+    let gr = [
+        t + gl * r[0],
+        k * n[2] + (gh2 * 2.0 + gl) * r[1],
+        -(k * n[1]) + (gh2 * 2.0 + gl) * r[2],
+    ];
+    (m * k, gr, [D::zero(), -(r[2] * k), r[1] * k])
+}
+
+/// The leg pair of leg point `l` ([`leg_pair_normal_grad`]) from the ends of `l` and of its
+/// mirror image.
+#[inline]
+pub fn leg_pair_ends_grad<D: DualNum<Primitive = f64> + Copy>(
+    e: &End<D>,
+    em: &End<D>,
+    n: V3<D>,
+) -> KernelGrad<D> {
+    let (v1, g1, n1) = semi_end_grad(e, n);
+    let (v2, g2, n2) = semi_end_grad(em, n);
+    KernelGrad {
+        value: v1 - v2,
+        dx: sub(g1, g2),
+        dn: sub(n1, n2),
+        // r = x − a, r' = x − M a: ∂/∂a = −g1 + M g2.
+        da: sub(mirror(g2), g1),
+        db: [D::zero(); 3],
+    }
+}
+
+/// The bound pair of a panel ([`bound_pair_normal_grad`]) from the ends of `a`, `b` and of
+/// their mirror images.
+#[inline]
+pub fn bound_pair_ends_grad<D: DualNum<Primitive = f64> + Copy>(
+    ea: &End<D>,
+    eb: &End<D>,
+    ema: &End<D>,
+    emb: &End<D>,
+    n: V3<D>,
+) -> KernelGrad<D> {
+    let (v1, a1, b1, n1) = segment_ends_grad(ea, eb, n);
+    // The image runs b' → a'.
+    let (v2, b2, a2, n2) = segment_ends_grad(emb, ema, n);
+    KernelGrad {
+        value: v1 + v2,
+        dx: add(add(a1, b1), add(a2, b2)),
+        dn: add(n1, n2),
+        da: [-(a1[0] + a2[0]), -a1[1] + a2[1], -(a1[2] + a2[2])],
+        db: [-(b1[0] + b2[0]), -b1[1] + b2[1], -(b1[2] + b2[2])],
+    }
+}

@@ -3,8 +3,9 @@
 //! to the 10 shape variables (chord and x-shear control points) as `DualSVec64<10>`:
 //! through `Vlm` (every kernel in dual arithmetic) and through `FastVlm` (all O(N²) work in
 //! f64, see `src/aero/fast_vlm.rs`). Target (issue 4): derivatives ≤ 3× the analysis alone.
-//! Figures: see the doc comment of `src/aero/fast_vlm.rs` and the closing note of the
-//! branch (measured in one run on 2 shared cores).
+//! Measured (one run, 2 shared cores, load ≈ 7, `--warm-up-time 1 --measurement-time 2`):
+//! 20×2: f64 0.140 ms, FastVlm 0.477 ms (3.4×), Vlm dual 2.16 ms (15×);
+//! 80×4: f64 9.55 ms, FastVlm 43.8 ms (4.6×), Vlm dual 134.7 ms (14×).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mdl::aero::*;

@@ -97,3 +97,31 @@ fn fast_path_rejects_a_non_finite_angle() {
         Err(AeroError::NonFinite { .. })
     ));
 }
+
+/// `vlm_gradients` (runtime number of variables) against the reference dual path, same
+/// tolerances as above.
+#[test]
+fn vlm_gradients_match_the_dual_path() {
+    let x = design();
+    let re: Vec<f64> = x.iter().map(|v| v.re).collect();
+    let pf = Planform::explorer(re[..5].to_vec(), re[5..].to_vec()).unwrap();
+    let g = vlm_gradients(&pf, 20, 2, Spacing::SineTip, 6f64.to_radians()).unwrap();
+    let pfd = Planform::explorer(x[..5].to_vec(), x[5..].to_vec()).unwrap();
+    let slow = Vlm::new(pfd.mesh(20, 2, Spacing::SineTip).unwrap()).unwrap();
+    let s = slow.analyse(D10::from(6f64.to_radians())).unwrap();
+    let as_dual = |v: &ShapeGradient| {
+        let mut e = nalgebra::SVector::<f64, 10>::zeros();
+        for (d, s) in e.iter_mut().zip(&v.gradient) {
+            *d = *s;
+        }
+        D10::new(v.value, num_dual::Derivative::some(e))
+    };
+    close("CL", &as_dual(&g.cl), &s.cl);
+    close("CDi", &as_dual(&g.cdi), &s.cdi);
+    close("S", &as_dual(&g.area), &slow.area());
+    close("e", &as_dual(&g.span_efficiency), &s.span_efficiency);
+    assert_eq!(g.cl_c.len(), 20);
+    for (a, b) in g.cl_c.iter().zip(&s.strips) {
+        close("cl c", &as_dual(a), &b.cl_c);
+    }
+}

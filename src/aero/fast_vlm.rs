@@ -20,7 +20,18 @@
 //!
 //! Compared with [`super::vlm::Vlm`] over `DualSVec64<n>` the result is the same to rounding
 //! (tested in `tests/aero_fast.rs`), and the derivative work per matrix entry is one local
-//! gradient (≈ 2–3 kernel evaluations) whatever `n` is.
+//! gradient (≈ 2–3 kernel evaluations) whatever `n` is. The kernels and their local
+//! gradients are evaluated in one sweep (before `Γ` is known) and stored, 12 + 9 numbers per
+//! entry; the distances from a collocation point to every leg point are shared by the kernels
+//! of its row ([`super::kernel_grad::End`]).
+//!
+//! Measured (`benches/vlm.rs`, one criterion run, 2 cores shared with other builds, load
+//! ≈ 7, `--warm-up-time 1 --measurement-time 2`), one analysis of the Explorer baseline with
+//! the 10 shape derivatives against the `f64` analysis ([`super::vlm::Vlm`]):
+//! 20×2: 0.140 ms f64, 0.477 ms here (3.4×), 2.16 ms through `Vlm<DualSVec64<10>>` (15×);
+//! 80×4: 9.55 ms f64, 43.8 ms here (4.6×), 134.7 ms through the dual path (14×).
+//! The target (≤ 3×) is not met; at 80×4 the 17 MB of stored local gradients no
+//! longer fit in cache.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};

@@ -18,7 +18,10 @@
 //! - one transposed solve gives `λ` for CL and CDi together.
 //!
 //! Exact up to rounding; checked against central differences of the exact gradient in
-//! `tests/aero_hessian.rs`.
+//! `tests/aero_hessian.rs` (agreement 1e-10 relative). Time (that test, 2 shared cores,
+//! load ≈ 7, tests running in parallel): 20×2 with 10 variables 20–34 ms, 6×3 2–15 ms — an
+//! order of magnitude above the ~2 ms target: the forward-over-reverse sweep runs the kernel
+//! gradients in `DualSVec64<10>` arithmetic for all `N²` entries.
 
 use nalgebra::SMatrix;
 use num_dual::{Dual2SVec64, Dual64, DualSVec64};

@@ -12,6 +12,7 @@
 
 pub mod error;
 pub mod fast_vlm;
+pub mod gradient;
 pub mod hessian;
 pub mod kernel_grad;
 pub mod lattice;
@@ -26,6 +27,7 @@ pub mod vortex;
 
 pub use error::AeroError;
 pub use fast_vlm::FastVlm;
+pub use gradient::{vlm_gradients, ShapeGradient, VlmGradients, MAX_GRADIENT_VARIABLES};
 pub use hessian::{vlm_hessians, ShapeHessian, VlmHessians, MAX_HESSIAN_VARIABLES};
 pub use lattice::Lattice;
 pub use linsolve::{solve_dual, DualLu, LinearSolveDual};

@@ -15,12 +15,11 @@
 //! analysis at another angle of attack costs one solve.
 //!
 //! Cost: assembling the `N × N` influence matrix (`N` panels on the half wing) dominates.
-//! With `D = DualSVec64<10>` every Biot–Savart operation carries ten directions; measured
-//! on the Explorer baseline (`benches/vlm.rs`) an analysis with the ten shape derivatives
-//! costs about 13–16× the `f64` analysis (the factorisation itself is shared, see
-//! [`super::linsolve`]). Forward mode cannot do much better here: the derivative work is
-//! `O(N²)` per direction block. An adjoint (reverse-mode) evaluation of the kernels would
-//! make it independent of the number of shape variables.
+//! With `D = DualSVec64<10>` every Biot–Savart operation carries ten directions: measured on
+//! the Explorer baseline (`benches/vlm.rs`, one run, 2 shared cores) an analysis with the
+//! ten shape derivatives costs about 14–15× the `f64` analysis. For derivatives use
+//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`: 3.4× at 20×2,
+//! 4.6× at 80×4).
 
 use num_dual::DualNum;
 

@@ -138,3 +138,40 @@ fn help_for_every_subcommand() {
         assert!(out.status.success(), "mdl {sub} --help");
     }
 }
+
+/// `mdl sweep` on the Explorer wing of vehicle.mdl (spec/explorer.md §2):
+/// 17 angles from −2 to 14 deg; the fit reproduces the VLM at its own angles
+/// (2 and 6 deg) to 1e-9 relative, and the fitted lift slope is the baseline's
+/// 5.7753 /rad (README figure, from `mdl::aero` directly).
+#[test]
+fn sweep_writes_the_accuracy_study() {
+    let dir = temp_dir("sweep");
+    let r = mdl()
+        .args(["sweep", "models/explorer/vehicle.mdl", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("runs");
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        r.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(stdout.contains("CL_alpha = 5.775"), "{stdout}");
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).expect("csv");
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().expect("number")).collect())
+        .collect();
+    assert_eq!(rows.len(), 17);
+    for r in rows.iter().filter(|r| r[0] == 2.0 || r[0] == 6.0) {
+        assert!(
+            r[5].abs() < 1e-9 && r[6].abs() < 1e-9,
+            "fit angle row {r:?}"
+        );
+    }
+    assert!(std::fs::read_to_string(dir.join("sweep.svg"))
+        .expect("svg")
+        .contains("<svg"));
+}

@@ -151,6 +151,36 @@ impl Sweep {
             .copied()
     }
 
+    /// A few lines for a terminal: the fitted polar and the largest relative
+    /// errors of the fit over the rows with |CL| ≥ 0.1 (near CL = 0 a relative
+    /// error of CL means nothing).
+    pub fn summary(&self, wing: &str) -> String {
+        let f = &self.fit;
+        let mut s = format!(
+            "wing {wing}: fit at {} and {} deg: CL_alpha = {:.6} /rad, CL0 = {:.6}, k = {:.6}, CD0_vlm = {:.4e}, CD_par = {}\n",
+            self.settings.alpha_fit.0, self.settings.alpha_fit.1, f.cl_alpha, f.cl0, f.k, f.cd0_vlm, f.cd_par
+        );
+        for (what, row) in [
+            ("CL", self.max_cl_error(0.1)),
+            ("CD", self.max_cd_error(0.1)),
+        ] {
+            if let Some(r) = row {
+                let e = if what == "CL" {
+                    r.cl_rel_err
+                } else {
+                    r.cd_rel_err
+                };
+                let _ = writeln!(
+                    s,
+                    "largest {what} error (|CL| >= 0.1): {:+.3} % at {} deg",
+                    100.0 * e,
+                    r.alpha_deg
+                );
+            }
+        }
+        s
+    }
+
     /// The rows as CSV with a header line.
     pub fn to_csv(&self) -> String {
         let mut s = String::from("alpha_deg,cl_vlm,cd_vlm,cl_fit,cd_fit,cl_rel_err,cd_rel_err\n");

@@ -96,6 +96,34 @@ pub enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// The accuracy study of the multi-fidelity polar (paper §4.3): an angle
+    /// sweep of a wing of a static block with the VLM and with the two-point
+    /// fit, relative errors to CSV and SVG.
+    Sweep {
+        file: PathBuf,
+        /// Take the design variables from this solution.json (default: the
+        /// model's initial values, i.e. the baseline wing).
+        #[arg(long)]
+        solution: Option<PathBuf>,
+        /// The wing (default: the first wing of the first static block).
+        #[arg(long)]
+        wing: Option<String>,
+        /// First and last angle and step (deg).
+        #[arg(long = "from", default_value_t = -2.0, allow_negative_numbers = true)]
+        from: f64,
+        #[arg(long = "to", default_value_t = 14.0, allow_negative_numbers = true)]
+        to: f64,
+        #[arg(long, default_value_t = 1.0)]
+        step: f64,
+        /// The two fit angles (deg).
+        #[arg(long, num_args = 2, default_values_t = [2.0, 6.0], allow_negative_numbers = true)]
+        fit: Vec<f64>,
+        /// Parasite drag added to both drags (default: the model's `CD_par`, else 0).
+        #[arg(long)]
+        cd_par: Option<f64>,
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+    },
     /// Re-integrate a solution's ODE with its optimal controls and report the
     /// largest difference from the collocated states.
     Simulate {
@@ -355,6 +383,72 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             }
             let (_, ok) = solve_and_write(&l.model, &opts, &out)?;
             Ok(if ok { 0 } else { 3 })
+        }
+        Command::Sweep {
+            file,
+            solution,
+            wing,
+            from,
+            to,
+            step,
+            fit,
+            cd_par,
+            out,
+        } => {
+            let l = load(&file, color)?;
+            let m = &l.model;
+            let mut designs: Vec<f64> = m.designs.iter().map(|d| d.init).collect();
+            if let Some(p) = solution {
+                let sol = crate::report::read_solution(&p)?;
+                for (d, v) in m.designs.iter().zip(designs.iter_mut()) {
+                    if let Some(x) = sol.design.get(&d.name) {
+                        *v = *x;
+                    }
+                }
+            }
+            let mut found = None;
+            for b in &m.statics {
+                let ev = crate::ocp::external::StaticEvaluator::new(&b.eval)
+                    .map_err(|e| e.to_string())?;
+                for (name, mesh) in ev
+                    .wing_meshes_at_designs(&designs)
+                    .map_err(|e| e.to_string())?
+                {
+                    if found.is_none() && wing.as_ref().is_none_or(|w| *w == name) {
+                        found = Some((name, mesh));
+                    }
+                }
+            }
+            let Some((name, mesh)) = found else {
+                return Err(match wing {
+                    Some(w) => format!("{}: no wing `{w}` in a static block", file.display()),
+                    None => format!("{}: no static block defines a wing", file.display()),
+                });
+            };
+            let cd_par = cd_par
+                .or_else(|| {
+                    m.params
+                        .iter()
+                        .find(|p| p.name == "CD_par")
+                        .map(|p| p.value)
+                })
+                .unwrap_or(0.0);
+            let settings = crate::aero::SweepSettings {
+                alpha_start: from,
+                alpha_end: to,
+                alpha_step: step,
+                alpha_fit: (fit[0], fit[1]),
+                cd_par,
+            };
+            let sw = crate::aero::sweep(mesh, &settings).map_err(|e| e.to_string())?;
+            let io = |e: std::io::Error| format!("cannot write to {}: {e}", out.display());
+            std::fs::create_dir_all(&out).map_err(io)?;
+            let (csv, svg) = (out.join("sweep.csv"), out.join("sweep.svg"));
+            sw.write_csv(&csv).map_err(io)?;
+            sw.write_svg(&svg).map_err(io)?;
+            out!("{}", sw.summary(&name));
+            out!("wrote {}\nwrote {}\n", csv.display(), svg.display());
+            Ok(0)
         }
         Command::Run {
             file,

@@ -132,8 +132,8 @@ impl StaticEvaluator {
         self.eval_generic::<f64>(&x)
     }
 
-    /// Values of the primitives, generic over the dual type (the inputs carry the seeds).
-    pub fn eval_generic<D: LinearSolveDual + Copy>(&self, x: &[D]) -> Result<Vec<D>, StaticError> {
+    /// The mesh of every wing at the inputs `x` (generic over the dual type).
+    fn meshes<D: LinearSolveDual + Copy>(&self, x: &[D]) -> Result<Vec<Mesh<D>>, StaticError> {
         let src = |s: Source| -> D {
             match s {
                 Source::Const(v) => D::from(v),
@@ -143,9 +143,8 @@ impl StaticEvaluator {
                 },
             }
         };
-        let mut meshes: Vec<Option<Mesh<D>>> = Vec::with_capacity(self.wings.len());
-        let mut vlms: Vec<Option<Vlm<D>>> = Vec::with_capacity(self.wings.len());
-        for (wi, w) in self.wings.iter().enumerate() {
+        let mut meshes = Vec::with_capacity(self.wings.len());
+        for w in &self.wings {
             let at =
                 |e: &str| StaticError(format!("{}: wing `{}`: {e}", w.def.location, w.def.name));
             let b = src(w.def.span);
@@ -186,16 +185,42 @@ impl StaticEvaluator {
                 s.y.push(y);
                 s.chord.push(c);
             }
-            let mesh = Mesh::from_sections(&s, w.def.n_chord).map_err(|e| at(&e.to_string()))?;
+            meshes.push(Mesh::from_sections(&s, w.def.n_chord).map_err(|e| at(&e.to_string()))?);
+        }
+        Ok(meshes)
+    }
+
+    /// `(wing name, mesh)` of every wing at the full design vector `designs`.
+    pub fn wing_meshes_at_designs(
+        &self,
+        designs: &[f64],
+    ) -> Result<Vec<(String, Mesh<f64>)>, StaticError> {
+        let x: Vec<f64> = self.inputs.iter().map(|&i| designs[i]).collect();
+        let meshes = self.meshes::<f64>(&x)?;
+        Ok(self
+            .wings
+            .iter()
+            .map(|w| w.def.name.clone())
+            .zip(meshes)
+            .collect())
+    }
+
+    /// Values of the primitives, generic over the dual type (the inputs carry the seeds).
+    pub fn eval_generic<D: LinearSolveDual + Copy>(&self, x: &[D]) -> Result<Vec<D>, StaticError> {
+        let meshes = self.meshes(x)?;
+        let mut vlms: Vec<Option<Vlm<D>>> = Vec::with_capacity(self.wings.len());
+        for (wi, w) in self.wings.iter().enumerate() {
+            let at =
+                |e: &str| StaticError(format!("{}: wing `{}`: {e}", w.def.location, w.def.name));
             if self.needs_vlm[wi] {
                 vlms.push(Some(
-                    Vlm::new(mesh.clone()).map_err(|e| at(&e.to_string()))?,
+                    Vlm::new(meshes[wi].clone()).map_err(|e| at(&e.to_string()))?,
                 ));
             } else {
                 vlms.push(None);
             }
-            meshes.push(Some(mesh));
         }
+        let meshes: Vec<Option<Mesh<D>>> = meshes.into_iter().map(Some).collect();
         let mut sols = vec![None; self.eval.analyses.len()];
         let mut out = Vec::with_capacity(self.eval.uses.len());
         for u in &self.eval.uses {

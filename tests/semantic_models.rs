@@ -135,3 +135,58 @@ fn design_sketch_lowers() {
     };
     assert_eq!(e.get(*c), &ExprNode::Var(VarRef::Control(0)));
 }
+
+/// Every Explorer model checks without errors or warnings, and has the
+/// variables spec/explorer.md §5 gives it (counted by hand from the spec:
+/// study 1: h, v, r; gamma, P_s; alpha; study 3 adds the 6 PTMS states
+/// (4 walls, tank, SOC), 4 PTMS controls, 6 graph algebraics (5 coolant
+/// vertices, bus voltage) and eta).
+#[test]
+fn explorer_models_check() {
+    let v = load("models/explorer/vehicle.mdl");
+    let p = &v.model.phases[0];
+    assert_eq!(
+        (p.states.len(), p.controls.len(), p.algebraics.len()),
+        (3, 2, 1)
+    );
+    assert!(v.warnings.is_empty(), "vehicle warnings");
+    let c = load("models/explorer/coupled.mdl");
+    let p = &c.model.phases[0];
+    assert_eq!(
+        (p.states.len(), p.controls.len(), p.algebraics.len()),
+        (9, 6, 8)
+    );
+    assert!(c.warnings.is_empty(), "coupled warnings");
+    load("models/explorer/ptms.mdl");
+    load("models/explorer/wing_drag_min.mdl");
+}
+
+/// Study 2 without study 1's results: only the E305 at the `history` and
+/// `result` uses, no consequences (a phase without its duration, ...).
+#[test]
+fn ptms_sizing_without_results_reports_only_the_cause() {
+    let opts = mdl::semantic::LoadOptions {
+        results: [(
+            "vehicle".to_string(),
+            std::path::PathBuf::from("no/such/dir"),
+        )]
+        .into_iter()
+        .collect(),
+    };
+    let Err(f) = mdl::semantic::load_file_with(
+        std::path::Path::new("models/explorer/ptms_sizing.mdl"),
+        &opts,
+    ) else {
+        panic!("ptms_sizing checked without study 1's results");
+    };
+    let codes: Vec<&str> = f
+        .diagnostics
+        .iter()
+        .filter(|d| d.is_error())
+        .map(|d| d.code)
+        .collect();
+    assert!(
+        !codes.is_empty() && codes.iter().all(|c| *c == "E305"),
+        "{codes:?}"
+    );
+}

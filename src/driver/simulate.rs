@@ -197,6 +197,11 @@ impl<'a> PhaseRhs<'a> {
     }
 
     /// `dx/dt` at `(t, x)`.
+    /// The algebraic variables solved at the last call of [`PhaseRhs::rates`].
+    pub fn algebraics(&self) -> &[f64] {
+        &self.z_last
+    }
+
     pub fn rates(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.set_inputs(t, x);
         let pm = &self.tr.phases[self.phase];
@@ -212,8 +217,10 @@ impl<'a> PhaseRhs<'a> {
 pub struct PhaseSimulation {
     pub phase: String,
     pub time: Vec<f64>,
+    /// The states, then the algebraic variables (solved by Newton along the
+    /// simulation).
     pub state_names: Vec<String>,
-    /// `simulated[state][node]` and the collocated values at the same times.
+    /// `simulated[variable][node]` and the collocated values at the same times.
     pub simulated: Vec<Vec<f64>>,
     pub collocated: Vec<Vec<f64>>,
     /// Largest |simulated − collocated| per state.
@@ -324,11 +331,31 @@ pub fn simulate(
             phase: h.name.clone(),
             message: e.to_string(),
         })?;
+        // States, then the algebraic variables solved (Newton) at the
+        // simulated states: both are compared with the collocation.
         let ns = x0.len();
-        let simulated: Vec<Vec<f64>> = (0..ns)
+        let mut simulated: Vec<Vec<f64>> = (0..ns)
             .map(|i| res.x.iter().map(|x| x[i]).collect())
             .collect();
-        let collocated: Vec<Vec<f64>> = h.states.iter().map(|s| s.values.clone()).collect();
+        let na = h.algebraics.len();
+        if na > 0 {
+            let mut alg = vec![Vec::with_capacity(res.x.len()); na];
+            let mut dx = vec![0.0; ns];
+            for (t, x) in res.t.iter().zip(&res.x) {
+                rhs.rates(*t, x, &mut dx);
+                for (a, v) in alg.iter_mut().zip(rhs.algebraics()) {
+                    a.push(*v);
+                }
+            }
+            simulated.extend(alg);
+        }
+        let collocated: Vec<Vec<f64>> = h
+            .states
+            .iter()
+            .chain(&h.algebraics)
+            .map(|s| s.values.clone())
+            .collect();
+        let ns = ns + na;
         let max_abs_diff: Vec<f64> = (0..ns)
             .map(|i| {
                 simulated[i]
@@ -344,7 +371,12 @@ pub fn simulate(
         phases.push(PhaseSimulation {
             phase: h.name.clone(),
             time: h.time.clone(),
-            state_names: h.states.iter().map(|s| s.name.clone()).collect(),
+            state_names: h
+                .states
+                .iter()
+                .chain(&h.algebraics)
+                .map(|s| s.name.clone())
+                .collect(),
             simulated,
             collocated,
             max_abs_diff,

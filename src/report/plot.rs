@@ -15,26 +15,41 @@ pub fn phase_plot(h: &PhaseHistory) -> String {
     grid_plot(&format!("phase {}", h.name), &h.time, &series)
 }
 
-/// Plots each series against `x` in its own panel (up to 3 columns).
-pub fn grid_plot(title: &str, x: &[f64], series: &[&Series]) -> String {
-    let n = series.len().max(1);
+/// An SVG of `n` panels (up to 3 columns) of `size` pixels under a title;
+/// `draw(i, area)` draws panel `i`.
+fn panel_grid(
+    title: &str,
+    title_size: u32,
+    n: usize,
+    size: (u32, u32),
+    mut draw: impl FnMut(usize, &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>),
+) -> String {
+    let n = n.max(1);
     let cols = n.min(3);
     let rows = n.div_ceil(cols);
-    let (w, h) = (360 * cols as u32, 260 * rows as u32 + 40);
+    let (w, h) = (size.0 * cols as u32, size.1 * rows as u32 + 40);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         let _ = root.fill(&WHITE);
         let root = root
-            .titled(title, ("sans-serif", 22))
+            .titled(title, ("sans-serif", title_size))
             .unwrap_or_else(|_| root.clone());
-        let panels = root.split_evenly((rows, cols));
-        for (s, area) in series.iter().zip(panels.iter()) {
-            let _ = draw_series(area, x, s);
+        for (i, area) in root.split_evenly((rows, cols)).iter().enumerate() {
+            draw(i, area);
         }
         let _ = root.present();
     }
     svg
+}
+
+/// Plots each series against `x` in its own panel (up to 3 columns).
+pub fn grid_plot(title: &str, x: &[f64], series: &[&Series]) -> String {
+    panel_grid(title, 22, series.len(), (360, 260), |i, area| {
+        if let Some(s) = series.get(i) {
+            let _ = draw_series(area, x, s);
+        }
+    })
 }
 
 fn range(v: &[f64]) -> (f64, f64) {
@@ -85,20 +100,9 @@ fn draw_series<DB: DrawingBackend>(
 
 /// Simulated against collocated states of one phase, one panel per state.
 pub fn comparison_plot(p: &crate::driver::simulate::PhaseSimulation) -> String {
-    let n = p.state_names.len().max(1);
-    let cols = n.min(3);
-    let rows = n.div_ceil(cols);
-    let (w, h) = (360 * cols as u32, 260 * rows as u32 + 40);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-        let _ = root.fill(&WHITE);
-        let title = format!("phase {}: simulation (line) vs collocation (dots)", p.phase);
-        let root = root
-            .titled(&title, ("sans-serif", 20))
-            .unwrap_or_else(|_| root.clone());
-        let panels = root.split_evenly((rows, cols));
-        for (i, area) in panels.iter().enumerate().take(p.state_names.len()) {
+    let title = format!("phase {}: simulation (line) vs collocation (dots)", p.phase);
+    panel_grid(&title, 20, p.state_names.len(), (360, 260), |i, area| {
+        if i < p.state_names.len() {
             let _ = draw_pair(
                 area,
                 &p.time,
@@ -107,9 +111,7 @@ pub fn comparison_plot(p: &crate::driver::simulate::PhaseSimulation) -> String {
                 &p.collocated[i],
             );
         }
-        let _ = root.present();
-    }
-    svg
+    })
 }
 
 fn draw_pair<DB: DrawingBackend>(
@@ -144,24 +146,11 @@ fn draw_pair<DB: DrawingBackend>(
 /// One panel per named quantity, each with one line per study (legend in the
 /// caption, colours in the order of the studies).
 pub fn overlay_plot(title: &str, panels: &[(String, Vec<(String, Vec<f64>, Series)>)]) -> String {
-    let n = panels.len().max(1);
-    let cols = n.min(3);
-    let rows = n.div_ceil(cols);
-    let (w, h) = (380 * cols as u32, 270 * rows as u32 + 40);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-        let _ = root.fill(&WHITE);
-        let root = root
-            .titled(title, ("sans-serif", 22))
-            .unwrap_or_else(|_| root.clone());
-        let areas = root.split_evenly((rows, cols));
-        for ((name, curves), area) in panels.iter().zip(areas.iter()) {
+    panel_grid(title, 22, panels.len(), (380, 270), |i, area| {
+        if let Some((name, curves)) = panels.get(i) {
             let _ = draw_overlay(area, name, curves);
         }
-        let _ = root.present();
-    }
-    svg
+    })
 }
 
 const STUDY_COLOURS: [RGBColor; 4] = [BLUE, RED, RGBColor(0, 140, 0), RGBColor(200, 120, 0)];

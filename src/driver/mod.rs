@@ -8,7 +8,9 @@ pub mod simulate;
 use crate::ocp::solution::{histories, seed_from, PhaseHistory};
 use crate::ocp::structured::Convexify;
 use crate::ocp::transcribe::{transcribe, GridOverride, RowKind, TranscribeError, Transcribed};
-use crate::solve::{HessianMode, Nlp, PrintLevel, Solution, Sqp, SqpSettings, Status, WarmStart};
+use crate::solve::{
+    HessianMode, LineSearch, Nlp, PrintLevel, Solution, Sqp, SqpSettings, Status, WarmStart,
+};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -66,6 +68,10 @@ fn apply_setting(
             Err(err("expected a whole number"))
         }
     };
+    let flag = || match value {
+        SettingValue::Bool(b) => Ok(*b),
+        _ => Err(err("expected true or false")),
+    };
     match name {
         "tol" => s.tol = num()?,
         "constr_viol_tol" => s.constr_viol_tol = num()?,
@@ -88,12 +94,7 @@ fn apply_setting(
                 _ => PrintLevel::Iterations,
             }
         }
-        "automatic_scaling" => {
-            s.automatic_scaling = match value {
-                SettingValue::Bool(b) => *b,
-                _ => return Err(err("expected true or false")),
-            }
-        }
+        "automatic_scaling" => s.automatic_scaling = flag()?,
         "hessian_blocks" => {
             t.convexify = match value {
                 SettingValue::Text(v) if v == "exact" => Convexify::None,
@@ -102,15 +103,32 @@ fn apply_setting(
                 _ => return Err(err("expected `exact`, `mirror` or `project`")),
             }
         }
-        "second_order_correction" => {
-            s.second_order_correction = match value {
-                SettingValue::Bool(b) => *b,
-                _ => return Err(err("expected true or false")),
+        "second_order_correction" => s.second_order_correction = flag()?,
+        "line_search" => {
+            s.line_search = match value {
+                SettingValue::Text(v) if v == "filter" => LineSearch::Filter,
+                SettingValue::Text(v) if v == "merit" => LineSearch::Merit,
+                _ => return Err(err("expected `filter` or `merit`")),
             }
         }
+        "full_multiplier_step" => s.full_multiplier_step = flag()?,
+        "convexify_augmented" => s.convexify_augmented = flag()?,
+        "aug_linear_term" => s.aug_linear_term = flag()?,
+        "aug_linear_inequalities" => s.aug_linear_inequalities = flag()?,
+        "least_squares_multipliers" => s.least_squares_multipliers = flag()?,
+        "hessian_fallback_convexified" => s.hessian_fallback_convexified = flag()?,
+        "qp_equilibrate" => s.qp_equilibrate = flag()?,
+        "qp_refine" => s.qp_refine = flag()?,
+        "aug_fallback_max_rho" => s.aug_fallback_max_rho = flag()?,
+        "aug_init" => s.aug_init = num()?,
+        "aug_max" => s.aug_max = num()?,
+        "active_tol" => s.active_tol = num()?,
+        "delta_init" => s.delta_init = num()?,
+        "scaling_max_gradient" => s.scaling_max_gradient = num()?,
+        "nonmonotone_memory" => s.nonmonotone_memory = count()?,
         _ => {
             return Err(err(
-                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction",
+                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory",
             ))
         }
     }

@@ -55,6 +55,8 @@ pub(crate) struct RhoParams {
     pub init: f64,
     pub max: f64,
     pub growth: f64,
+    /// Use `max` (not the remembered ρ) for the δ fallback.
+    pub fallback_max: bool,
 }
 
 /// Sparse-Cholesky-based search for the Hessian shift.
@@ -197,7 +199,11 @@ impl Regulariser {
             }
             // Reduced Hessian not positive definite (or J_A rank deficient):
             // shift, keeping a moderate ρ for the range-space directions.
-            let r = self.last_rho.max(rho.init);
+            let r = if rho.fallback_max {
+                rho.max
+            } else {
+                self.last_rho.max(rho.init)
+            };
             for (w, (a, b)) in work.iter_mut().zip(h.iter().zip(aug)) {
                 *w = a + r * b;
             }

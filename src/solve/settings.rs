@@ -134,6 +134,14 @@ pub struct SqpSettings {
     /// makes `d = 0` a fixed point away from KKT points (B1 Radau 40×3
     /// stalled at inf_du 3e-6).
     pub aug_linear_inequalities: bool,
+    /// When no ρ up to `aug_max` convexifies the Hessian, search the shift
+    /// δ with ρ = `aug_max` (IPOPT-like: δ then only corrects the reduced
+    /// Hessian, δ ≈ 1–150 on Explorer study 1) instead of a moderate ρ
+    /// (δ must then also cover the range space). Off by default (not yet
+    /// measured on B1/B2); with `hessian_fallback_convexified = false` it
+    /// takes vehicle.mdl (wing fixed) to tf = 899.2 in 11 iterations, but
+    /// the QP then stalls at AlmostSolved (inf_du 1e-3).
+    pub aug_fallback_max_rho: bool,
     /// First trial ρ of the augmented-Lagrangian convexification.
     pub aug_init: f64,
     /// Largest ρ before falling back to `δI`.
@@ -208,6 +216,7 @@ impl Default for SqpSettings {
             convexify_augmented: true,
             aug_linear_term: true,
             aug_linear_inequalities: false,
+            aug_fallback_max_rho: false,
             aug_init: 1.0,
             aug_max: 1e6,
             aug_growth: 10.0,

@@ -375,6 +375,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         init: s.aug_init,
         max: s.aug_max,
         growth: s.aug_growth,
+        fallback_max: s.aug_fallback_max_rho,
     };
     let mut active_rows = vec![false; m];
     let mut active_bounds = vec![false; n];

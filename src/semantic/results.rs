@@ -141,6 +141,18 @@ impl<'a> Checker<'a> {
         found
     }
 
+    /// A `solution.json` without a field that `mdl solve` always writes.
+    fn malformed(&mut self, results: &ast::Ident, span: Span, what: &str) {
+        self.emit(
+            Diagnostic::error(
+                codes::RESULTS,
+                format!("the results `{}` have no {what}", results.name),
+            )
+            .with_primary(span, "needed here")
+            .with_note("the solution.json was not written by this version of `mdl solve`; solve the earlier study again"),
+        );
+    }
+
     /// `history(NAME, phase.var)`: a 1-D table of `var` against time.
     pub fn history_table(
         &mut self,
@@ -163,13 +175,16 @@ impl<'a> Checker<'a> {
             return None;
         };
         let ph = self.phase_of(&sol, results, phase, series.span)?;
-        let hist = ph.get("history")?;
+        let Some(hist) = ph.get("history") else {
+            self.malformed(results, series.span, "time histories");
+            return None;
+        };
         let nums = |v: &serde_json::Value| -> Vec<f64> {
             v.as_array()
                 .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
                 .unwrap_or_default()
         };
-        let time = nums(hist.get("time")?);
+        let time = nums(hist.get("time").unwrap_or(&serde_json::Value::Null));
         let mut names = vec![];
         let mut values = None;
         for group in ["states", "controls", "algebraics", "outputs"] {
@@ -271,7 +286,10 @@ impl<'a> Checker<'a> {
             return None;
         };
         let ph = self.phase_of(&sol, &r, phase, what.span)?;
-        let v = ph.get(field).and_then(|v| v.as_f64())?;
+        let Some(v) = ph.get(field).and_then(|v| v.as_f64()) else {
+            self.malformed(&r, what.span, field);
+            return None;
+        };
         Some(Typed {
             val: Val::S(self.b.konst(v)),
             dim: Dim::TIME,

@@ -60,24 +60,7 @@ fn run<const K: usize>(
     alpha: f64,
     n: usize,
 ) -> Result<VlmGradients, AeroError> {
-    let ncp = pf.chord_cp.len();
-    let seed = |v: f64, i: usize| DualSVec64::<K>::from_re(v).derivative(i);
-    let pfd = Planform::new(
-        DualSVec64::<K>::from(pf.half_span),
-        pf.chord_cp
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| seed(v, i))
-            .collect(),
-        pf.shear_cp
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| seed(v, ncp + i))
-            .collect(),
-        pf.basis.clone(),
-        pf.twist_root,
-        pf.twist_tip,
-    )?;
+    let pfd = pf.seeded(|v, i| DualSVec64::<K>::from_re(v).derivative(i))?;
     let vlm = FastVlm::new(pfd.mesh(n_span, n_chord, spacing)?)?;
     let sol = vlm.analyse(DualSVec64::<K>::from(alpha))?;
     let pack = |v: DualSVec64<K>| {

@@ -136,24 +136,7 @@ fn run<const K: usize>(
     alpha: f64,
     n: usize,
 ) -> Result<VlmHessians, AeroError> {
-    let ncp = pf.chord_cp.len();
-    let seed = |v: f64, i: usize| D2::<K>::from_re(v).derivative(i);
-    let pf2 = Planform::new(
-        D2::<K>::from(pf.half_span),
-        pf.chord_cp
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| seed(v, i))
-            .collect(),
-        pf.shear_cp
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| seed(v, ncp + i))
-            .collect(),
-        pf.basis.clone(),
-        pf.twist_root,
-        pf.twist_tip,
-    )?;
+    let pf2 = pf.seeded(|v, i| D2::<K>::from_re(v).derivative(i))?;
     let mesh = pf2.mesh(n_span, n_chord, spacing)?;
     let lat = Lattice::new(&mesh)?;
     let (nc, np) = (lat.n_chord, lat.n_panels());

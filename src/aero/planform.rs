@@ -58,6 +58,35 @@ pub fn explorer_baseline_chord() -> Result<Vec<f64>, AeroError> {
     least_squares_fit(&explorer_basis()?, &eta, &EXPLORER_CHORD).map_err(basis_error)
 }
 
+impl Planform<f64> {
+    /// This planform in the number type `D`, each shape variable seeded by
+    /// `seed(value, i)` with `i` counting the chord control points first, then
+    /// the x-shear ones (the derivative directions of the gradient and Hessian
+    /// paths); span and twist are constants.
+    pub fn seeded<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        seed: impl Fn(f64, usize) -> D,
+    ) -> Result<Planform<D>, AeroError> {
+        let ncp = self.chord_cp.len();
+        Planform::new(
+            D::from(self.half_span),
+            self.chord_cp
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| seed(v, i))
+                .collect(),
+            self.shear_cp
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| seed(v, ncp + i))
+                .collect(),
+            self.basis.clone(),
+            self.twist_root,
+            self.twist_tip,
+        )
+    }
+}
+
 impl<D: DualNum<Primitive = f64> + Copy> Planform<D> {
     /// A validated planform (see [`Planform::validate`]).
     pub fn new(

@@ -51,7 +51,7 @@ fn brachistochrone_radau_and_gauss_lobatto() {
         );
         // Warm start from the solution file: converges immediately.
         let mut o = opts(kind);
-        o.init = Some(out.file.clone());
+        o.init = vec![out.file.clone()];
         let again = solve_model(&m.model, &o).expect("transcribes");
         assert!(again.solution.status.is_success());
         assert!(
@@ -83,7 +83,7 @@ fn init_from_a_coarser_grid() {
     let coarse = solve_model(&m.model, &opts(TranscriptionKind::Radau)).expect("transcribes");
     let mut o = opts(TranscriptionKind::Radau);
     o.grid.segments = Some(20);
-    o.init = Some(coarse.file.clone());
+    o.init = vec![coarse.file.clone()];
     let fine = solve_model(&m.model, &o).expect("transcribes");
     assert!(fine.solution.status.is_success());
     assert!((fine.file.phases[0].tf - 1.80162).abs() < 1e-4);

@@ -64,8 +64,11 @@ pub enum Command {
         #[arg(long)]
         order: Option<usize>,
         /// Start from an earlier solution.json (interpolated onto this grid).
+        /// Repeat it to combine several (e.g. the two sequential studies for
+        /// the coupled one): each seeds the phases, series and design
+        /// variables it has, by name, later files over earlier ones.
         #[arg(long)]
-        init: Option<PathBuf>,
+        init: Vec<PathBuf>,
         /// Set a parameter: --set NAME=VALUE (SI units).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
@@ -378,8 +381,8 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             for s in &solver {
                 opts.overrides.push(parse_assignment(s)?);
             }
-            if let Some(p) = init {
-                opts.init = Some(crate::report::read_solution(&p)?);
+            for p in &init {
+                opts.init.push(crate::report::read_solution(p)?);
             }
             let (_, ok) = solve_and_write(&l.model, &opts, &out)?;
             Ok(if ok { 0 } else { 3 })

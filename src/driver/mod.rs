@@ -25,7 +25,9 @@ pub struct SolveOptions {
     /// Settings given on the command line, applied after the model's.
     pub overrides: Vec<(String, SettingValue)>,
     /// An earlier solution to start from (interpolated onto the new grid).
-    pub init: Option<SolutionFile>,
+    /// Earlier solutions to start from: one on the same grid is used as
+    /// it is (with its multipliers); otherwise each seeds by name.
+    pub init: Vec<SolutionFile>,
 }
 
 /// Settings that belong to the transcription rather than the optimiser.
@@ -126,9 +128,11 @@ fn apply_setting(
         "delta_init" => s.delta_init = num()?,
         "scaling_max_gradient" => s.scaling_max_gradient = num()?,
         "nonmonotone_memory" => s.nonmonotone_memory = count()?,
+        "filter_theta_max" => s.filter_theta_max = num()?,
+        "shift_below_violation" => s.shift_below_violation = num()?,
         _ => {
             return Err(err(
-                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory",
+                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory, filter_theta_max, shift_below_violation",
             ))
         }
     }
@@ -242,8 +246,9 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
     // Starting point: the transcription's guess, or an earlier solution.
     let mut x_full = tr.nlp.reduction.expand(&tr.nlp.asm.var_init);
     let mut warm = WarmStart::default();
-    if let Some(init) = &opts.init {
-        if init.variables.len() == x_full.len() && same_grid(init, &tr) {
+    match opts.init.as_slice() {
+        [] => {}
+        [init] if init.variables.len() == x_full.len() && same_grid(init, &tr) => {
             x_full.copy_from_slice(&init.variables);
             let mu = &init.multipliers;
             if mu.constraints.len() == tr.nlp.m()
@@ -254,12 +259,17 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
                 warm.z_lower = Some(mu.lower_bounds.clone());
                 warm.z_upper = Some(mu.upper_bounds.clone());
             }
-        } else {
-            let prev: Vec<PhaseHistory> = init.phases.iter().map(|p| p.history.clone()).collect();
-            seed_from(&tr, model, &prev, &mut x_full);
-            for (d, &j) in model.designs.iter().zip(&tr.design_vars) {
-                if let Some(v) = init.design.get(&d.name) {
-                    x_full[j] = v / d.reference;
+        }
+        files => {
+            // By name, each file over the ones before it.
+            for init in files {
+                let prev: Vec<PhaseHistory> =
+                    init.phases.iter().map(|p| p.history.clone()).collect();
+                seed_from(&tr, model, &prev, &mut x_full);
+                for (d, &j) in model.designs.iter().zip(&tr.design_vars) {
+                    if let Some(v) = init.design.get(&d.name) {
+                        x_full[j] = v / d.reference;
+                    }
                 }
             }
         }

@@ -16,8 +16,17 @@
 //!    remembered value.
 //!    Rows with more than `max_row_nnz` entries are left out (their `JᵀJ`
 //!    would be dense).
-//! 3. If that fails up to `ρ_max`: `H + δI` with the smallest `δ` of a
-//!    geometric sequence for which the factorisation succeeds.
+//! 3. If that fails up to `ρ_max`, a shift `δI`, either
+//!    a. at a moderate ρ (the remembered one): δ must then also cover the
+//!       range-space directions (δ ≈ 1e2–1e4 on the Explorer climb), or
+//!    b. IPOPT's inertia correction transposed to a convex QP: the smallest
+//!       δ of the sequence for which *some* ρ ≤ ρ_max makes
+//!       `H + ρ J_AᵀJ_A + δI` positive definite, with the smallest such ρ.
+//!       δ then corrects only the reduced Hessian (δ ≈ 0.3–1 on the
+//!       Explorer climb, as IPOPT's would), and ρ stays as small as the
+//!       problem allows: testing δ at ρ_max directly needed δ ≈ 1e2–6e2
+//!       there, because a Cholesky of `H + 1e6 JᵀJ` fails on round-off,
+//!       and a QP with ρ = 1e6 stalled Clarabel at `AlmostSolved`.
 //!
 //! The δ sequence is IPOPT's inertia-correction heuristic (Wächter & Biegler
 //! 2006, §3.1, Algorithm IC), with "Cholesky succeeds" in place of "the KKT
@@ -55,7 +64,8 @@ pub(crate) struct RhoParams {
     pub init: f64,
     pub max: f64,
     pub growth: f64,
-    /// Use `max` (not the remembered ρ) for the δ fallback.
+    /// Search δ and ρ together for the fallback ([`Regulariser::find`]
+    /// step 3b) instead of δ at a moderate ρ.
     pub fallback_max: bool,
 }
 
@@ -197,21 +207,54 @@ impl Regulariser {
                 }
                 r *= rho.growth;
             }
-            // Reduced Hessian not positive definite (or J_A rank deficient):
-            // shift, keeping a moderate ρ for the range-space directions.
-            let r = if rho.fallback_max {
-                rho.max
+            // Reduced Hessian not positive definite (or J_A rank deficient).
+            let found = if rho.fallback_max {
+                self.find_delta_rho(h, aug, rho, &mut work)
             } else {
-                self.last_rho.max(rho.init)
+                // Shift, keeping a moderate ρ for the range-space directions.
+                let r = self.last_rho.max(rho.init);
+                for (w, (a, b)) in work.iter_mut().zip(h.iter().zip(aug)) {
+                    *w = a + r * b;
+                }
+                self.find_delta(&work).map(|d| (r, d))
             };
-            for (w, (a, b)) in work.iter_mut().zip(h.iter().zip(aug)) {
-                *w = a + r * b;
-            }
-            let found = self.find_delta(&work);
             self.work = work;
-            return found.map(|d| (r, d));
+            return found;
         }
         self.find_delta(h).map(|d| (0.0, d))
+    }
+
+    /// Smallest δ of the sequence for which some ρ ≤ ρ_max makes
+    /// `H + ρ·aug + δI` positive definite, with the smallest such ρ.
+    fn find_delta_rho(
+        &mut self,
+        h: &[f64],
+        aug: &[f64],
+        rho: RhoParams,
+        work: &mut [f64],
+    ) -> Option<(f64, f64)> {
+        let p = self.params;
+        let (mut delta, growth) = if self.last == 0.0 {
+            (p.init, p.growth.max(100.0))
+        } else {
+            ((self.last / 3.0).max(p.min), p.growth)
+        };
+        while delta <= p.max {
+            let mut r = (self.last_rho / rho.growth.powi(2)).max(rho.init);
+            while r <= rho.max {
+                for (w, (a, b)) in work.iter_mut().zip(h.iter().zip(aug)) {
+                    *w = a + r * b;
+                }
+                if self.is_positive_definite(work, delta) {
+                    self.last = delta;
+                    self.last_rho = r;
+                    return Some((r, delta));
+                }
+                r *= rho.growth;
+            }
+            delta *= growth;
+        }
+        None
     }
 
     /// The shift δ ≥ 0 making `H + δI` positive definite, or `None` beyond

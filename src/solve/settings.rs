@@ -134,14 +134,24 @@ pub struct SqpSettings {
     /// makes `d = 0` a fixed point away from KKT points (B1 Radau 40×3
     /// stalled at inf_du 3e-6).
     pub aug_linear_inequalities: bool,
-    /// When no ρ up to `aug_max` convexifies the Hessian, search the shift
-    /// δ with ρ = `aug_max` (IPOPT-like: δ then only corrects the reduced
-    /// Hessian, δ ≈ 1–150 on Explorer study 1) instead of a moderate ρ
-    /// (δ must then also cover the range space). Off by default (not yet
-    /// measured on B1/B2); with `hessian_fallback_convexified = false` it
-    /// takes vehicle.mdl (wing fixed) to tf = 899.2 in 11 iterations, but
-    /// the QP then stalls at AlmostSolved (inf_du 1e-3).
+    /// When no ρ up to `aug_max` convexifies the Hessian, always use the
+    /// δ–ρ shift (`regularise.rs` step 3b), at any constraint violation
+    /// (see `shift_below_violation`). Off: from the linear initial guess
+    /// of Explorer study 1 its first step (δ = 1) took tf from 1000 to
+    /// 369 s and the violation from 1.3 to 747, and the SQP never left
+    /// elastic mode.
     pub aug_fallback_max_rho: bool,
+    /// Below this unscaled constraint violation, a Hessian that the
+    /// augmentation cannot convexify gets the δ–ρ shift of
+    /// `regularise.rs` (step 3b, IPOPT-like) instead of
+    /// `hessian_fallback_convexified`'s block projection; above it, the
+    /// projection, whose extra curvature keeps the early steps short.
+    /// The projection adds curvature where the exact Hessian has none (on
+    /// the Explorer climb ~1e4 on the duration, whose exact entry is ≈ 0),
+    /// so that near a solution each step cut tf by only ~0.2 s: study 1
+    /// 159 → 14 iterations (9.6 → 0.8 s), wing fixed 137 → 13, study 2
+    /// 107 → 70; B1 unchanged (12), B2 Radau 15×3 17 → 26 (0 disables it).
+    pub shift_below_violation: f64,
     /// First trial ρ of the augmented-Lagrangian convexification.
     pub aug_init: f64,
     /// Largest ρ before falling back to `δI`.
@@ -217,6 +227,7 @@ impl Default for SqpSettings {
             aug_linear_term: true,
             aug_linear_inequalities: false,
             aug_fallback_max_rho: false,
+            shift_below_violation: 0.1,
             aug_init: 1.0,
             aug_max: 1e6,
             aug_growth: 10.0,
@@ -332,6 +343,13 @@ impl SqpSettings {
         positive("multiplier_init_max", self.multiplier_init_max)?;
         positive("aug_init", self.aug_init)?;
         positive("active_tol", self.active_tol)?;
+        if !(self.shift_below_violation >= 0.0) {
+            return Err(SettingsError::Invalid {
+                name: "shift_below_violation",
+                value: self.shift_below_violation,
+                reason: "must be >= 0",
+            });
+        }
         if !(self.aug_max >= self.aug_init) {
             return Err(SettingsError::Invalid {
                 name: "aug_max",

@@ -582,7 +582,14 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     None => None,
                 };
                 let aug_vals_some = aug_vals.is_some();
-                let mut found = reg.find(qp.p_upper().2, aug_vals, rho_params);
+                // Near feasibility the fallback is the inertia-style shift
+                // (regularise.rs, step 3b) rather than the projection below.
+                let near = r.inf_pr_unscaled < s.shift_below_violation;
+                let rho_now = RhoParams {
+                    fallback_max: s.aug_fallback_max_rho || near,
+                    ..rho_params
+                };
+                let mut found = reg.find(qp.p_upper().2, aug_vals, rho_now);
                 // Fallback: when the exact Hessian is not convex on the null
                 // space of the active constraints even with the augmentation
                 // (far from a solution, with poor multipliers), a shift δI
@@ -594,6 +601,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 // second-order sufficient conditions the exact Hessian passes
                 // and the local convergence is that of exact SQP.
                 if s.hessian_fallback_convexified
+                    && !near
                     && matches!(found, Some((_, dl)) if dl > 0.0)
                     && p.hessian_convexified(&x, 1.0, &lam, &mut hvals)
                 {

@@ -31,9 +31,21 @@ pub struct SolveOptions {
 }
 
 /// Settings that belong to the transcription rather than the optimiser.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 struct TranscriptionSettings {
     convexify: Convexify,
+    /// Solve the algebraic variables at every node of the starting point
+    /// (`ocp::consistent`), unless it is an exact restart.
+    consistent_algebraics: bool,
+}
+
+impl Default for TranscriptionSettings {
+    fn default() -> Self {
+        TranscriptionSettings {
+            convexify: Convexify::default(),
+            consistent_algebraics: true,
+        }
+    }
 }
 
 /// Why a solve could not start (bad input, not a solver outcome).
@@ -130,9 +142,10 @@ fn apply_setting(
         "nonmonotone_memory" => s.nonmonotone_memory = count()?,
         "filter_theta_max" => s.filter_theta_max = num()?,
         "shift_below_violation" => s.shift_below_violation = num()?,
+        "consistent_algebraics" => t.consistent_algebraics = flag()?,
         _ => {
             return Err(err(
-                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory, filter_theta_max, shift_below_violation",
+                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory, filter_theta_max, shift_below_violation, consistent_algebraics",
             ))
         }
     }
@@ -246,10 +259,12 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
     // Starting point: the transcription's guess, or an earlier solution.
     let mut x_full = tr.nlp.reduction.expand(&tr.nlp.asm.var_init);
     let mut warm = WarmStart::default();
+    let mut exact_restart = false;
     match opts.init.as_slice() {
         [] => {}
         [init] if init.variables.len() == x_full.len() && same_grid(init, &tr) => {
             x_full.copy_from_slice(&init.variables);
+            exact_restart = true;
             let mu = &init.multipliers;
             if mu.constraints.len() == tr.nlp.m()
                 && mu.lower_bounds.len() == tr.nlp.n()
@@ -273,6 +288,9 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
                 }
             }
         }
+    }
+    if !exact_restart && tset.consistent_algebraics {
+        crate::ocp::consistent::make_algebraics_consistent(&tr, model, &mut x_full);
     }
     let mut x0 = tr.nlp.reduction.reduce(&x_full);
     // Keep the start inside the bounds.

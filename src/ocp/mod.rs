@@ -5,6 +5,7 @@ pub mod controls;
 pub mod external;
 pub mod grid;
 pub mod node_fn;
+pub mod consistent;
 pub mod solution;
 pub mod structured;
 pub mod transcribe;

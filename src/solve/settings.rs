@@ -68,7 +68,12 @@ pub struct SqpSettings {
     /// with them: see the bench (`SOLVE_BENCH_SQP=line_search=merit`).
     pub line_search: LineSearch,
     /// The filter's upper bound on the constraint violation is
-    /// `filter_theta_max · max(1, θ₀)` (W&B 2006: 1e4).
+    /// `filter_theta_max · max(1, θ₀)` (W&B 2006: 1e4). Default 1: no
+    /// accepted step may end more infeasible than the start. With 1e4 the
+    /// coupled Explorer study (8 segments, linear guess) accepted a first
+    /// step from θ = 2.4 to 113 and then stayed in elastic mode for 140
+    /// iterations; with 1 it is feasible after 6. B1, B2, studies 1 and 2
+    /// unchanged.
     pub filter_theta_max: f64,
     /// After an accepted step take the QP multipliers as they are
     /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of `λ ← λ + α(λ̂ − λ)`:
@@ -203,7 +208,7 @@ impl Default for SqpSettings {
             hessian: HessianMode::Exact,
             print_level: PrintLevel::Silent,
             line_search: LineSearch::Filter,
-            filter_theta_max: 1e4,
+            filter_theta_max: 1.0,
             full_multiplier_step: true,
             armijo: 1e-4,
             backtrack: 0.5,

@@ -143,9 +143,10 @@ fn apply_setting(
         "filter_theta_max" => s.filter_theta_max = num()?,
         "shift_below_violation" => s.shift_below_violation = num()?,
         "consistent_algebraics" => t.consistent_algebraics = flag()?,
+        "polish_multipliers" => s.polish_multipliers = flag()?,
         _ => {
             return Err(err(
-                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory, filter_theta_max, shift_below_violation, consistent_algebraics",
+                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory, filter_theta_max, shift_below_violation, consistent_algebraics, polish_multipliers",
             ))
         }
     }

@@ -25,6 +25,7 @@ mod kkt;
 mod log;
 mod multipliers;
 mod nlp;
+mod polish;
 mod qp;
 mod regularise;
 mod scaled;

@@ -183,6 +183,10 @@ pub struct SqpSettings {
     /// Lagrangian, use the problem's `hessian_values_convexified` (if any)
     /// before a shift `δI`.
     pub hessian_fallback_convexified: bool,
+    /// Near a solution (KKT error ≤ 100 × `acceptable_tol`, feasible),
+    /// replace the multipliers by the exact least-squares ones on the
+    /// active set (`polish.rs`) when that lowers the KKT error.
+    pub polish_multipliers: bool,
     /// Clarabel's iterative refinement of the plain QP's KKT solves (the
     /// elastic QP always refines). Off by default:
     /// on the collocation QPs (n ≈ 100–1000) it costs ~40 % of the QP time
@@ -244,6 +248,7 @@ impl Default for SqpSettings {
             multiplier_init_max: 1e4,
             hessian_fallback_convexified: true,
             qp_refine: false,
+            polish_multipliers: true,
             qp_equilibrate: true,
         }
     }

@@ -67,6 +67,8 @@ pub struct SolveStats {
     pub n_soc_accepted: usize,
     /// Iterations spent in elastic mode.
     pub n_elastic: usize,
+    /// Iterates whose multipliers were polished (`polish.rs`).
+    pub polished: usize,
 }
 
 /// The result of [`crate::solve::Sqp::solve`].

@@ -42,6 +42,7 @@ use super::filter::{Filter, Verdict};
 use super::kkt::{kkt, Kkt, KktInput};
 use super::log::{header, IterationInfo};
 use super::multipliers::least_squares_multipliers;
+use super::polish::{polish_multipliers, ActiveSet};
 use super::nlp::Nlp;
 use super::qp::{Qp, QpPattern, QpStatus};
 use super::regularise::{Augmentation, DeltaParams, Regulariser, RhoParams};
@@ -184,6 +185,59 @@ fn solve_qp(qp: &mut Qp, stats: &mut SolveStats) -> QpStatus {
     }
     stats.time_qp += t.elapsed().as_secs_f64();
     status
+}
+
+/// The active set of `(x, λ, z)` and its polished multipliers.
+#[allow(clippy::too_many_arguments)]
+fn polished(
+    p: &Scaled,
+    x: &[f64],
+    xl: &[f64],
+    xu: &[f64],
+    c: &[f64],
+    gl: &[f64],
+    gu: &[f64],
+    g: &[f64],
+    jr: &[usize],
+    jc: &[usize],
+    jac: &[f64],
+    lam: &[f64],
+    zl: &[f64],
+    zu: &[f64],
+    tol: f64,
+) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let near = |a: f64, b: f64| (a - b).abs() <= 1e-8 * (1.0 + b.abs());
+    let row_side: Vec<i8> = (0..c.len())
+        .map(|j| {
+            if gl[j] == gu[j] {
+                2
+            } else if lam[j] > tol && near(c[j], gu[j]) {
+                1
+            } else if lam[j] < -tol && near(c[j], gl[j]) {
+                -1
+            } else {
+                0
+            }
+        })
+        .collect();
+    let bound_side: Vec<i8> = (0..x.len())
+        .map(|i| {
+            if xl[i] == xu[i] {
+                2
+            } else if zl[i] > tol && near(x[i], xl[i]) {
+                -1
+            } else if zu[i] > tol && near(x[i], xu[i]) {
+                1
+            } else {
+                0
+            }
+        })
+        .collect();
+    let set = ActiveSet {
+        row_side: &row_side,
+        bound_side: &bound_side,
+    };
+    polish_multipliers(p.n, jr, jc, jac, g, &set)
 }
 
 #[allow(clippy::too_many_lines)]
@@ -493,6 +547,47 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             sf: p.sf,
             sc: &p.sc,
         });
+        // Near a solution, exact multipliers on the active set (polish.rs).
+        let r = if s.polish_multipliers
+            && r.error > s.tol
+            && r.error <= 100.0 * s.acceptable_tol
+            && r.inf_pr_unscaled <= s.constr_viol_tol
+        {
+            match polished(&p, &x, &xl, &xu, &c, &gl, &gu, &g, &jr, &jc, &jac, &lam, &zl, &zu, s.active_tol) {
+                Some((l2, zl2, zu2)) => {
+                    let mut gl2 = vec![0.0; n];
+                    grad_lagrangian(&jr, &jc, &jac, &g, &l2, &mut gl2);
+                    let r2 = kkt(&KktInput {
+                        x: &x,
+                        xl: &xl,
+                        xu: &xu,
+                        c: &c,
+                        gl: &gl,
+                        gu: &gu,
+                        grad_lag: &gl2,
+                        lambda: &l2,
+                        z_lower: &zl2,
+                        z_upper: &zu2,
+                        dx: &p.dx,
+                        sf: p.sf,
+                        sc: &p.sc,
+                    });
+                    if r2.error < r.error {
+                        lam = l2;
+                        zl = zl2;
+                        zu = zu2;
+                        gradl = gl2;
+                        p.stats.polished += 1;
+                        r2
+                    } else {
+                        r
+                    }
+                }
+                None => r,
+            }
+        } else {
+            r
+        };
         info.iter = iter;
         info.objective = f / p.sf;
         info.inf_pr = r.inf_pr_unscaled;

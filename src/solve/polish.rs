@@ -1,0 +1,162 @@
+//! Multiplier polishing: exact least-squares multipliers on the active set of
+//! a (nearly) converged iterate.
+//!
+//! The QP multipliers carry the interior-point solver's accuracy: Clarabel's
+//! static regularisation (1e-8) on a Hessian that holds `ρ J_AᵀJ_A` with
+//! ρ ≈ 1e4 leaves dual residuals of ~1e-6 that the SQP removes only
+//! linearly, ~10 % per iteration (coupled Explorer study, 8 × 3: 100
+//! iterations at ‖d‖ < 1e-9 ending at the acceptable level). With the active
+//! set fixed, the multipliers of a KKT point solve a linear least-squares
+//! problem; solving it by a sparse QR (faer) gives them to round-off, as
+//! active-set codes obtain them from their working-set factorisation (SNOPT,
+//! Gill, Murray & Saunders 2005, §2.4).
+//!
+//! With `F` the variables not at an active bound and `A` the equality rows
+//! and the inequality rows at an active side:
+//!
+//! ```text
+//! λ_A = argmin ‖ (∇f + J_Aᵀ λ_A)_F ‖₂,     z_i = ±(∇f + J_Aᵀ λ_A)_i  (i ∉ F)
+//! ```
+//!
+//! The result is used only if every multiplier has the sign its side needs
+//! (the caller also checks that the KKT error decreased).
+
+use faer::linalg::solvers::SolveLstsq;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::Mat;
+
+/// The active set: `row_side[j]` is `0` (inactive), `1` (upper side),
+/// `-1` (lower side) or `2` (equality); `bound_side[i]` likewise for the
+/// bounds, `2` for a fixed variable.
+pub(crate) struct ActiveSet<'a> {
+    pub row_side: &'a [i8],
+    pub bound_side: &'a [i8],
+}
+
+/// Polished `(λ, z_L, z_U)`, or `None` (no active rows, a failed
+/// factorisation, more active rows than free variables, a wrong sign).
+pub(crate) fn polish_multipliers(
+    n: usize,
+    jac_rows: &[usize],
+    jac_cols: &[usize],
+    jac: &[f64],
+    g: &[f64],
+    set: &ActiveSet,
+) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let m = set.row_side.len();
+    // Free variables and active rows, renumbered.
+    let mut col_of = vec![usize::MAX; n];
+    let mut nf = 0;
+    for i in 0..n {
+        if set.bound_side[i] == 0 {
+            col_of[i] = nf;
+            nf += 1;
+        }
+    }
+    let mut row_of = vec![usize::MAX; m];
+    let mut na = 0;
+    for j in 0..m {
+        if set.row_side[j] != 0 {
+            row_of[j] = na;
+            na += 1;
+        }
+    }
+    if na == 0 || na > nf {
+        return None;
+    }
+    // The tall matrix J_AFᵀ (nf × na).
+    let triplets: Vec<Triplet<usize, usize, f64>> = jac_rows
+        .iter()
+        .zip(jac_cols)
+        .zip(jac)
+        .filter(|((&j, &i), _)| row_of[j] != usize::MAX && col_of[i] != usize::MAX)
+        .map(|((&j, &i), &v)| Triplet::new(col_of[i], row_of[j], v))
+        .collect();
+    let a = SparseColMat::<usize, f64>::try_new_from_triplets(nf, na, &triplets).ok()?;
+    let qr = a.sp_qr().ok()?;
+    let mut rhs = Mat::<f64>::zeros(nf, 1);
+    for i in 0..n {
+        if col_of[i] != usize::MAX {
+            rhs[(col_of[i], 0)] = -g[i];
+        }
+    }
+    qr.solve_lstsq_in_place(rhs.as_mut());
+    let mut lam = vec![0.0; m];
+    for j in 0..m {
+        if row_of[j] != usize::MAX {
+            let v = rhs[(row_of[j], 0)];
+            if !v.is_finite() {
+                return None;
+            }
+            lam[j] = v;
+        }
+    }
+    // Signs: the upper side needs λ ≥ 0, the lower side λ ≤ 0.
+    for j in 0..m {
+        match set.row_side[j] {
+            1 if lam[j] < 0.0 => return None,
+            -1 if lam[j] > 0.0 => return None,
+            _ => {}
+        }
+    }
+    // Bound multipliers from the residual of the bounded components.
+    let mut r = g.to_vec();
+    for ((&j, &i), &v) in jac_rows.iter().zip(jac_cols).zip(jac) {
+        r[i] += v * lam[j];
+    }
+    let (mut zl, mut zu) = (vec![0.0; n], vec![0.0; n]);
+    for i in 0..n {
+        match set.bound_side[i] {
+            // ∇f + Jᵀλ − z_L = 0 at a lower bound.
+            -1 => {
+                if r[i] < 0.0 {
+                    return None;
+                }
+                zl[i] = r[i];
+            }
+            1 => {
+                if r[i] > 0.0 {
+                    return None;
+                }
+                zu[i] = -r[i];
+            }
+            // Fixed variable: either sign.
+            2 => {
+                if r[i] >= 0.0 {
+                    zl[i] = r[i];
+                } else {
+                    zu[i] = -r[i];
+                }
+            }
+            _ => {}
+        }
+    }
+    Some((lam, zl, zu))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{polish_multipliers, ActiveSet};
+
+    /// min x0 + 2 x1 s.t. x0 + x1 = 1 (λ free), x1 ≥ 0 active (bound):
+    /// ∇f + Jᵀλ − z = 0 gives λ = −1 from the free x0 and z_1 = 2 − 1 = 1
+    /// (analytic). Tolerance 1e-12 (round-off of a 1 × 1 QR).
+    #[test]
+    fn recovers_the_analytic_multipliers() {
+        let (rows, cols, jac) = (vec![0, 0], vec![0, 1], vec![1.0, 1.0]);
+        let g = [1.0, 2.0];
+        let set = ActiveSet {
+            row_side: &[2],
+            bound_side: &[0, -1],
+        };
+        let (lam, zl, zu) = polish_multipliers(2, &rows, &cols, &jac, &g, &set).expect("polish");
+        assert!((lam[0] + 1.0).abs() < 1e-12, "{lam:?}");
+        assert!((zl[1] - 1.0).abs() < 1e-12 && zu[1] == 0.0, "{zl:?} {zu:?}");
+        // The wrong side (an upper bound on x1) gives a sign error: None.
+        let wrong = ActiveSet {
+            row_side: &[2],
+            bound_side: &[0, 1],
+        };
+        assert!(polish_multipliers(2, &rows, &cols, &jac, &g, &wrong).is_none());
+    }
+}

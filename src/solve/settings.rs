@@ -68,12 +68,13 @@ pub struct SqpSettings {
     /// with them: see the bench (`SOLVE_BENCH_SQP=line_search=merit`).
     pub line_search: LineSearch,
     /// The filter's upper bound on the constraint violation is
-    /// `filter_theta_max · max(1, θ₀)` (W&B 2006: 1e4). Default 1: no
-    /// accepted step may end more infeasible than the start. With 1e4 the
-    /// coupled Explorer study (8 segments, linear guess) accepted a first
-    /// step from θ = 2.4 to 113 and then stayed in elastic mode for 140
-    /// iterations; with 1 it is feasible after 6. B1, B2, studies 1 and 2
-    /// unchanged.
+    /// `filter_theta_max · max(1, θ₀)` (W&B 2006: 1e4). Default 10: with
+    /// 1e4 the coupled Explorer study (8 segments, linear guess) accepted a
+    /// first step from θ = 2.4 to 113 and then stayed in elastic mode;
+    /// B1, B2, studies 1 and 2 are the same with 1, 10 or 1e4. The coupled
+    /// model sets 1 in its `solver` block (Solved in 73 iterations; 1.2:
+    /// 155; 1.5: 168; 10: not in 200); 1 as the default fails HS106
+    /// (`tests/sqp_hs.rs`, NumericalError), which needs the room.
     pub filter_theta_max: f64,
     /// After an accepted step take the QP multipliers as they are
     /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of `λ ← λ + α(λ̂ − λ)`:
@@ -212,7 +213,7 @@ impl Default for SqpSettings {
             hessian: HessianMode::Exact,
             print_level: PrintLevel::Silent,
             line_search: LineSearch::Filter,
-            filter_theta_max: 1.0,
+            filter_theta_max: 10.0,
             full_multiplier_step: true,
             armijo: 1e-4,
             backtrack: 0.5,

@@ -5,7 +5,10 @@
 //! - the whole NLP's constraint Jacobian columns of the shape variables, with the synthetic
 //!   primitive variables `z` eliminated (`z = g(d)`), against central differences of the
 //!   NLP constraints with `z` re-solved at every perturbed design (1e-6 rel.);
-//! - a design that cannot be meshed gives NaN and an error naming the model line.
+//! - a design that cannot be meshed gives NaN and an error naming the model line;
+//! - the fast Jacobian (`FastVlm`) against the num-dual reference (`Vlm` over `DualSVec64`),
+//!   1e-9 relative; the exact Hessian (`SecondOrderVlm`) against central differences of the
+//!   exact Jacobian, 1e-6 relative; timings of both paths printed (`--nocapture`).
 
 use mdl::aero::{Planform, PolarFit, Spacing, Vlm, EXPLORER_CD_PAR};
 use mdl::ir::Model;
@@ -303,4 +306,114 @@ fn negative_chord_at_evaluation_names_the_line() {
     let e = ev.last_error().expect("an error");
     assert!(e.contains(&format!("wing.mdl:{line}")), "{e}");
     assert!(e.contains("chord"), "{e}");
+}
+
+/// Reference: the Jacobian through `Vlm<DualSVec64<N>>` (every kernel in dual arithmetic,
+/// the path the fast one replaced; itself checked against central differences above).
+/// Tolerance 1e-9 of the largest entry of the row (the two differ by rounding only).
+#[test]
+fn fast_jacobian_equals_dual_reference() {
+    for path in [
+        "models/explorer/wing_drag_min.mdl",
+        "models/explorer/vehicle.mdl",
+    ] {
+        let (ev, x) = evaluator_and_x(path);
+        let (n, no) = (ev.n_in(), ev.n_out());
+        let (v, j) = ev.eval_jacobian(&x).expect("fast");
+        let (vr, jr) = ev.eval_jacobian_reference(&x).expect("reference");
+        for o in 0..no {
+            assert!(rel(v[o], vr[o]) < 1e-12, "{path}: value {o}");
+            let scale = (0..n).map(|i| jr[o * n + i].abs()).fold(1e-300, f64::max);
+            for i in 0..n {
+                let (a, b) = (j[o * n + i], jr[o * n + i]);
+                assert!(
+                    (a - b).abs() <= 1e-9 * scale,
+                    "{path}: output {o} input {i}: fast {a} vs reference {b}"
+                );
+            }
+        }
+    }
+}
+
+/// Reference: central differences of the exact (fast) Jacobian, `(J(x + h e_k) −
+/// J(x − h e_k)) / 2h` with h = 1e-5 (truncation h² |g'''| ≈ 1e-10, rounding ε |J| / h ≈
+/// 1e-11 relative). Tolerance: 1e-6 of the largest entry of each output's Hessian (or of its
+/// gradient when the Hessian is ~0: the area is linear in the chord). Covers chord, shear and
+/// twist control points (wing_drag_min, 15 inputs, area, CL, CDi and e) and the Explorer
+/// vehicle (two analyses). Prints values / Jacobian / Hessian times, fast and reference.
+#[test]
+fn exact_hessian_matches_central_differences_of_jacobian() {
+    for path in [
+        "models/explorer/wing_drag_min.mdl",
+        "models/explorer/vehicle.mdl",
+    ] {
+        let (ev, x) = evaluator_and_x(path);
+        let (n, no) = (ev.n_in(), ev.n_out());
+        let time = |f: &mut dyn FnMut()| {
+            let t = std::time::Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e3
+        };
+        let mut t_exact = vec![];
+        let t_h = time(&mut || t_exact = ev.second_derivatives(&x, false).expect("exact"));
+        let t_href = time(&mut || {
+            ev.second_derivatives(&x, true).expect("reference");
+        });
+        let t_j = time(&mut || {
+            ev.eval_jacobian(&x).expect("jacobian");
+        });
+        let t_jref = time(&mut || {
+            ev.eval_jacobian_reference(&x).expect("jacobian");
+        });
+        let d = x_to_designs(path, &ev, &x);
+        let t_v = time(&mut || {
+            ev.values_at_designs(&d).expect("values");
+        });
+        eprintln!(
+            "{path}: {no} outputs over {n} inputs: values {t_v:.2} ms; Jacobian fast {t_j:.2} ms, \
+             dual reference {t_jref:.2} ms; Hessian exact {t_h:.1} ms, FD of the reference \
+             Jacobian {t_href:.1} ms"
+        );
+        let h = 1e-5;
+        let (_, j0) = ev.eval_jacobian(&x).expect("j0");
+        let fd: Vec<Vec<f64>> = (0..n)
+            .map(|k| {
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[k] += h;
+                xm[k] -= h;
+                let (_, jp) = ev.eval_jacobian(&xp).expect("jp");
+                let (_, jm) = ev.eval_jacobian(&xm).expect("jm");
+                jp.iter()
+                    .zip(&jm)
+                    .map(|(a, b)| (a - b) / (2.0 * h))
+                    .collect()
+            })
+            .collect();
+        for o in 0..no {
+            let t = &t_exact[o];
+            let hmax = t.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            let gmax = (0..n).map(|i| j0[o * n + i].abs()).fold(0.0, f64::max);
+            let scale = hmax.max(gmax).max(1e-300);
+            for i in 0..n {
+                for jj in 0..=i {
+                    let a = t[i * (i + 1) / 2 + jj];
+                    // Symmetrised reference.
+                    let r = 0.5 * (fd[i][o * n + jj] + fd[jj][o * n + i]);
+                    assert!(
+                        (a - r).abs() <= 1e-6 * scale,
+                        "{path}: output {o} H[{i}][{jj}] = {a} vs central differences {r} \
+                         (scale {scale})"
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn x_to_designs(path: &str, ev: &StaticEvaluator, x: &[f64]) -> Vec<f64> {
+    let mut d = design_values(&load(path));
+    for (&i, v) in ev.inputs().iter().zip(x) {
+        d[i] = *v;
+    }
+    d
 }

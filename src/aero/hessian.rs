@@ -27,10 +27,10 @@ use nalgebra::SMatrix;
 use num_dual::{Dual2SVec64, Dual64, DualSVec64};
 
 use super::error::AeroError;
-use super::fast_vlm::{real_solve, Split};
+use super::fast_vlm::{real_solve, RealSolve, Split};
 use super::kernel_grad::{bound_pair_normal_grad, leg_pair_normal_grad, KernelGrad};
 use super::lattice::Lattice;
-use super::mesh::Spacing;
+use super::mesh::{Mesh, Spacing};
 use super::planform::Planform;
 use super::vlm::{solution, trefftz_strips};
 use super::vortex::V3;
@@ -137,66 +137,202 @@ fn run<const K: usize>(
     n: usize,
 ) -> Result<VlmHessians, AeroError> {
     let pf2 = pf.seeded(|v, i| D2::<K>::from_re(v).derivative(i))?;
-    let mesh = pf2.mesh(n_span, n_chord, spacing)?;
-    let lat = Lattice::new(&mesh)?;
-    let (nc, np) = (lat.n_chord, lat.n_panels());
-    let (legs, legs_h) = split2(&lat.legs);
-    let (colloc, colloc_h) = split2(&lat.colloc);
-    let (normal, normal_h) = split2(&lat.normal);
-    let rs = real_solve(&legs, &colloc, &normal, nc)?;
-    let (sa, ca) = alpha.sin_cos();
-    let gamma: Vec<f64> = (0..np)
-        .map(|i| ca * rs.gamma[0][i] + sa * rs.gamma[1][i])
-        .collect();
-    let dgamma = |i: usize, k: usize| ca * rs.dgamma[0][(i, k)] + sa * rs.dgamma[1][(i, k)];
-    // First term: the outputs with Γ carrying Γ' only.
-    let g2: Vec<D2<K>> = (0..np)
-        .map(|i| {
-            let v1 = SMatrix::<f64, 1, K>::from_fn(|_, k| dgamma(i, k));
-            D2::<K>::new(
-                gamma[i],
-                num_dual::Derivative::some(v1),
-                num_dual::Derivative::none(),
-            )
+    let vlm = SecondOrderVlm::new(pf2.mesh(n_span, n_chord, spacing)?)?;
+    let (cl, cdi) = vlm.analyse(alpha)?;
+    Ok(VlmHessians {
+        cl: pack(&cl, n),
+        cdi: pack(&cdi, n),
+        area: pack(&vlm.area(), n),
+    })
+}
+
+/// The lattice of a mesh whose geometry carries first and second derivatives in `K`
+/// directions (any seeding: control points, span, twist, …), factored once, for exact
+/// second-order CL and CDi at any angle of attack (module documentation).
+pub struct SecondOrderVlm<const K: usize> {
+    mesh: Mesh<D2<K>>,
+    nc: usize,
+    legs: Split,
+    legs_h: Vec<SMatrix<f64, K, K>>,
+    colloc: Split,
+    colloc_h: Vec<SMatrix<f64, K, K>>,
+    normal: Split,
+    normal_h: Vec<SMatrix<f64, K, K>>,
+    rs: RealSolve,
+    a: Vec<V3<D2<K>>>,
+    b: Vec<V3<D2<K>>>,
+    area: D2<K>,
+}
+
+impl<const K: usize> SecondOrderVlm<K> {
+    /// Lattice, one `f64` factorisation and the first-order circulations `Γ'` of the two
+    /// unit freestreams. Errors: the lattice errors, a singular matrix.
+    pub fn new(mesh: Mesh<D2<K>>) -> Result<Self, AeroError> {
+        let lat = Lattice::new(&mesh)?;
+        let nc = lat.n_chord;
+        let np = lat.n_panels();
+        let (legs, legs_h) = split2(&lat.legs);
+        let (colloc, colloc_h) = split2(&lat.colloc);
+        let (normal, normal_h) = split2(&lat.normal);
+        let rs = real_solve(&legs, &colloc, &normal, nc)?;
+        let a = (0..np).map(|p| lat.a(p)).collect();
+        let b = (0..np).map(|p| lat.b(p)).collect();
+        let area = mesh.area();
+        Ok(Self {
+            mesh,
+            nc,
+            legs,
+            legs_h,
+            colloc,
+            colloc_h,
+            normal,
+            normal_h,
+            rs,
+            a,
+            b,
+            area,
         })
-        .collect();
-    let area = mesh.area();
-    let a: Vec<_> = (0..np).map(|p| lat.a(p)).collect();
-    let b: Vec<_> = (0..np).map(|p| lat.b(p)).collect();
-    let sol = solution(&mesh, &a, &b, area, D2::<K>::from(alpha), g2);
-    // F_Γ of CL and CDi, then λ from one transposed solve.
-    let s0 = area.re;
-    let mut lam = faer::Mat::<f64>::zeros(np, 2);
-    for p in 0..np {
-        lam[(p, 0)] = 4.0 * (b[p][1].re - a[p][1].re) / s0;
     }
-    let ns = mesh.n_span();
-    let gs: Vec<f64> = (0..ns)
-        .map(|j| gamma[j * nc..(j + 1) * nc].iter().sum())
-        .collect();
-    let ys: Vec<Dual64> = (0..=ns).map(|j| Dual64::from(mesh.y(j).re)).collect();
-    for j in 0..ns {
-        let g: Vec<Dual64> = (0..ns)
-            .map(|m| Dual64::new(gs[m], if m == j { 1.0 } else { 0.0 }))
-            .collect();
-        let dcdi = trefftz_strips(&g, &ys, Dual64::from(s0)).eps;
-        for k in 0..nc {
-            lam[(j * nc + k, 1)] = dcdi;
+
+    /// The mesh analysed.
+    pub fn mesh(&self) -> &Mesh<D2<K>> {
+        &self.mesh
+    }
+
+    /// Projected area of both halves, with its exact second derivatives.
+    pub fn area(&self) -> D2<K> {
+        self.area
+    }
+
+    /// `(CL, CDi)` (Trefftz plane) at angle of attack `alpha` (rad), each with its exact
+    /// gradient (`v1`) and Hessian (`v2`) in the `K` directions of the geometry. Error: a
+    /// non-finite angle.
+    pub fn analyse(&self, alpha: f64) -> Result<(D2<K>, D2<K>), AeroError> {
+        if !alpha.is_finite() {
+            return Err(AeroError::NonFinite {
+                what: "the angle of attack".into(),
+                value: alpha,
+            });
         }
+        let (mesh, nc, rs) = (&self.mesh, self.nc, &self.rs);
+        let (legs, colloc, normal) = (&self.legs, &self.colloc, &self.normal);
+        let (a, b) = (&self.a, &self.b);
+        let np = colloc.re.len();
+        let (sa, ca) = alpha.sin_cos();
+        let gamma: Vec<f64> = (0..np)
+            .map(|i| ca * rs.gamma[0][i] + sa * rs.gamma[1][i])
+            .collect();
+        let dgamma = |i: usize, k: usize| ca * rs.dgamma[0][(i, k)] + sa * rs.dgamma[1][(i, k)];
+        // First term: the outputs with Γ carrying Γ' only.
+        let g2: Vec<D2<K>> = (0..np)
+            .map(|i| {
+                let v1 = SMatrix::<f64, 1, K>::from_fn(|_, k| dgamma(i, k));
+                D2::<K>::new(
+                    gamma[i],
+                    num_dual::Derivative::some(v1),
+                    num_dual::Derivative::none(),
+                )
+            })
+            .collect();
+        let area = self.area;
+        let sol = solution(mesh, a, b, area, D2::<K>::from(alpha), g2);
+        // F_Γ of CL and CDi, then λ from one transposed solve.
+        let s0 = area.re;
+        let mut lam = faer::Mat::<f64>::zeros(np, 2);
+        for p in 0..np {
+            lam[(p, 0)] = 4.0 * (b[p][1].re - a[p][1].re) / s0;
+        }
+        let ns = mesh.n_span();
+        let gs: Vec<f64> = (0..ns)
+            .map(|j| gamma[j * nc..(j + 1) * nc].iter().sum())
+            .collect();
+        let ys: Vec<Dual64> = (0..=ns).map(|j| Dual64::from(mesh.y(j).re)).collect();
+        for j in 0..ns {
+            let g: Vec<Dual64> = (0..ns)
+                .map(|m| Dual64::new(gs[m], if m == j { 1.0 } else { 0.0 }))
+                .collect();
+            let dcdi = trefftz_strips(&g, &ys, Dual64::from(s0)).eps;
+            for k in 0..nc {
+                lam[(j * nc + k, 1)] = dcdi;
+            }
+        }
+        rs.lu.solve_real_transpose_in_place(lam.as_mut());
+        let w: Vec<DT<K>> = (0..np)
+            .map(|p| {
+                let e = nalgebra::SVector::<f64, K>::from_fn(|k, _| 2.0 * dgamma(p, k));
+                DT::<K>::new(gamma[p], num_dual::Derivative::some(e))
+            })
+            .collect();
+        let (gl, gc, gn) = adjoint_sweep(legs, colloc, normal, nc, &lam, &w);
+        let mut out = Vec::with_capacity(2);
+        for (f, fsol) in [sol.cl, sol.cdi].into_iter().enumerate() {
+            let mut t = SMatrix::<f64, K, K>::zeros();
+            let mut curv = SMatrix::<f64, K, K>::zeros();
+            let mut acc = |g: &[V3<DT<K>>], s: &Split, h: &[SMatrix<f64, K, K>]| {
+                for (m, v) in g.iter().enumerate() {
+                    for c in 0..3 {
+                        let r = 3 * m + c;
+                        if let Some(e) = &v[c].eps.0 {
+                            for k in 0..K {
+                                let jk = s.d[(r, k)];
+                                if jk != 0.0 {
+                                    for j in 0..K {
+                                        t[(k, j)] += jk * e[j];
+                                    }
+                                }
+                            }
+                        }
+                        curv += h[r] * v[c].re;
+                    }
+                }
+            };
+            acc(&gl[f], legs, &self.legs_h);
+            acc(&gc[f], colloc, &self.colloc_h);
+            acc(&gn[f], normal, &self.normal_h);
+            // λᵀ b'' with b_i = −(cos α n_x + sin α n_z).
+            let mut lb = SMatrix::<f64, K, K>::zeros();
+            for i in 0..np {
+                lb -= (self.normal_h[3 * i] * ca + self.normal_h[3 * i + 2] * sa) * lam[(i, f)];
+            }
+            let total = hess_of(&fsol) + lb - (t + t.transpose()) * 0.5 - curv;
+            out.push(D2::<K>::new(
+                fsol.re,
+                fsol.v1,
+                num_dual::Derivative::some(total),
+            ));
+        }
+        let cdi = out
+            .pop()
+            .ok_or_else(|| AeroError::Dimension("no CDi".into()))?;
+        let cl = out
+            .pop()
+            .ok_or_else(|| AeroError::Dimension("no CL".into()))?;
+        Ok((cl, cdi))
     }
-    rs.lu.solve_real_transpose_in_place(lam.as_mut());
-    // Forward over reverse: G_F[g] = Σ_e λ_i w_e ∇_g f_e, w_e = Γ_p + 2 Γ'_p ε.
+}
+
+/// The adjoint-weighted kernel gradients of both outputs (`f = 0, 1`), forward over
+/// reverse: `G_f[g] = Σ_e λ_f,i w_e ∇_g f_e` with `w_e = Γ_p + 2 Γ'_p ε`, per leg point,
+/// collocation point and normal.
+#[allow(clippy::type_complexity)]
+fn adjoint_sweep<const K: usize>(
+    legs: &Split,
+    colloc: &Split,
+    normal: &Split,
+    nc: usize,
+    lam: &faer::Mat<f64>,
+    w: &[DT<K>],
+) -> (
+    [Vec<V3<DT<K>>>; 2],
+    [Vec<V3<DT<K>>>; 2],
+    [Vec<V3<DT<K>>>; 2],
+) {
+    let np = colloc.re.len();
     let (tl, tc, tn) = (
-        tangent::<K>(&legs),
-        tangent::<K>(&colloc),
-        tangent::<K>(&normal),
+        tangent::<K>(legs),
+        tangent::<K>(colloc),
+        tangent::<K>(normal),
     );
-    let w: Vec<DT<K>> = (0..np)
-        .map(|p| {
-            let e = nalgebra::SVector::<f64, K>::from_fn(|k, _| 2.0 * dgamma(p, k));
-            DT::<K>::new(gamma[p], num_dual::Derivative::some(e))
-        })
-        .collect();
     let zero = [DT::<K>::from(0.0); 3];
     let mut gl = [vec![zero; tl.len()], vec![zero; tl.len()]];
     let mut gc = [vec![zero; np], vec![zero; np]];
@@ -244,59 +380,16 @@ fn run<const K: usize>(
             gn[1][i][c] = an[c] * l1;
         }
     }
-    let mut out = Vec::with_capacity(2);
-    for (f, fsol) in [sol.cl, sol.cdi].into_iter().enumerate() {
-        let mut t = SMatrix::<f64, K, K>::zeros();
-        let mut curv = SMatrix::<f64, K, K>::zeros();
-        let mut acc = |g: &[V3<DT<K>>], s: &Split, h: &[SMatrix<f64, K, K>]| {
-            for (m, v) in g.iter().enumerate() {
-                for c in 0..3 {
-                    let r = 3 * m + c;
-                    if let Some(e) = &v[c].eps.0 {
-                        for k in 0..K {
-                            let jk = s.d[(r, k)];
-                            if jk != 0.0 {
-                                for j in 0..K {
-                                    t[(k, j)] += jk * e[j];
-                                }
-                            }
-                        }
-                    }
-                    curv += h[r] * v[c].re;
-                }
-            }
-        };
-        acc(&gl[f], &legs, &legs_h);
-        acc(&gc[f], &colloc, &colloc_h);
-        acc(&gn[f], &normal, &normal_h);
-        // λᵀ b'' with b_i = −(cos α n_x + sin α n_z).
-        let mut lb = SMatrix::<f64, K, K>::zeros();
-        for i in 0..np {
-            lb -= (normal_h[3 * i] * ca + normal_h[3 * i + 2] * sa) * lam[(i, f)];
-        }
-        let total = hess_of(&fsol) + lb - (t + t.transpose()) * 0.5 - curv;
-        out.push(pack(&fsol, &total, n));
-    }
-    let area_h = pack(&area, &hess_of(&area), n);
-    let cdi = out
-        .pop()
-        .ok_or_else(|| AeroError::Dimension("no CDi".into()))?;
-    let cl = out
-        .pop()
-        .ok_or_else(|| AeroError::Dimension("no CL".into()))?;
-    Ok(VlmHessians {
-        cl,
-        cdi,
-        area: area_h,
-    })
+    (gl, gc, gn)
 }
 
 fn hess_of<const K: usize>(v: &D2<K>) -> SMatrix<f64, K, K> {
     v.v2.0.unwrap_or_else(SMatrix::zeros)
 }
 
-fn pack<const K: usize>(v: &D2<K>, h: &SMatrix<f64, K, K>, n: usize) -> ShapeHessian {
+fn pack<const K: usize>(v: &D2<K>, n: usize) -> ShapeHessian {
     let g = v.v1.0.unwrap_or_else(SMatrix::zeros);
+    let h = hess_of(v);
     ShapeHessian {
         value: v.re,
         gradient: (0..n).map(|k| g[k]).collect(),

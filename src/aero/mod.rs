@@ -28,7 +28,7 @@ pub mod vortex;
 pub use error::AeroError;
 pub use fast_vlm::FastVlm;
 pub use gradient::{vlm_gradients, ShapeGradient, VlmGradients, MAX_GRADIENT_VARIABLES};
-pub use hessian::{vlm_hessians, ShapeHessian, VlmHessians, MAX_HESSIAN_VARIABLES};
+pub use hessian::{vlm_hessians, SecondOrderVlm, ShapeHessian, VlmHessians, MAX_HESSIAN_VARIABLES};
 pub use lattice::Lattice;
 pub use linsolve::{solve_dual, DualLu, LinearSolveDual};
 pub use mesh::{Mesh, Sections, Spacing};

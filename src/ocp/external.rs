@@ -6,23 +6,62 @@
 //!   `spec/explorer.md` §1), [`Mesh::from_sections`], one [`Vlm`] per wing (one
 //!   factorisation) and one [`Vlm::analyse`] per analysis.
 //! - Jacobian: exact, forward mode with num-dual `DualSVec64<N>` carrying all inputs at
-//!   once (`N` padded to 4, 8, 12 or 16; the lattice solve re-uses the real factorisation,
-//!   [`crate::aero::linsolve`]).
-//! - Hessian of `Σ w_o g_o`: forward finite differences of the exact Jacobian,
-//!   `H e_k ≈ (J(x + h e_k) − J(x))ᵀ w / h` with `h = 1e-6 max(1, |x_k|)` (truncation
-//!   `O(h)` times the third derivatives, rounding `O(ε |J| / h)`: about 1e-6 relative),
-//!   symmetrised; `n` extra Jacobians per new `x` (central differences would double that
-//!   for an accuracy the SQP does not need). The second-order tensor of every output is
+//!   once (`N` padded to 4, 8, 12 or 16, blocks of 16 beyond) through [`FastVlm`]: the
+//!   geometry and outputs are `O(N)` dual work, the `O(N²)` influence matrix and its
+//!   derivatives are `f64` ([`crate::aero::fast_vlm`]). A block using the near-field drag
+//!   goes through [`Vlm`] over the duals (every kernel in dual arithmetic), which is also
+//!   the reference of the tests ([`StaticEvaluator::eval_jacobian_reference`]).
+//! - Hessian of `Σ w_o g_o`: exact, by seeding the inputs themselves as `Dual2SVec64<K>`
+//!   (`K` = 8 or 16) — the chord, x-shear and twist B-splines, the span, everything
+//!   upstream of the mesh is second-order dual arithmetic, which is exact because the
+//!   sections are linear in the control points (`Bᵀ H B` is implicit) — and
+//!   [`SecondOrderVlm`] (second-order adjoint, [`crate::aero::hessian`]) for CL and CDi;
+//!   the span efficiency `e = CL²/(π AR CDi)` and the geometric primitives by second-order
+//!   dual arithmetic on those. Not covered, so finite differences of the exact Jacobian
+//!   (`H e_k ≈ (J(x + h e_k) − J(x))ᵀ w / h`, `h = 1e-6 max(1, |x_k|)`, about 1e-6
+//!   relative, symmetrised, `n` extra Jacobians): more than [`MAX_EXACT_HESSIAN_INPUTS`]
+//!   inputs, or a near-field drag primitive in the block. The tensor of every output is
 //!   computed once per `x` and cached, so any weighting costs only a contraction.
-//!   (Second-order duals would need the lattice's linear solve generalised to
-//!   second-order parts, which `aero::linsolve` does not offer.)
+//! - Measured (`tests/static_blocks.rs`, `--nocapture`, 2 shared cores, tests in
+//!   parallel), before → after: `wing_drag_min.mdl` (15 inputs, one 20×2 analysis):
+//!   Jacobian 13.1 → 0.50 ms, Hessian 192 → 25.8 ms; `vehicle.mdl` (10 inputs, two
+//!   analyses): Jacobian 3.8 → 0.46 ms, Hessian 43–100 → 45 ms (the exact Hessian runs one
+//!   second-order adjoint sweep per analysis at `K = 16`); values 0.11 ms.
 //! - Values, Jacobian and tensor are cached for the last `x`.
 
 use super::structured::External;
-use crate::aero::{LinearSolveDual, Mesh, Sections, Spacing, Vlm};
+use crate::aero::{
+    AeroError, FastVlm, LinearSolveDual, Mesh, SecondOrderVlm, Sections, Spacing, Vlm, VlmSolution,
+};
 use crate::interp::bspline::BSplineBasis;
 use crate::ir::{Primitive, Source, SplineDef, StaticEval, WingDef, WingSpacing};
-use num_dual::DualSVec64;
+use num_dual::{Dual2SVec64, DualNum, DualSVec64};
+
+/// The largest number of inputs whose Hessian is exact (second-order path); beyond it, or
+/// with a near-field drag primitive, finite differences of the Jacobian.
+pub const MAX_EXACT_HESSIAN_INPUTS: usize = 16;
+
+/// The lattice of one wing: [`FastVlm`] (all `O(N²)` work in `f64`) unless the block uses
+/// the near-field drag, which only [`Vlm`] offers.
+enum Lattice<D> {
+    Fast(FastVlm<D>),
+    Full(Vlm<D>),
+}
+
+impl<D: LinearSolveDual + Copy> Lattice<D> {
+    fn analyse(&self, alpha: D) -> Result<VlmSolution<D>, AeroError> {
+        match self {
+            Lattice::Fast(v) => v.analyse(alpha),
+            Lattice::Full(v) => v.analyse(alpha),
+        }
+    }
+    fn near_field_cdi(&self, sol: &VlmSolution<D>) -> Option<D> {
+        match self {
+            Lattice::Fast(_) => None,
+            Lattice::Full(v) => Some(v.near_field_cdi(sol)),
+        }
+    }
+}
 
 /// Relative step of the finite differences of the Jacobian (Hessian).
 pub const FD_STEP: f64 = 1e-6;
@@ -69,6 +108,8 @@ pub struct StaticEvaluator {
     inputs: Vec<usize>,
     /// Whether each wing needs a lattice (some aerodynamic primitive of it is used).
     needs_vlm: Vec<bool>,
+    /// Whether each wing's near-field drag is used (then the lattice is [`Vlm`]).
+    needs_near: Vec<bool>,
     cache_values: Option<(Vec<f64>, Vec<f64>)>,
     cache_jac: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
     /// `x` and `T[o][i (i+1)/2 + j] = ∂²g_o/∂x_i∂x_j` (lower triangle).
@@ -100,12 +141,16 @@ impl StaticEvaluator {
             });
         }
         let mut needs_vlm = vec![false; wings.len()];
+        let mut needs_near = vec![false; wings.len()];
         for u in &eval.uses {
             match u.what {
-                Primitive::Cl(a)
-                | Primitive::Cdi(a)
-                | Primitive::CdiNear(a)
-                | Primitive::Efficiency(a) => needs_vlm[eval.analyses[a].wing] = true,
+                Primitive::Cl(a) | Primitive::Cdi(a) | Primitive::Efficiency(a) => {
+                    needs_vlm[eval.analyses[a].wing] = true
+                }
+                Primitive::CdiNear(a) => {
+                    needs_vlm[eval.analyses[a].wing] = true;
+                    needs_near[eval.analyses[a].wing] = true;
+                }
                 _ => {}
             }
         }
@@ -114,6 +159,7 @@ impl StaticEvaluator {
             inputs: eval.inputs(),
             eval: eval.clone(),
             needs_vlm,
+            needs_near,
             cache_values: None,
             cache_jac: None,
             cache_tensor: None,
@@ -133,7 +179,10 @@ impl StaticEvaluator {
     }
 
     /// The mesh of every wing at the inputs `x` (generic over the dual type).
-    fn meshes<D: LinearSolveDual + Copy>(&self, x: &[D]) -> Result<Vec<Mesh<D>>, StaticError> {
+    fn meshes<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &[D],
+    ) -> Result<Vec<Mesh<D>>, StaticError> {
         let src = |s: Source| -> D {
             match s {
                 Source::Const(v) => D::from(v),
@@ -207,15 +256,29 @@ impl StaticEvaluator {
 
     /// Values of the primitives, generic over the dual type (the inputs carry the seeds).
     pub fn eval_generic<D: LinearSolveDual + Copy>(&self, x: &[D]) -> Result<Vec<D>, StaticError> {
+        self.eval_with(x, false)
+    }
+
+    /// [`Self::eval_generic`], with `full`: every lattice a [`Vlm`] (all arithmetic in `D`,
+    /// the reference path) instead of [`FastVlm`].
+    fn eval_with<D: LinearSolveDual + Copy>(
+        &self,
+        x: &[D],
+        full: bool,
+    ) -> Result<Vec<D>, StaticError> {
         let meshes = self.meshes(x)?;
-        let mut vlms: Vec<Option<Vlm<D>>> = Vec::with_capacity(self.wings.len());
+        let mut vlms: Vec<Option<Lattice<D>>> = Vec::with_capacity(self.wings.len());
         for (wi, w) in self.wings.iter().enumerate() {
             let at =
                 |e: &str| StaticError(format!("{}: wing `{}`: {e}", w.def.location, w.def.name));
             if self.needs_vlm[wi] {
-                vlms.push(Some(
-                    Vlm::new(meshes[wi].clone()).map_err(|e| at(&e.to_string()))?,
-                ));
+                let m = meshes[wi].clone();
+                let lat = if full || self.needs_near[wi] {
+                    Vlm::new(m).map(Lattice::Full)
+                } else {
+                    FastVlm::new(m).map(Lattice::Fast)
+                };
+                vlms.push(Some(lat.map_err(|e| at(&e.to_string()))?));
             } else {
                 vlms.push(None);
             }
@@ -250,11 +313,11 @@ impl StaticEvaluator {
                         sols[a] = Some(sol);
                     }
                     let sol = sols[a].as_ref();
-                    sol.map(|s| match u.what {
-                        Primitive::Cl(_) => s.cl,
-                        Primitive::Cdi(_) => s.cdi,
+                    sol.and_then(|s| match u.what {
+                        Primitive::Cl(_) => Some(s.cl),
+                        Primitive::Cdi(_) => Some(s.cdi),
                         Primitive::CdiNear(_) => vlm.near_field_cdi(s),
-                        _ => s.span_efficiency,
+                        _ => Some(s.span_efficiency),
                     })
                 }
             };
@@ -266,21 +329,36 @@ impl StaticEvaluator {
         Ok(out)
     }
 
-    /// Values and the dense row-major Jacobian at `x` (exact, forward mode).
+    /// Values and the dense row-major Jacobian at `x` (exact, forward mode through
+    /// [`FastVlm`]).
     pub fn eval_jacobian(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+        self.jacobian_with(x, false)
+    }
+
+    /// The same Jacobian through [`Vlm`] over `DualSVec64` (every kernel in dual
+    /// arithmetic): the reference of the fast path in the tests.
+    pub fn eval_jacobian_reference(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+        self.jacobian_with(x, true)
+    }
+
+    fn jacobian_with(&self, x: &[f64], full: bool) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
         let n = x.len();
         match n {
-            0 => self.eval_generic::<f64>(x).map(|v| (v, vec![])),
-            1..=4 => self.jac_n::<4>(x),
-            5..=8 => self.jac_n::<8>(x),
-            9..=12 => self.jac_n::<12>(x),
-            13..=16 => self.jac_n::<16>(x),
-            _ => self.jac_chunked(x),
+            0 => self.eval_with::<f64>(x, full).map(|v| (v, vec![])),
+            1..=4 => self.jac_n::<4>(x, full),
+            5..=8 => self.jac_n::<8>(x, full),
+            9..=12 => self.jac_n::<12>(x, full),
+            13..=16 => self.jac_n::<16>(x, full),
+            _ => self.jac_chunked(x, full),
         }
     }
 
-    fn jac_n<const N: usize>(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
-        self.jac_block::<N>(x, 0)
+    fn jac_n<const N: usize>(
+        &self,
+        x: &[f64],
+        full: bool,
+    ) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+        self.jac_block::<N>(x, 0, full)
             .map(|(v, jb)| (v, jb.into_iter().flatten().collect()))
     }
 
@@ -290,6 +368,7 @@ impl StaticEvaluator {
         &self,
         x: &[f64],
         start: usize,
+        full: bool,
     ) -> Result<(Vec<f64>, Vec<Vec<f64>>), StaticError> {
         let n = x.len();
         let width = N.min(n - start);
@@ -304,7 +383,7 @@ impl StaticEvaluator {
                 DualSVec64::<N>::from_parts(v, &eps)
             })
             .collect();
-        let y = self.eval_generic(&xd)?;
+        let y = self.eval_with(&xd, full)?;
         let mut parts = [0.0; N];
         let vals = y.iter().map(|v| v.re).collect();
         let jb = y
@@ -318,12 +397,12 @@ impl StaticEvaluator {
     }
 
     /// More than 16 inputs: blocks of 16 directions.
-    fn jac_chunked(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
+    fn jac_chunked(&self, x: &[f64], full: bool) -> Result<(Vec<f64>, Vec<f64>), StaticError> {
         let n = x.len();
         let mut vals = vec![];
         let mut rows: Vec<Vec<f64>> = vec![];
         for start in (0..n).step_by(16) {
-            let (v, jb) = self.jac_block::<16>(x, start)?;
+            let (v, jb) = self.jac_block::<16>(x, start, full)?;
             if rows.is_empty() {
                 rows = vec![Vec::with_capacity(n); v.len()];
             }
@@ -335,13 +414,125 @@ impl StaticEvaluator {
         Ok((vals, rows.into_iter().flatten().collect()))
     }
 
-    /// The lower-triangle second-derivative tensor of every output (see the module notes).
+    /// The lower-triangle second-derivative tensor of every output (see the module notes):
+    /// exact when the block has at most [`MAX_EXACT_HESSIAN_INPUTS`] inputs and no
+    /// near-field drag, else finite differences of the Jacobian.
     fn tensor(&self, x: &[f64]) -> Result<Vec<Vec<f64>>, StaticError> {
+        if self.needs_near.iter().any(|&b| b) {
+            return self.tensor_fd(x);
+        }
+        match x.len() {
+            1..=8 => self.tensor_exact::<8>(x),
+            9..=MAX_EXACT_HESSIAN_INPUTS => self.tensor_exact::<16>(x),
+            _ => self.tensor_fd(x),
+        }
+    }
+
+    /// The second-derivative tensor (lower triangle per output, `T[o][i (i+1)/2 + j]`) as the
+    /// NLP sees it, and as it was computed before the exact path: forward differences of the
+    /// reference Jacobian ([`Self::eval_jacobian_reference`]). For tests and timings.
+    pub fn second_derivatives(
+        &self,
+        x: &[f64],
+        reference: bool,
+    ) -> Result<Vec<Vec<f64>>, StaticError> {
+        if reference {
+            self.tensor_fd_with(x, true)
+        } else {
+            self.tensor(x)
+        }
+    }
+
+    /// Exact second derivatives: the meshes in `Dual2SVec64<K>` (one direction per input),
+    /// [`SecondOrderVlm`] per wing for CL and CDi, the geometry and the span efficiency
+    /// `e = CL² / (π AR CDi)` in second-order dual arithmetic.
+    fn tensor_exact<const K: usize>(&self, x: &[f64]) -> Result<Vec<Vec<f64>>, StaticError> {
+        type D2<const K: usize> = Dual2SVec64<K>;
+        let n = x.len();
+        let xd: Vec<D2<K>> = x
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| D2::<K>::from_re(v).derivative(i))
+            .collect();
+        let meshes = self.meshes(&xd)?;
+        let mut vlms: Vec<Option<SecondOrderVlm<K>>> = Vec::with_capacity(self.wings.len());
+        for (wi, w) in self.wings.iter().enumerate() {
+            if self.needs_vlm[wi] {
+                let v = SecondOrderVlm::new(meshes[wi].clone()).map_err(|e| {
+                    StaticError(format!("{}: wing `{}`: {e}", w.def.location, w.def.name))
+                })?;
+                vlms.push(Some(v));
+            } else {
+                vlms.push(None);
+            }
+        }
+        let mut sols: Vec<Option<(D2<K>, D2<K>)>> = vec![None; self.eval.analyses.len()];
+        let mut out = Vec::with_capacity(self.eval.uses.len());
+        for u in &self.eval.uses {
+            let v = match u.what {
+                Primitive::Area(w) => meshes[w].area(),
+                Primitive::Mac(w) => meshes[w].mean_aerodynamic_chord(),
+                Primitive::AspectRatio(w) => meshes[w].aspect_ratio(),
+                Primitive::Span(w) => meshes[w].span(),
+                Primitive::Cl(a) | Primitive::Cdi(a) | Primitive::Efficiency(a) => {
+                    let an = &self.eval.analyses[a];
+                    let Some(vlm) = vlms[an.wing].as_ref() else {
+                        return Err(StaticError(format!(
+                            "analysis `{}` has no lattice",
+                            an.name
+                        )));
+                    };
+                    let (cl, cdi) = match sols[a] {
+                        Some(s) => s,
+                        None => {
+                            let s = vlm.analyse(an.alpha).map_err(|e| {
+                                StaticError(format!(
+                                    "{}: analysis `{}`: {e}",
+                                    self.wings[an.wing].def.location, an.name
+                                ))
+                            })?;
+                            sols[a] = Some(s);
+                            s
+                        }
+                    };
+                    match u.what {
+                        Primitive::Cl(_) => cl,
+                        Primitive::Cdi(_) => cdi,
+                        _ => {
+                            cl * cl / (meshes[an.wing].aspect_ratio() * cdi * std::f64::consts::PI)
+                        }
+                    }
+                }
+                Primitive::CdiNear(_) => {
+                    return Err(StaticError(format!(
+                        "`{}`: the near-field drag has no exact Hessian",
+                        u.label
+                    )))
+                }
+            };
+            let h = v.v2.0.unwrap_or_else(nalgebra::SMatrix::zeros);
+            let mut t = vec![0.0; n * (n + 1) / 2];
+            for i in 0..n {
+                for j in 0..=i {
+                    t[i * (i + 1) / 2 + j] = 0.5 * (h[(i, j)] + h[(j, i)]);
+                }
+            }
+            out.push(t);
+        }
+        Ok(out)
+    }
+
+    /// Forward differences of the exact Jacobian (see the module notes).
+    fn tensor_fd(&self, x: &[f64]) -> Result<Vec<Vec<f64>>, StaticError> {
+        self.tensor_fd_with(x, false)
+    }
+
+    fn tensor_fd_with(&self, x: &[f64], full: bool) -> Result<Vec<Vec<f64>>, StaticError> {
         let n = x.len();
         let no = self.eval.uses.len();
         let j0 = match &self.cache_jac {
-            Some((cx, _, cj)) if cx == x => cj.clone(),
-            _ => self.eval_jacobian(x)?.1,
+            Some((cx, _, cj)) if cx == x && !full => cj.clone(),
+            _ => self.jacobian_with(x, full)?.1,
         };
         // dj[k][o * n + i] = (J(x + h e_k) − J(x))[o][i] / h
         let mut dj = Vec::with_capacity(n);
@@ -349,7 +540,7 @@ impl StaticEvaluator {
         for k in 0..n {
             xp[k] = x[k] + FD_STEP * x[k].abs().max(1.0);
             let h = xp[k] - x[k];
-            let (_, jp) = self.eval_jacobian(&xp)?;
+            let (_, jp) = self.jacobian_with(&xp, full)?;
             xp[k] = x[k];
             dj.push(
                 jp.iter()

@@ -85,6 +85,10 @@ pub(crate) struct RealSolve {
     pub dgamma: [Mat<f64>; 2],
 }
 
+/// Rows of the adjoint-weighted gradient matrix `H_s` held at once (then one matrix
+/// product with the leg points' derivatives): bounded memory, blocked product.
+const ROW_BLOCK: usize = 32;
+
 /// Steps 1–4 of the module documentation for the split geometry.
 pub(crate) fn real_solve(
     legs: &Split,
@@ -95,14 +99,7 @@ pub(crate) fn real_solve(
     let np = colloc.re.len();
     let nl = legs.re.len();
     let n = legs.d.ncols();
-    // With derivatives, one sweep evaluates every kernel with its local gradient (the value
-    // fills A, the gradients are kept for step 3); without, the values alone.
-    let (mat, grads) = if n == 0 {
-        (influence_matrix(&legs.re, &colloc.re, &normal.re, nc), None)
-    } else {
-        let (m, g) = influence_with_gradients(&legs.re, &colloc.re, &normal.re, nc);
-        (m, Some(g))
-    };
+    let mat = influence_matrix(&legs.re, &colloc.re, &normal.re, nc);
     let lu = DualLu::new(mat, np)?;
     let mut g = Mat::<f64>::from_fn(np, 2, |i, s| -normal.re[i][2 * s]);
     lu.solve_real_in_place(g.as_mut());
@@ -115,19 +112,13 @@ pub(crate) fn real_solve(
             });
         }
     }
-    let Some((bound_g, leg_g)) = grads else {
+    if n == 0 {
         return Ok(RealSolve {
             lu,
             gamma,
             dgamma: [Mat::zeros(np, 0), Mat::zeros(np, 0)],
         });
-    };
-    // Row i of h[s] (row-major, 3 nl columns) is ∂(A Γ_s)_i/∂(leg coordinates); gx, gn the
-    // same for the row's own collocation point and normal.
-    let w = 3 * nl;
-    let mut h = [vec![0.0; np * w], vec![0.0; np * w]];
-    let mut gx = vec![[[0.0; 3]; 2]; np];
-    let mut gn = vec![[[0.0; 3]; 2]; np];
+    }
     // Leg point l enters every row as +q_l for panel l − nc and −q_l for panel l.
     let sigma: [Vec<f64>; 2] = std::array::from_fn(|s| {
         (0..nl)
@@ -138,59 +129,79 @@ pub(crate) fn real_solve(
             })
             .collect()
     });
-    let [h0, h1] = &mut h;
-    for (i, ((r0, r1), (ax, an))) in h0
-        .chunks_exact_mut(w)
-        .zip(h1.chunks_exact_mut(w))
-        .zip(gx.iter_mut().zip(gn.iter_mut()))
-        .enumerate()
-    {
-        for (l, kg) in leg_g[i * nl..(i + 1) * nl].iter().enumerate() {
-            let (s0, s1) = (sigma[0][l], sigma[1][l]);
-            for c in 0..3 {
-                r0[3 * l + c] += s0 * kg[c];
-                r1[3 * l + c] += s1 * kg[c];
-                ax[0][c] += s0 * kg[3 + c];
-                ax[1][c] += s1 * kg[3 + c];
-                an[0][c] += s0 * kg[6 + c];
-                an[1][c] += s1 * kg[6 + c];
-            }
-        }
-        for (p, kg) in bound_g[i * np..(i + 1) * np].iter().enumerate() {
-            let (w0, w1) = (gamma[0][p], gamma[1][p]);
-            for c in 0..3 {
-                r0[3 * p + c] += w0 * kg[c];
-                r1[3 * p + c] += w1 * kg[c];
-                r0[3 * (p + nc) + c] += w0 * kg[3 + c];
-                r1[3 * (p + nc) + c] += w1 * kg[3 + c];
-                ax[0][c] += w0 * kg[6 + c];
-                ax[1][c] += w1 * kg[6 + c];
-                an[0][c] += w0 * kg[9 + c];
-                an[1][c] += w1 * kg[9 + c];
-            }
-        }
-    }
-    // rhs[:, s n + k] = ḃ_s,k − Ȧ_k Γ_s, with b_s = −n_s (s = x, z).
+    // rhs[:, s n + k] = ḃ_s,k − Ȧ_k Γ_s, with b_s = −n_s (s = x, z). Row i of hb[s]
+    // (row-major, 3 nl columns) is ∂(A Γ_s)_i/∂(leg coordinates); ax, an the same for the
+    // row's own collocation point and normal.
+    let w = 3 * nl;
     let mut rhs = Mat::<f64>::zeros(np, 2 * n);
-    for s in 0..2 {
-        let mut block = rhs.as_mut().subcols_mut(s * n, n);
-        matmul(
-            block.as_mut(),
-            Accum::Replace,
-            MatRef::from_row_major_slice(&h[s], np, w),
-            legs.d.as_ref(),
-            -1.0,
-            Par::Seq,
-        );
-        for i in 0..np {
-            for k in 0..n {
-                let mut v = -normal.d[(3 * i + 2 * s, k)];
+    let mut hb = [vec![0.0; ROW_BLOCK * w], vec![0.0; ROW_BLOCK * w]];
+    let mut ends = Vec::with_capacity(nl);
+    let mut mends = Vec::with_capacity(nl);
+    for i0 in (0..np).step_by(ROW_BLOCK) {
+        let rows = ROW_BLOCK.min(np - i0);
+        let [h0, h1] = &mut hb;
+        h0.fill(0.0);
+        h1.fill(0.0);
+        for (r, (r0, r1)) in h0
+            .chunks_exact_mut(w)
+            .zip(h1.chunks_exact_mut(w))
+            .take(rows)
+            .enumerate()
+        {
+            let i = i0 + r;
+            let (x, nrm) = (colloc.re[i], normal.re[i]);
+            ends.clear();
+            mends.clear();
+            ends.extend(legs.re.iter().map(|l| end(x, *l)));
+            mends.extend(legs.re.iter().map(|l| end(x, mirror(*l))));
+            let mut ax = [[0.0; 3]; 2];
+            let mut an = [[0.0; 3]; 2];
+            for (l, (e, em)) in ends.iter().zip(&mends).enumerate() {
+                let kg = leg_pair_ends_grad(e, em, nrm);
+                let (s0, s1) = (sigma[0][l], sigma[1][l]);
                 for c in 0..3 {
-                    v -= gx[i][s][c] * colloc.d[(3 * i + c, k)];
-                    v -= gn[i][s][c] * normal.d[(3 * i + c, k)];
+                    r0[3 * l + c] += s0 * kg.da[c];
+                    r1[3 * l + c] += s1 * kg.da[c];
+                    ax[0][c] += s0 * kg.dx[c];
+                    ax[1][c] += s1 * kg.dx[c];
+                    an[0][c] += s0 * kg.dn[c];
+                    an[1][c] += s1 * kg.dn[c];
                 }
-                block[(i, k)] += v;
             }
+            for p in 0..np {
+                let kg = bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], nrm);
+                let (w0, w1) = (gamma[0][p], gamma[1][p]);
+                for c in 0..3 {
+                    r0[3 * p + c] += w0 * kg.da[c];
+                    r1[3 * p + c] += w1 * kg.da[c];
+                    r0[3 * (p + nc) + c] += w0 * kg.db[c];
+                    r1[3 * (p + nc) + c] += w1 * kg.db[c];
+                    ax[0][c] += w0 * kg.dx[c];
+                    ax[1][c] += w1 * kg.dx[c];
+                    an[0][c] += w0 * kg.dn[c];
+                    an[1][c] += w1 * kg.dn[c];
+                }
+            }
+            for s in 0..2 {
+                for k in 0..n {
+                    let mut v = -normal.d[(3 * i + 2 * s, k)];
+                    for c in 0..3 {
+                        v -= ax[s][c] * colloc.d[(3 * i + c, k)];
+                        v -= an[s][c] * normal.d[(3 * i + c, k)];
+                    }
+                    rhs[(i, s * n + k)] = v;
+                }
+            }
+        }
+        for (s, h) in hb.iter().enumerate() {
+            matmul(
+                rhs.as_mut().submatrix_mut(i0, s * n, rows, n),
+                Accum::Add,
+                MatRef::from_row_major_slice(&h[..rows * w], rows, w),
+                legs.d.as_ref(),
+                -1.0,
+                Par::Seq,
+            );
         }
     }
     lu.solve_real_in_place(rhs.as_mut());
@@ -199,52 +210,6 @@ pub(crate) fn real_solve(
         rhs.as_ref().subcols(n, n).to_owned(),
     ];
     Ok(RealSolve { lu, gamma, dgamma })
-}
-
-/// Per-entry local gradients of the influence matrix: for panel `p` at row `i`
-/// (`[da, db, dx, dn]` of the bound pair) and for leg point `l` at row `i` (`[da, dx, dn]` of
-/// the leg pair), see [`super::kernel_grad`].
-type EntryGradients = (Vec<[f64; 12]>, Vec<[f64; 9]>);
-
-/// [`influence_matrix`] with every kernel's local gradient, in one sweep.
-fn influence_with_gradients(
-    legs: &[V3<f64>],
-    colloc: &[V3<f64>],
-    normal: &[V3<f64>],
-    nc: usize,
-) -> (Vec<f64>, EntryGradients) {
-    let (np, nl) = (colloc.len(), legs.len());
-    let mut mat = Vec::with_capacity(np * np);
-    let mut bound = Vec::with_capacity(np * np);
-    let mut leg = Vec::with_capacity(np * nl);
-    let mut qn = vec![0.0; nl];
-    let mut ends = Vec::with_capacity(nl);
-    let mut mends = Vec::with_capacity(nl);
-    for i in 0..np {
-        let (x, n) = (colloc[i], normal[i]);
-        ends.clear();
-        mends.clear();
-        ends.extend(legs.iter().map(|l| end(x, *l)));
-        mends.extend(legs.iter().map(|l| end(x, mirror(*l))));
-        for (l, q) in qn.iter_mut().enumerate() {
-            let kg = leg_pair_ends_grad(&ends[l], &mends[l], n);
-            *q = kg.value;
-            let [a0, a1, a2] = kg.da;
-            let [x0, x1, x2] = kg.dx;
-            let [n0, n1, n2] = kg.dn;
-            leg.push([a0, a1, a2, x0, x1, x2, n0, n1, n2]);
-        }
-        for p in 0..np {
-            let kg = bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], n);
-            mat.push(kg.value + qn[p + nc] - qn[p]);
-            let [a0, a1, a2] = kg.da;
-            let [b0, b1, b2] = kg.db;
-            let [x0, x1, x2] = kg.dx;
-            let [n0, n1, n2] = kg.dn;
-            bound.push([a0, a1, a2, b0, b1, b2, x0, x1, x2, n0, n1, n2]);
-        }
-    }
-    (mat, (bound, leg))
 }
 
 /// A vortex lattice whose matrix work is all `f64`: the same analyses as

@@ -134,17 +134,26 @@ pub(crate) fn real_solve(
     // row's own collocation point and normal.
     let w = 3 * nl;
     let mut rhs = Mat::<f64>::zeros(np, 2 * n);
-    let mut hb = [vec![0.0; ROW_BLOCK * w], vec![0.0; ROW_BLOCK * w]];
+    let mut hb = [
+        vec![[0.0; 3]; ROW_BLOCK * nl],
+        vec![[0.0; 3]; ROW_BLOCK * nl],
+    ];
     let mut ends = Vec::with_capacity(nl);
     let mut mends = Vec::with_capacity(nl);
+    #[inline(always)]
+    fn axpy(y: &mut [f64; 3], a: f64, x: &[f64; 3]) {
+        y[0] += a * x[0];
+        y[1] += a * x[1];
+        y[2] += a * x[2];
+    }
     for i0 in (0..np).step_by(ROW_BLOCK) {
         let rows = ROW_BLOCK.min(np - i0);
         let [h0, h1] = &mut hb;
-        h0.fill(0.0);
-        h1.fill(0.0);
+        h0.fill([0.0; 3]);
+        h1.fill([0.0; 3]);
         for (r, (r0, r1)) in h0
-            .chunks_exact_mut(w)
-            .zip(h1.chunks_exact_mut(w))
+            .chunks_exact_mut(nl)
+            .zip(h1.chunks_exact_mut(nl))
             .take(rows)
             .enumerate()
         {
@@ -156,31 +165,33 @@ pub(crate) fn real_solve(
             mends.extend(legs.re.iter().map(|l| end(x, mirror(*l))));
             let mut ax = [[0.0; 3]; 2];
             let mut an = [[0.0; 3]; 2];
-            for (l, (e, em)) in ends.iter().zip(&mends).enumerate() {
+            for (l, ((e, em), (q0, q1))) in ends
+                .iter()
+                .zip(&mends)
+                .zip(r0.iter_mut().zip(r1.iter_mut()))
+                .enumerate()
+            {
                 let kg = leg_pair_ends_grad(e, em, nrm);
                 let (s0, s1) = (sigma[0][l], sigma[1][l]);
-                for c in 0..3 {
-                    r0[3 * l + c] += s0 * kg.da[c];
-                    r1[3 * l + c] += s1 * kg.da[c];
-                    ax[0][c] += s0 * kg.dx[c];
-                    ax[1][c] += s1 * kg.dx[c];
-                    an[0][c] += s0 * kg.dn[c];
-                    an[1][c] += s1 * kg.dn[c];
-                }
+                axpy(q0, s0, &kg.da);
+                axpy(q1, s1, &kg.da);
+                axpy(&mut ax[0], s0, &kg.dx);
+                axpy(&mut ax[1], s1, &kg.dx);
+                axpy(&mut an[0], s0, &kg.dn);
+                axpy(&mut an[1], s1, &kg.dn);
             }
             for p in 0..np {
-                let kg = bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], nrm);
+                let kg =
+                    bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], nrm);
                 let (w0, w1) = (gamma[0][p], gamma[1][p]);
-                for c in 0..3 {
-                    r0[3 * p + c] += w0 * kg.da[c];
-                    r1[3 * p + c] += w1 * kg.da[c];
-                    r0[3 * (p + nc) + c] += w0 * kg.db[c];
-                    r1[3 * (p + nc) + c] += w1 * kg.db[c];
-                    ax[0][c] += w0 * kg.dx[c];
-                    ax[1][c] += w1 * kg.dx[c];
-                    an[0][c] += w0 * kg.dn[c];
-                    an[1][c] += w1 * kg.dn[c];
-                }
+                axpy(&mut r0[p], w0, &kg.da);
+                axpy(&mut r1[p], w1, &kg.da);
+                axpy(&mut r0[p + nc], w0, &kg.db);
+                axpy(&mut r1[p + nc], w1, &kg.db);
+                axpy(&mut ax[0], w0, &kg.dx);
+                axpy(&mut ax[1], w1, &kg.dx);
+                axpy(&mut an[0], w0, &kg.dn);
+                axpy(&mut an[1], w1, &kg.dn);
             }
             for s in 0..2 {
                 for k in 0..n {
@@ -197,7 +208,7 @@ pub(crate) fn real_solve(
             matmul(
                 rhs.as_mut().submatrix_mut(i0, s * n, rows, n),
                 Accum::Add,
-                MatRef::from_row_major_slice(&h[..rows * w], rows, w),
+                MatRef::from_row_major_slice(h[..rows * nl].as_flattened(), rows, w),
                 legs.d.as_ref(),
                 -1.0,
                 Par::Seq,

@@ -1,6 +1,8 @@
 //! Value, gradient and exact Hessian of CL, CDi and S of one analysis with respect to the
-//! shape variables (the chord then the x-shear control points), for the static block of the
-//! NLP.
+//! shape variables (the chord then the x-shear control points, [`vlm_hessians`]), and the
+//! same for any seeding of the geometry ([`SecondOrderVlm`]: a mesh in `Dual2SVec64<K>`,
+//! used by the NLP's static block with the chord, x-shear and twist control points and the
+//! span as directions).
 //!
 //! Method (second-order adjoint, "forward over reverse"; Griewank & Walther, "Evaluating
 //! Derivatives", 2nd ed., §§5.3 and 15.1). With `A(θ) Γ = b(θ)` and an output `F(Γ, θ)`:
@@ -17,23 +19,32 @@
 //!   symmetrised, plus the gradient times the geometry's own second derivatives;
 //! - one transposed solve gives `λ` for CL and CDi together.
 //!
+//! - several angles of attack of one lattice share one sweep
+//!   ([`SecondOrderVlm::analyse_many`]): each kernel gradient is evaluated once, each angle
+//!   adds its weights; the distances from a collocation point to the leg points are shared
+//!   by the kernels of its row ([`super::kernel_grad::End`]).
+//!
 //! Exact up to rounding; checked against central differences of the exact gradient in
-//! `tests/aero_hessian.rs` (agreement 1e-10 relative). Time (that test, 2 shared cores,
-//! load ≈ 7, tests running in parallel): 20×2 with 10 variables 20–34 ms, 6×3 2–15 ms — an
-//! order of magnitude above the ~2 ms target: the forward-over-reverse sweep runs the kernel
-//! gradients in `DualSVec64<10>` arithmetic for all `N²` entries.
+//! `tests/aero_hessian.rs` (agreement 1e-10 relative) and, for the static block, in
+//! `tests/static_blocks.rs` (1e-6). Time (2 shared cores): [`vlm_hessians`] 20×2 with 10
+//! variables 8.5 ms, 6×3 3.1 ms; [`SecondOrderVlm`] on 20×2 with `K = 16` (the
+//! `wing_drag_min` block): mesh 0.4 ms, `new` 2.2 ms, `analyse` 20 ms, of which the sweep is
+//! 18 ms — the forward-over-reverse sweep runs the kernel gradients in `DualSVec64<K>`
+//! arithmetic for all `N²` entries (about 5 µs per kernel pair at `K = 16`), which is the
+//! cost to cut next (a plain-array tangent type instead of num-dual's optional parts, or
+//! fewer directions per kernel).
 
 use nalgebra::SMatrix;
 use num_dual::{Dual2SVec64, Dual64, DualSVec64};
 
 use super::error::AeroError;
 use super::fast_vlm::{real_solve, RealSolve, Split};
-use super::kernel_grad::{bound_pair_normal_grad, leg_pair_normal_grad, KernelGrad};
+use super::kernel_grad::{bound_pair_ends_grad, end, leg_pair_ends_grad};
 use super::lattice::Lattice;
 use super::mesh::{Mesh, Spacing};
 use super::planform::Planform;
 use super::vlm::{solution, trefftz_strips};
-use super::vortex::V3;
+use super::vortex::{mirror, V3};
 
 /// Value, gradient and Hessian (row-major `n × n`) of one output.
 #[derive(Clone, Debug, PartialEq)]
@@ -208,22 +219,41 @@ impl<const K: usize> SecondOrderVlm<K> {
     /// gradient (`v1`) and Hessian (`v2`) in the `K` directions of the geometry. Error: a
     /// non-finite angle.
     pub fn analyse(&self, alpha: f64) -> Result<(D2<K>, D2<K>), AeroError> {
-        if !alpha.is_finite() {
+        self.analyse_many(&[alpha])?
+            .pop()
+            .ok_or_else(|| AeroError::Dimension("no analysis".into()))
+    }
+
+    /// [`Self::analyse`] at several angles of attack: one adjoint sweep of the kernel
+    /// gradients serves them all (the kernels are evaluated once, each angle adds its
+    /// weights).
+    pub fn analyse_many(&self, alphas: &[f64]) -> Result<Vec<(D2<K>, D2<K>)>, AeroError> {
+        if let Some(&alpha) = alphas.iter().find(|a| !a.is_finite()) {
             return Err(AeroError::NonFinite {
                 what: "the angle of attack".into(),
                 value: alpha,
             });
         }
+        let preps: Vec<Prep<K>> = alphas.iter().map(|&al| self.prepare(al)).collect();
+        let sweeps = adjoint_sweep(&self.legs, &self.colloc, &self.normal, self.nc, &preps);
+        Ok(preps
+            .iter()
+            .zip(&sweeps)
+            .map(|(p, sw)| self.finish(p, sw))
+            .collect())
+    }
+
+    /// Per angle: the first term (outputs with Γ carrying Γ' only), λ of CL and CDi from
+    /// one transposed solve, and the sweep weights `w = Γ + 2 Γ' ε`.
+    fn prepare(&self, alpha: f64) -> Prep<K> {
         let (mesh, nc, rs) = (&self.mesh, self.nc, &self.rs);
-        let (legs, colloc, normal) = (&self.legs, &self.colloc, &self.normal);
         let (a, b) = (&self.a, &self.b);
-        let np = colloc.re.len();
+        let np = self.colloc.re.len();
         let (sa, ca) = alpha.sin_cos();
         let gamma: Vec<f64> = (0..np)
             .map(|i| ca * rs.gamma[0][i] + sa * rs.gamma[1][i])
             .collect();
         let dgamma = |i: usize, k: usize| ca * rs.dgamma[0][(i, k)] + sa * rs.dgamma[1][(i, k)];
-        // First term: the outputs with Γ carrying Γ' only.
         let g2: Vec<D2<K>> = (0..np)
             .map(|i| {
                 let v1 = SMatrix::<f64, 1, K>::from_fn(|_, k| dgamma(i, k));
@@ -236,7 +266,6 @@ impl<const K: usize> SecondOrderVlm<K> {
             .collect();
         let area = self.area;
         let sol = solution(mesh, a, b, area, D2::<K>::from(alpha), g2);
-        // F_Γ of CL and CDi, then λ from one transposed solve.
         let s0 = area.re;
         let mut lam = faer::Mat::<f64>::zeros(np, 2);
         for p in 0..np {
@@ -257,15 +286,28 @@ impl<const K: usize> SecondOrderVlm<K> {
             }
         }
         rs.lu.solve_real_transpose_in_place(lam.as_mut());
-        let w: Vec<DT<K>> = (0..np)
+        let w = (0..np)
             .map(|p| {
                 let e = nalgebra::SVector::<f64, K>::from_fn(|k, _| 2.0 * dgamma(p, k));
                 DT::<K>::new(gamma[p], num_dual::Derivative::some(e))
             })
             .collect();
-        let (gl, gc, gn) = adjoint_sweep(legs, colloc, normal, nc, &lam, &w);
-        let mut out = Vec::with_capacity(2);
-        for (f, fsol) in [sol.cl, sol.cdi].into_iter().enumerate() {
+        Prep {
+            sa,
+            ca,
+            outputs: [sol.cl, sol.cdi],
+            lam,
+            w,
+        }
+    }
+
+    /// The Hessians of CL and CDi from the sweep of one angle.
+    fn finish(&self, p: &Prep<K>, sw: &Sweep<K>) -> (D2<K>, D2<K>) {
+        let (legs, colloc, normal) = (&self.legs, &self.colloc, &self.normal);
+        let np = colloc.re.len();
+        let (gl, gc, gn) = sw;
+        let out: [D2<K>; 2] = std::array::from_fn(|f| {
+            let fsol = p.outputs[f];
             let mut t = SMatrix::<f64, K, K>::zeros();
             let mut curv = SMatrix::<f64, K, K>::zeros();
             let mut acc = |g: &[V3<DT<K>>], s: &Split, h: &[SMatrix<f64, K, K>]| {
@@ -292,95 +334,129 @@ impl<const K: usize> SecondOrderVlm<K> {
             // λᵀ b'' with b_i = −(cos α n_x + sin α n_z).
             let mut lb = SMatrix::<f64, K, K>::zeros();
             for i in 0..np {
-                lb -= (self.normal_h[3 * i] * ca + self.normal_h[3 * i + 2] * sa) * lam[(i, f)];
+                lb -=
+                    (self.normal_h[3 * i] * p.ca + self.normal_h[3 * i + 2] * p.sa) * p.lam[(i, f)];
             }
             let total = hess_of(&fsol) + lb - (t + t.transpose()) * 0.5 - curv;
-            out.push(D2::<K>::new(
-                fsol.re,
-                fsol.v1,
-                num_dual::Derivative::some(total),
-            ));
-        }
-        let cdi = out
-            .pop()
-            .ok_or_else(|| AeroError::Dimension("no CDi".into()))?;
-        let cl = out
-            .pop()
-            .ok_or_else(|| AeroError::Dimension("no CL".into()))?;
-        Ok((cl, cdi))
+            D2::<K>::new(fsol.re, fsol.v1, num_dual::Derivative::some(total))
+        });
+        (out[0], out[1])
     }
 }
 
-/// The adjoint-weighted kernel gradients of both outputs (`f = 0, 1`), forward over
-/// reverse: `G_f[g] = Σ_e λ_f,i w_e ∇_g f_e` with `w_e = Γ_p + 2 Γ'_p ε`, per leg point,
-/// collocation point and normal.
-#[allow(clippy::type_complexity)]
+/// What one angle of attack brings to the shared sweep.
+struct Prep<const K: usize> {
+    sa: f64,
+    ca: f64,
+    /// CL and CDi with Γ carrying Γ' only (the first term).
+    outputs: [D2<K>; 2],
+    /// λ of CL (column 0) and CDi (column 1).
+    lam: faer::Mat<f64>,
+    /// `w_p = Γ_p + 2 Γ'_p ε`.
+    w: Vec<DT<K>>,
+}
+
+/// The adjoint-weighted gradients of both outputs per leg point, collocation point and
+/// normal.
+type Sweep<const K: usize> = (
+    [Vec<V3<DT<K>>>; 2],
+    [Vec<V3<DT<K>>>; 2],
+    [Vec<V3<DT<K>>>; 2],
+);
+
+/// The adjoint-weighted kernel gradients of both outputs (`f = 0, 1`) of every angle,
+/// forward over reverse: `G_f[g] = Σ_e λ_f,i w_e ∇_g f_e` with `w_e = Γ_p + 2 Γ'_p ε`, per
+/// leg point, collocation point and normal. Each kernel gradient is evaluated once (in
+/// `DualSVec64<K>`, the geometry seeded with its first derivatives) and the distances from a
+/// collocation point to every leg point are shared by the kernels of its row
+/// ([`super::kernel_grad::End`]).
 fn adjoint_sweep<const K: usize>(
     legs: &Split,
     colloc: &Split,
     normal: &Split,
     nc: usize,
-    lam: &faer::Mat<f64>,
-    w: &[DT<K>],
-) -> (
-    [Vec<V3<DT<K>>>; 2],
-    [Vec<V3<DT<K>>>; 2],
-    [Vec<V3<DT<K>>>; 2],
-) {
+    preps: &[Prep<K>],
+) -> Vec<Sweep<K>> {
     let np = colloc.re.len();
     let (tl, tc, tn) = (
         tangent::<K>(legs),
         tangent::<K>(colloc),
         tangent::<K>(normal),
     );
-    let zero = [DT::<K>::from(0.0); 3];
-    let mut gl = [vec![zero; tl.len()], vec![zero; tl.len()]];
-    let mut gc = [vec![zero; np], vec![zero; np]];
-    let mut gn = [vec![zero; np], vec![zero; np]];
     let nl = tl.len();
+    let zero = [DT::<K>::from(0.0); 3];
+    let mut out: Vec<Sweep<K>> = preps
+        .iter()
+        .map(|_| {
+            (
+                [vec![zero; nl], vec![zero; nl]],
+                [vec![zero; np], vec![zero; np]],
+                [vec![zero; np], vec![zero; np]],
+            )
+        })
+        .collect();
+    let (mut ends, mut mends) = (Vec::with_capacity(nl), Vec::with_capacity(nl));
+    let mut ax = vec![zero; preps.len()];
+    let mut an = vec![zero; preps.len()];
     for i in 0..np {
         let (x, nrm) = (tc[i], tn[i]);
-        let (l0, l1) = (lam[(i, 0)], lam[(i, 1)]);
-        let (mut ax, mut an) = (zero, zero);
-        let mut add = |target: usize, wt: DT<K>, kg: &KernelGrad<DT<K>>, db: bool| {
-            for c in 0..3 {
-                let u = wt * if db { kg.db[c] } else { kg.da[c] };
-                gl[0][target][c] += u * l0;
-                gl[1][target][c] += u * l1;
-            }
-        };
+        ends.clear();
+        mends.clear();
+        ends.extend(tl.iter().map(|l| end(x, *l)));
+        mends.extend(tl.iter().map(|l| end(x, mirror(*l))));
+        ax.fill(zero);
+        an.fill(zero);
         for l in 0..nl {
-            let kg = leg_pair_normal_grad(x, tl[l], nrm);
-            let up = if l >= nc {
-                w[l - nc]
-            } else {
-                DT::<K>::from(0.0)
-            };
-            let dn = if l < np { w[l] } else { DT::<K>::from(0.0) };
-            let s = up - dn;
-            add(l, s, &kg, false);
-            for c in 0..3 {
-                ax[c] += s * kg.dx[c];
-                an[c] += s * kg.dn[c];
+            let kg = leg_pair_ends_grad(&ends[l], &mends[l], nrm);
+            for (q, pr) in preps.iter().enumerate() {
+                let up = if l >= nc {
+                    pr.w[l - nc]
+                } else {
+                    DT::<K>::from(0.0)
+                };
+                let dn = if l < np { pr.w[l] } else { DT::<K>::from(0.0) };
+                let s = up - dn;
+                let (l0, l1) = (pr.lam[(i, 0)], pr.lam[(i, 1)]);
+                let gl = &mut out[q].0;
+                for c in 0..3 {
+                    let u = s * kg.da[c];
+                    gl[0][l][c] += u * l0;
+                    gl[1][l][c] += u * l1;
+                    ax[q][c] += s * kg.dx[c];
+                    an[q][c] += s * kg.dn[c];
+                }
             }
         }
         for p in 0..np {
-            let kg = bound_pair_normal_grad(x, tl[p], tl[p + nc], nrm);
-            add(p, w[p], &kg, false);
-            add(p + nc, w[p], &kg, true);
-            for c in 0..3 {
-                ax[c] += w[p] * kg.dx[c];
-                an[c] += w[p] * kg.dn[c];
+            let kg = bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], nrm);
+            for (q, pr) in preps.iter().enumerate() {
+                let wp = pr.w[p];
+                let (l0, l1) = (pr.lam[(i, 0)], pr.lam[(i, 1)]);
+                let gl = &mut out[q].0;
+                for c in 0..3 {
+                    let ua = wp * kg.da[c];
+                    let ub = wp * kg.db[c];
+                    gl[0][p][c] += ua * l0;
+                    gl[1][p][c] += ua * l1;
+                    gl[0][p + nc][c] += ub * l0;
+                    gl[1][p + nc][c] += ub * l1;
+                    ax[q][c] += wp * kg.dx[c];
+                    an[q][c] += wp * kg.dn[c];
+                }
             }
         }
-        for c in 0..3 {
-            gc[0][i][c] = ax[c] * l0;
-            gc[1][i][c] = ax[c] * l1;
-            gn[0][i][c] = an[c] * l0;
-            gn[1][i][c] = an[c] * l1;
+        for (q, pr) in preps.iter().enumerate() {
+            let (l0, l1) = (pr.lam[(i, 0)], pr.lam[(i, 1)]);
+            let (_, gc, gn) = &mut out[q];
+            for c in 0..3 {
+                gc[0][i][c] = ax[q][c] * l0;
+                gc[1][i][c] = ax[q][c] * l1;
+                gn[0][i][c] = an[q][c] * l0;
+                gn[1][i][c] = an[q][c] * l1;
+            }
         }
     }
-    (gl, gc, gn)
+    out
 }
 
 fn hess_of<const K: usize>(v: &D2<K>) -> SMatrix<f64, K, K> {

@@ -23,10 +23,10 @@
 //!   inputs, or a near-field drag primitive in the block. The tensor of every output is
 //!   computed once per `x` and cached, so any weighting costs only a contraction.
 //! - Measured (`tests/static_blocks.rs`, `--nocapture`, 2 shared cores, tests in
-//!   parallel), before → after: `wing_drag_min.mdl` (15 inputs, one 20×2 analysis):
-//!   Jacobian 13.1 → 0.50 ms, Hessian 192 → 25.8 ms; `vehicle.mdl` (10 inputs, two
-//!   analyses): Jacobian 3.8 → 0.46 ms, Hessian 43–100 → 45 ms (the exact Hessian runs one
-//!   second-order adjoint sweep per analysis at `K = 16`); values 0.11 ms.
+//!   parallel), before (dual Jacobian, forward differences of it) → after:
+//!   `wing_drag_min.mdl` (15 inputs, one 20×2 analysis): Jacobian 6.9–13 → 0.50 ms,
+//!   Hessian 112–192 → 25 ms; `vehicle.mdl` (10 inputs, two analyses sharing one
+//!   second-order sweep): Jacobian 3.8 → 0.5 ms, Hessian 42–100 → 26 ms; values 0.11 ms.
 //! - Values, Jacobian and tensor are cached for the last `x`.
 
 use super::structured::External;
@@ -466,7 +466,24 @@ impl StaticEvaluator {
                 vlms.push(None);
             }
         }
+        // Every analysis of a wing in one call: the kernels are evaluated once for all angles.
         let mut sols: Vec<Option<(D2<K>, D2<K>)>> = vec![None; self.eval.analyses.len()];
+        for (wi, vlm) in vlms.iter().enumerate() {
+            let Some(vlm) = vlm else { continue };
+            let ids: Vec<usize> = (0..self.eval.analyses.len())
+                .filter(|&a| self.eval.analyses[a].wing == wi)
+                .collect();
+            let alphas: Vec<f64> = ids.iter().map(|&a| self.eval.analyses[a].alpha).collect();
+            let res = vlm.analyse_many(&alphas).map_err(|e| {
+                StaticError(format!(
+                    "{}: wing `{}`: {e}",
+                    self.wings[wi].def.location, self.wings[wi].def.name
+                ))
+            })?;
+            for (a, r) in ids.into_iter().zip(res) {
+                sols[a] = Some(r);
+            }
+        }
         let mut out = Vec::with_capacity(self.eval.uses.len());
         for u in &self.eval.uses {
             let v = match u.what {
@@ -476,24 +493,11 @@ impl StaticEvaluator {
                 Primitive::Span(w) => meshes[w].span(),
                 Primitive::Cl(a) | Primitive::Cdi(a) | Primitive::Efficiency(a) => {
                     let an = &self.eval.analyses[a];
-                    let Some(vlm) = vlms[an.wing].as_ref() else {
+                    let Some((cl, cdi)) = sols[a] else {
                         return Err(StaticError(format!(
                             "analysis `{}` has no lattice",
                             an.name
                         )));
-                    };
-                    let (cl, cdi) = match sols[a] {
-                        Some(s) => s,
-                        None => {
-                            let s = vlm.analyse(an.alpha).map_err(|e| {
-                                StaticError(format!(
-                                    "{}: analysis `{}`: {e}",
-                                    self.wings[an.wing].def.location, an.name
-                                ))
-                            })?;
-                            sols[a] = Some(s);
-                            s
-                        }
                     };
                     match u.what {
                         Primitive::Cl(_) => cl,

@@ -14,7 +14,8 @@
 //! - the first term evaluates the outputs with second-order duals (`Dual2SVec64`) in which
 //!   `Γ` carries `Γ'` and no second derivative — the geometry is `O(N)`, so this is cheap;
 //! - `λᵀ(A''Γ + A'_jΓ'_k + A'_kΓ'_j)` is the θ-derivative of one adjoint-weighted sweep of
-//!   the kernel gradients ([`super::kernel_grad`]) evaluated in `DualSVec64` (the geometry
+//!   the kernel gradients ([`super::kernel_grad`]) evaluated in tangent numbers
+//!   ([`super::tangent::Tan`], plain arrays of `K` parts; the geometry
 //!   seeded with its first derivatives) with the weights `λ_i (Γ_p + 2 Γ'_p ε)`,
 //!   symmetrised, plus the gradient times the geometry's own second derivatives;
 //! - one transposed solve gives `λ` for CL and CDi together.
@@ -26,16 +27,15 @@
 //!
 //! Exact up to rounding; checked against central differences of the exact gradient in
 //! `tests/aero_hessian.rs` (agreement 1e-10 relative) and, for the static block, in
-//! `tests/static_blocks.rs` (1e-6). Time (2 shared cores): [`vlm_hessians`] 20×2 with 10
-//! variables 8.5 ms, 6×3 3.1 ms; [`SecondOrderVlm`] on 20×2 with `K = 16` (the
-//! `wing_drag_min` block): mesh 0.4 ms, `new` 2.2 ms, `analyse` 20 ms, of which the sweep is
-//! 18 ms — the forward-over-reverse sweep runs the kernel gradients in `DualSVec64<K>`
-//! arithmetic for all `N²` entries (about 5 µs per kernel pair at `K = 16`), which is the
-//! cost to cut next (a plain-array tangent type instead of num-dual's optional parts, or
-//! fewer directions per kernel).
+//! `tests/static_blocks.rs` (1e-6). Time (2 shared cores), with num-dual's `DualSVec64<K>`
+//! in the sweep → with [`super::tangent::Tan`]: [`vlm_hessians`] 20×2 with 10 variables
+//! 8.5 → 5.5 ms, 6×3 3.1 → 2.4 ms; [`SecondOrderVlm`] on 20×2 with `K = 16` (the
+//! `wing_drag_min` block): `analyse` 20 → 10 ms (the sweep was 18 ms of the 20), mesh
+//! 0.4 ms, `new` 2.2 ms. The sweep still runs the kernel gradients in `K`-direction
+//! arithmetic for all `N²` entries (about 2.5 µs per kernel pair at `K = 16`).
 
 use nalgebra::SMatrix;
-use num_dual::{Dual2SVec64, Dual64, DualSVec64};
+use num_dual::{Dual2SVec64, Dual64};
 
 use super::error::AeroError;
 use super::fast_vlm::{real_solve, RealSolve, Split};
@@ -43,6 +43,7 @@ use super::kernel_grad::{bound_pair_ends_grad, end, leg_pair_ends_grad};
 use super::lattice::Lattice;
 use super::mesh::{Mesh, Spacing};
 use super::planform::Planform;
+use super::tangent::Tan;
 use super::vlm::{solution, trefftz_strips};
 use super::vortex::{mirror, V3};
 
@@ -102,7 +103,7 @@ pub fn vlm_hessians(
 }
 
 type D2<const K: usize> = Dual2SVec64<K>;
-type DT<const K: usize> = DualSVec64<K>;
+type DT<const K: usize> = Tan<K>;
 
 /// Real part, first derivatives (`Split`) and second derivatives of a list of points.
 fn split2<const K: usize>(pts: &[V3<D2<K>>]) -> (Split, Vec<SMatrix<f64, K, K>>) {
@@ -131,10 +132,7 @@ fn tangent<const K: usize>(s: &Split) -> Vec<V3<DT<K>>> {
     s.re.iter()
         .enumerate()
         .map(|(m, p)| {
-            std::array::from_fn(|c| {
-                let e = nalgebra::SVector::<f64, K>::from_fn(|k, _| s.d[(3 * m + c, k)]);
-                DT::<K>::new(p[c], num_dual::Derivative::some(e))
-            })
+            std::array::from_fn(|c| Tan::new(p[c], std::array::from_fn(|k| s.d[(3 * m + c, k)])))
         })
         .collect()
 }
@@ -287,10 +285,7 @@ impl<const K: usize> SecondOrderVlm<K> {
         }
         rs.lu.solve_real_transpose_in_place(lam.as_mut());
         let w = (0..np)
-            .map(|p| {
-                let e = nalgebra::SVector::<f64, K>::from_fn(|k, _| 2.0 * dgamma(p, k));
-                DT::<K>::new(gamma[p], num_dual::Derivative::some(e))
-            })
+            .map(|p| Tan::new(gamma[p], std::array::from_fn(|k| 2.0 * dgamma(p, k))))
             .collect();
         Prep {
             sa,
@@ -314,13 +309,12 @@ impl<const K: usize> SecondOrderVlm<K> {
                 for (m, v) in g.iter().enumerate() {
                     for c in 0..3 {
                         let r = 3 * m + c;
-                        if let Some(e) = &v[c].eps.0 {
-                            for k in 0..K {
-                                let jk = s.d[(r, k)];
-                                if jk != 0.0 {
-                                    for j in 0..K {
-                                        t[(k, j)] += jk * e[j];
-                                    }
+                        let e = &v[c].d;
+                        for k in 0..K {
+                            let jk = s.d[(r, k)];
+                            if jk != 0.0 {
+                                for j in 0..K {
+                                    t[(k, j)] += jk * e[j];
                                 }
                             }
                         }

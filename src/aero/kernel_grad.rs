@@ -10,7 +10,7 @@
 //! (forward over reverse). The on-line tests look at real parts only, as in
 //! [`super::vortex`], and a field point on a vortex line gets zero value and zero gradient.
 
-use num_dual::DualNum;
+use super::tangent::KernelNum;
 
 use super::vortex::{add, cross, dot, mirror, scale, sub, V3};
 
@@ -33,11 +33,11 @@ pub struct KernelGrad<D> {
     pub db: V3<D>,
 }
 
-impl<D: DualNum<Primitive = f64> + Copy> KernelGrad<D> {
+impl<D: KernelNum> KernelGrad<D> {
     fn zero() -> Self {
-        let z = [D::zero(); 3];
+        let z = [D::k_zero(); 3];
         Self {
-            value: D::zero(),
+            value: D::k_zero(),
             dx: z,
             dn: z,
             da: z,
@@ -49,25 +49,21 @@ impl<D: DualNum<Primitive = f64> + Copy> KernelGrad<D> {
 /// `n · v(x)` of the unit segment `a → b` (the one-division form of K&P eq. 10.115 used by
 /// [`super::vortex::segment`]) and its gradient.
 #[inline]
-pub fn segment_normal_grad<D: DualNum<Primitive = f64> + Copy>(
-    x: V3<D>,
-    a: V3<D>,
-    b: V3<D>,
-    n: V3<D>,
-) -> KernelGrad<D> {
+pub fn segment_normal_grad<D: KernelNum>(x: V3<D>, a: V3<D>, b: V3<D>, n: V3<D>) -> KernelGrad<D> {
     let r1 = sub(x, a);
     let r2 = sub(x, b);
     let c = cross(r1, r2);
     let c2 = dot(c, c);
     let r1s = dot(r1, r1);
     let r2s = dot(r2, r2);
-    if c2.re() <= ON_LINE_SIN2 * r1s.re() * r2s.re() || r1s.re() == 0.0 || r2s.re() == 0.0 {
+    if c2.k_re() <= ON_LINE_SIN2 * r1s.k_re() * r2s.k_re() || r1s.k_re() == 0.0 || r2s.k_re() == 0.0
+    {
         return KernelGrad::zero();
     }
-    let (l1, l2) = (r1s.sqrt(), r2s.sqrt());
+    let (l1, l2) = (r1s.k_sqrt(), r2s.k_sqrt());
     let l12 = l1 * l2;
     let d = dot(r1, r2);
-    let inv_den = (l12 * (l12 + d) * FOUR_PI).recip();
+    let inv_den = (l12 * (l12 + d) * FOUR_PI).k_recip();
     let k = (l1 + l2) * inv_den;
     let cn = dot(c, n);
     // Reverse sweep, seeded with ∂f/∂f = 1.
@@ -98,19 +94,15 @@ pub fn segment_normal_grad<D: DualNum<Primitive = f64> + Copy>(
 /// `n · v(x)` of the unit semi-infinite line from `a` to +∞ along +x (K&P eq. 10.117 with
 /// θ₂ → π, as [`super::vortex::semi_infinite_x`]) and its gradient (`db` is zero).
 #[inline]
-pub fn semi_infinite_normal_grad<D: DualNum<Primitive = f64> + Copy>(
-    x: V3<D>,
-    a: V3<D>,
-    n: V3<D>,
-) -> KernelGrad<D> {
+pub fn semi_infinite_normal_grad<D: KernelNum>(x: V3<D>, a: V3<D>, n: V3<D>) -> KernelGrad<D> {
     let r = sub(x, a);
     let h2 = r[1] * r[1] + r[2] * r[2];
     let rs = h2 + r[0] * r[0];
-    if h2.re() <= ON_LINE_SIN2 * rs.re() || rs.re() == 0.0 {
+    if h2.k_re() <= ON_LINE_SIN2 * rs.k_re() || rs.k_re() == 0.0 {
         return KernelGrad::zero();
     }
-    let len = rs.sqrt();
-    let inv_den = (len * h2 * FOUR_PI).recip();
+    let len = rs.k_sqrt();
+    let inv_den = (len * h2 * FOUR_PI).k_recip();
     let k = (len + r[0]) * inv_den;
     let m = r[1] * n[2] - r[2] * n[1];
     // Reverse sweep.
@@ -125,20 +117,16 @@ pub fn semi_infinite_normal_grad<D: DualNum<Primitive = f64> + Copy>(
     KernelGrad {
         value: m * k,
         dx: [grx, gry, grz],
-        dn: [D::zero(), -(r[2] * k), r[1] * k],
+        dn: [D::k_zero(), -(r[2] * k), r[1] * k],
         da: [-grx, -gry, -grz],
-        db: [D::zero(); 3],
+        db: [D::k_zero(); 3],
     }
 }
 
 /// The leg pair `n · (v_leg(a) − v_leg(a'))` at `x` (`a'` the mirror image of the leg point
 /// `a`, see [`super::vlm`]) and its gradient; `da` is with respect to `a` itself.
 #[inline]
-pub fn leg_pair_normal_grad<D: DualNum<Primitive = f64> + Copy>(
-    x: V3<D>,
-    a: V3<D>,
-    n: V3<D>,
-) -> KernelGrad<D> {
+pub fn leg_pair_normal_grad<D: KernelNum>(x: V3<D>, a: V3<D>, n: V3<D>) -> KernelGrad<D> {
     let g1 = semi_infinite_normal_grad(x, a, n);
     let g2 = semi_infinite_normal_grad(x, mirror(a), n);
     KernelGrad {
@@ -146,14 +134,14 @@ pub fn leg_pair_normal_grad<D: DualNum<Primitive = f64> + Copy>(
         dx: sub(g1.dx, g2.dx),
         dn: sub(g1.dn, g2.dn),
         da: sub(g1.da, mirror(g2.da)),
-        db: [D::zero(); 3],
+        db: [D::k_zero(); 3],
     }
 }
 
 /// The bound segment `a → b` of a horseshoe plus its mirror image `b' → a'`, projected on
 /// `n` at `x`, and its gradient (`da`, `db` with respect to `a` and `b` themselves).
 #[inline]
-pub fn bound_pair_normal_grad<D: DualNum<Primitive = f64> + Copy>(
+pub fn bound_pair_normal_grad<D: KernelNum>(
     x: V3<D>,
     a: V3<D>,
     b: V3<D>,
@@ -184,14 +172,14 @@ pub struct End<D> {
 
 /// The [`End`] of `a` seen from `x`.
 #[inline]
-pub fn end<D: DualNum<Primitive = f64> + Copy>(x: V3<D>, a: V3<D>) -> End<D> {
+pub fn end<D: KernelNum>(x: V3<D>, a: V3<D>) -> End<D> {
     let r = sub(x, a);
     let rs = dot(r, r);
-    let len = rs.sqrt();
-    let inv_len = if rs.re() == 0.0 {
-        D::zero()
+    let len = rs.k_sqrt();
+    let inv_len = if rs.k_re() == 0.0 {
+        D::k_zero()
     } else {
-        len.recip()
+        len.k_recip()
     };
     End {
         r,
@@ -203,7 +191,7 @@ pub fn end<D: DualNum<Primitive = f64> + Copy>(x: V3<D>, a: V3<D>) -> End<D> {
 
 /// Value, `∂/∂r₁`, `∂/∂r₂` and `∂/∂n` of [`segment_normal_grad`] from its two ends.
 #[inline]
-pub fn segment_ends_grad<D: DualNum<Primitive = f64> + Copy>(
+pub fn segment_ends_grad<D: KernelNum>(
     e1: &End<D>,
     e2: &End<D>,
     n: V3<D>,
@@ -211,14 +199,17 @@ pub fn segment_ends_grad<D: DualNum<Primitive = f64> + Copy>(
     let (r1, r2) = (e1.r, e2.r);
     let c = cross(r1, r2);
     let c2 = dot(c, c);
-    let z = [D::zero(); 3];
-    if c2.re() <= ON_LINE_SIN2 * e1.rs.re() * e2.rs.re() || e1.rs.re() == 0.0 || e2.rs.re() == 0.0 {
-        return (D::zero(), z, z, z);
+    let z = [D::k_zero(); 3];
+    if c2.k_re() <= ON_LINE_SIN2 * e1.rs.k_re() * e2.rs.k_re()
+        || e1.rs.k_re() == 0.0
+        || e2.rs.k_re() == 0.0
+    {
+        return (D::k_zero(), z, z, z);
     }
     let (l1, l2) = (e1.len, e2.len);
     let l12 = l1 * l2;
     let d = dot(r1, r2);
-    let inv_den = (l12 * (l12 + d) * FOUR_PI).recip();
+    let inv_den = (l12 * (l12 + d) * FOUR_PI).k_recip();
     let k = (l1 + l2) * inv_den;
     let cn = dot(c, n);
     let gc = scale(n, k);
@@ -241,18 +232,15 @@ pub fn segment_ends_grad<D: DualNum<Primitive = f64> + Copy>(
 
 /// Value, `∂/∂r` and `∂/∂n` of [`semi_infinite_normal_grad`] from its start point.
 #[inline]
-pub fn semi_end_grad<D: DualNum<Primitive = f64> + Copy>(
-    e: &End<D>,
-    n: V3<D>,
-) -> (D, V3<D>, V3<D>) {
+pub fn semi_end_grad<D: KernelNum>(e: &End<D>, n: V3<D>) -> (D, V3<D>, V3<D>) {
     let r = e.r;
     let h2 = r[1] * r[1] + r[2] * r[2];
-    let z = [D::zero(); 3];
-    if h2.re() <= ON_LINE_SIN2 * e.rs.re() || e.rs.re() == 0.0 {
-        return (D::zero(), z, z);
+    let z = [D::k_zero(); 3];
+    if h2.k_re() <= ON_LINE_SIN2 * e.rs.k_re() || e.rs.k_re() == 0.0 {
+        return (D::k_zero(), z, z);
     }
     let len = e.len;
-    let inv_den = (len * h2 * FOUR_PI).recip();
+    let inv_den = (len * h2 * FOUR_PI).k_recip();
     let k = (len + r[0]) * inv_den;
     let m = r[1] * n[2] - r[2] * n[1];
     let t = m * inv_den;
@@ -265,17 +253,13 @@ pub fn semi_end_grad<D: DualNum<Primitive = f64> + Copy>(
         k * n[2] + (gh2 * 2.0 + gl) * r[1],
         -(k * n[1]) + (gh2 * 2.0 + gl) * r[2],
     ];
-    (m * k, gr, [D::zero(), -(r[2] * k), r[1] * k])
+    (m * k, gr, [D::k_zero(), -(r[2] * k), r[1] * k])
 }
 
 /// The leg pair of leg point `l` ([`leg_pair_normal_grad`]) from the ends of `l` and of its
 /// mirror image.
 #[inline]
-pub fn leg_pair_ends_grad<D: DualNum<Primitive = f64> + Copy>(
-    e: &End<D>,
-    em: &End<D>,
-    n: V3<D>,
-) -> KernelGrad<D> {
+pub fn leg_pair_ends_grad<D: KernelNum>(e: &End<D>, em: &End<D>, n: V3<D>) -> KernelGrad<D> {
     let (v1, g1, n1) = semi_end_grad(e, n);
     let (v2, g2, n2) = semi_end_grad(em, n);
     KernelGrad {
@@ -284,14 +268,14 @@ pub fn leg_pair_ends_grad<D: DualNum<Primitive = f64> + Copy>(
         dn: sub(n1, n2),
         // r = x − a, r' = x − M a: ∂/∂a = −g1 + M g2.
         da: sub(mirror(g2), g1),
-        db: [D::zero(); 3],
+        db: [D::k_zero(); 3],
     }
 }
 
 /// The bound pair of a panel ([`bound_pair_normal_grad`]) from the ends of `a`, `b` and of
 /// their mirror images.
 #[inline]
-pub fn bound_pair_ends_grad<D: DualNum<Primitive = f64> + Copy>(
+pub fn bound_pair_ends_grad<D: KernelNum>(
     ea: &End<D>,
     eb: &End<D>,
     ema: &End<D>,

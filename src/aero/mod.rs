@@ -22,6 +22,7 @@ pub mod planform;
 pub mod polar;
 pub mod svg;
 pub mod sweep;
+pub mod tangent;
 pub mod vlm;
 pub mod vortex;
 

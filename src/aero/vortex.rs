@@ -7,6 +7,8 @@
 
 use num_dual::DualNum;
 
+use super::tangent::KernelNum;
+
 /// A point or vector in space (x downstream, y to starboard, z up).
 pub type V3<D> = [D; 3];
 
@@ -15,27 +17,27 @@ const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
 const ON_LINE_SIN2: f64 = 1e-24;
 
 #[inline]
-pub fn sub<D: DualNum<Primitive = f64> + Copy>(a: V3<D>, b: V3<D>) -> V3<D> {
+pub fn sub<D: KernelNum>(a: V3<D>, b: V3<D>) -> V3<D> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 #[inline]
-pub fn add<D: DualNum<Primitive = f64> + Copy>(a: V3<D>, b: V3<D>) -> V3<D> {
+pub fn add<D: KernelNum>(a: V3<D>, b: V3<D>) -> V3<D> {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 #[inline]
-pub fn scale<D: DualNum<Primitive = f64> + Copy>(a: V3<D>, s: D) -> V3<D> {
+pub fn scale<D: KernelNum>(a: V3<D>, s: D) -> V3<D> {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
 #[inline]
-pub fn dot<D: DualNum<Primitive = f64> + Copy>(a: V3<D>, b: V3<D>) -> D {
+pub fn dot<D: KernelNum>(a: V3<D>, b: V3<D>) -> D {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[inline]
-pub fn cross<D: DualNum<Primitive = f64> + Copy>(a: V3<D>, b: V3<D>) -> V3<D> {
+pub fn cross<D: KernelNum>(a: V3<D>, b: V3<D>) -> V3<D> {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -45,7 +47,7 @@ pub fn cross<D: DualNum<Primitive = f64> + Copy>(a: V3<D>, b: V3<D>) -> V3<D> {
 
 /// `a + t (b − a)`.
 #[inline]
-pub fn lerp<D: DualNum<Primitive = f64> + Copy>(a: V3<D>, b: V3<D>, t: f64) -> V3<D> {
+pub fn lerp<D: KernelNum>(a: V3<D>, b: V3<D>, t: f64) -> V3<D> {
     [
         a[0] + (b[0] - a[0]) * t,
         a[1] + (b[1] - a[1]) * t,
@@ -55,7 +57,7 @@ pub fn lerp<D: DualNum<Primitive = f64> + Copy>(a: V3<D>, b: V3<D>, t: f64) -> V
 
 /// The mirror image of a point across the symmetry plane y = 0.
 #[inline]
-pub fn mirror<D: DualNum<Primitive = f64> + Copy>(a: V3<D>) -> V3<D> {
+pub fn mirror<D: KernelNum>(a: V3<D>) -> V3<D> {
     [a[0], -a[1], a[2]]
 }
 

@@ -3,9 +3,12 @@
 //! to the 10 shape variables (chord and x-shear control points) as `DualSVec64<10>`:
 //! through `Vlm` (every kernel in dual arithmetic) and through `FastVlm` (all O(N²) work in
 //! f64, see `src/aero/fast_vlm.rs`). Target (issue 4): derivatives ≤ 3× the analysis alone.
-//! Measured (one run, 2 shared cores, load ≈ 7, `--warm-up-time 1 --measurement-time 2`):
-//! 20×2: f64 0.140 ms, FastVlm 0.477 ms (3.4×), Vlm dual 2.16 ms (15×);
-//! 80×4: f64 9.55 ms, FastVlm 43.8 ms (4.6×), Vlm dual 134.7 ms (14×).
+//! Measured (one run, 2 cores shared with other agents, load ≈ 3.3,
+//! `--warm-up-time 1 --measurement-time 2`):
+//! 20×2: f64 0.086 ms, FastVlm 0.346–0.363 ms (4.0–4.2×), Vlm dual 1.43 ms (17×);
+//! 80×4: f64 5.3 ms, FastVlm 18.9–20.0 ms (3.5–3.8×), Vlm dual 94 ms (17×).
+//! Before the fused gradient sweep (stored per-entry gradients) FastVlm was ≈ 4.9× and
+//! 5.4× on the same machine (see `src/aero/fast_vlm.rs` for the split of the time).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mdl::aero::*;

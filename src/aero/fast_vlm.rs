@@ -7,31 +7,40 @@
 //! kernels): with `A(g) Γ = b(g)`, `g` the lattice geometry (leg points, collocation points,
 //! normals) and `ġ_k` its derivative in shape direction `k`,
 //!
-//! 1. `A₀ = A(g₀)` is assembled and factored once in `f64` (faer LU, [`DualLu`]);
+//! 1. `A₀ = A(g₀)` is assembled (the values only, [`influence_matrix`], as the `f64`
+//!    analysis does) and factored once in `f64` (faer LU, [`DualLu`]);
 //! 2. `Γ_x = A₀⁻¹(−n_x)` and `Γ_z = A₀⁻¹(−n_z)`: since `V∞ = (cos α, 0, sin α)`, every
 //!    angle of attack is `Γ(α) = cos α Γ_x + sin α Γ_z`, and likewise its derivatives;
-//! 3. one more `f64` sweep over the matrix evaluates each kernel with its gradient with
-//!    respect to its own inputs ([`super::kernel_grad`]) and accumulates, per row `i` and
-//!    seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the collocation point and normal of row `i` as
-//!    3-vectors, the leg points as a dense row of `H_s`;
-//! 4. `(Ȧ_k Γ_s)_i = ∂(AΓ_s)_i/∂g · ġ_k`: one matrix product `H_s Ġ_legs` plus `O(N n)`
-//!    dot products, then all `2n` right-hand sides `ḃ_s,k − Ȧ_k Γ_s` in one multi-column
-//!    solve with the same factorisation.
+//! 3. one more `f64` sweep over the matrix evaluates each kernel's gradient with respect to
+//!    its own inputs ([`super::kernel_grad`], the distances from a collocation point to
+//!    every leg point shared by the kernels of its row, [`super::kernel_grad::End`]) and
+//!    accumulates at once, per row `i` and seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the
+//!    collocation point and normal of row `i` as 3-vectors, the leg points as a dense row
+//!    of `H_s`; nothing per entry is stored;
+//! 4. `(Ȧ_k Γ_s)_i = ∂(AΓ_s)_i/∂g · ġ_k`: per block of 32 rows one matrix product
+//!    `H_s Ġ_legs` plus `O(N n)` dot products, then all `2n` right-hand sides
+//!    `ḃ_s,k − Ȧ_k Γ_s` in one multi-column solve with the same factorisation.
 //!
 //! Compared with [`super::vlm::Vlm`] over `DualSVec64<n>` the result is the same to rounding
 //! (tested in `tests/aero_fast.rs`), and the derivative work per matrix entry is one local
-//! gradient (≈ 2–3 kernel evaluations) whatever `n` is. The kernels and their local
-//! gradients are evaluated in one sweep (before `Γ` is known) and stored, 12 + 9 numbers per
-//! entry; the distances from a collocation point to every leg point are shared by the kernels
-//! of its row ([`super::kernel_grad::End`]).
+//! gradient whatever `n` is.
 //!
-//! Measured (`benches/vlm.rs`, one criterion run, 2 cores shared with other builds, load
-//! ≈ 7, `--warm-up-time 1 --measurement-time 2`), one analysis of the Explorer baseline with
-//! the 10 shape derivatives against the `f64` analysis ([`super::vlm::Vlm`]):
-//! 20×2: 0.140 ms f64, 0.477 ms here (3.4×), 2.16 ms through `Vlm<DualSVec64<10>>` (15×);
-//! 80×4: 9.55 ms f64, 43.8 ms here (4.6×), 134.7 ms through the dual path (14×).
-//! The target (≤ 3×) is not met; at 80×4 the 17 MB of stored local gradients no
-//! longer fit in cache.
+//! Measured (`benches/vlm.rs`, criterion, `--warm-up-time 1 --measurement-time 2`, 2 cores
+//! shared with other agents, load ≈ 3.3), one analysis of the Explorer baseline with the
+//! 10 shape derivatives against the `f64` analysis ([`super::vlm::Vlm`]):
+//! 20×2: 0.086 ms f64, 0.346–0.363 ms here (4.0–4.2×), 1.43 ms through
+//! `Vlm<DualSVec64<10>>` (17×); 80×4: 5.3–5.5 ms f64, 18.9–20.0 ms here (3.5–3.8×),
+//! 94 ms through the dual path (17×). Before (the same machine state, timed with
+//! `Instant`): the gradients were evaluated in the first sweep and stored (12 + 9 numbers
+//! per entry, 17 MB at 80×4), FastVlm::new 0.38 ms at 20×2 and 28.5 ms at 80×4, i.e.
+//! 4.9× and 5.4× with mesh and analysis. Where the time goes now (`Instant`, 20×2 / 80×4):
+//! value sweep 0.055 / 3.7 ms, LU 0.014 / 1.9 ms, gradient sweep with accumulation
+//! 0.20 / 11.9 ms, final solve 0.01 / 0.3 ms, dual lattice 0.03 / 0.26 ms, dual mesh and
+//! outputs 0.06 / 0.5 ms. The target (≤ 3×) is not met: the gradient of a kernel
+//! pair costs about 4 value evaluations (reverse mode of the Biot–Savart formula, scalar
+//! `f64`: the default x86-64 target has 2-wide SIMD only, and packing a segment and its
+//! mirror image into one register measured no faster), and at 20×2 the `O(N)` dual-number
+//! geometry and outputs alone (≈ 0.1 ms) exceed the `f64` analysis.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};

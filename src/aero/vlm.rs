@@ -17,9 +17,9 @@
 //! Cost: assembling the `N × N` influence matrix (`N` panels on the half wing) dominates.
 //! With `D = DualSVec64<10>` every Biot–Savart operation carries ten directions: measured on
 //! the Explorer baseline (`benches/vlm.rs`, one run, 2 shared cores) an analysis with the
-//! ten shape derivatives costs about 14–15× the `f64` analysis. For derivatives use
-//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`: 3.4× at 20×2,
-//! 4.6× at 80×4).
+//! ten shape derivatives costs about 17× the `f64` analysis. For derivatives use
+//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`: 4.0–4.2× at
+//! 20×2, 3.5–3.8× at 80×4).
 
 use num_dual::DualNum;
 

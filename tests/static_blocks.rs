@@ -340,7 +340,9 @@ fn fast_jacobian_equals_dual_reference() {
 /// 1e-11 relative). Tolerance: 1e-6 of the largest entry of each output's Hessian (or of its
 /// gradient when the Hessian is ~0: the area is linear in the chord). Covers chord, shear and
 /// twist control points (wing_drag_min, 15 inputs, area, CL, CDi and e) and the Explorer
-/// vehicle (two analyses). Prints values / Jacobian / Hessian times, fast and reference.
+/// vehicle (two analyses). The finite-difference fallback (used beyond 16 inputs or with the
+/// near-field drag) is checked against the exact tensor (1e-4 of the largest entry). Prints
+/// values / Jacobian / Hessian times, fast and reference.
 #[test]
 fn exact_hessian_matches_central_differences_of_jacobian() {
     for path in [
@@ -356,9 +358,8 @@ fn exact_hessian_matches_central_differences_of_jacobian() {
         };
         let mut t_exact = vec![];
         let t_h = time(&mut || t_exact = ev.second_derivatives(&x, false).expect("exact"));
-        let t_href = time(&mut || {
-            ev.second_derivatives(&x, true).expect("reference");
-        });
+        let mut t_fd = vec![];
+        let t_href = time(&mut || t_fd = ev.second_derivatives(&x, true).expect("reference"));
         let t_j = time(&mut || {
             ev.eval_jacobian(&x).expect("jacobian");
         });
@@ -391,6 +392,15 @@ fn exact_hessian_matches_central_differences_of_jacobian() {
             .collect();
         for o in 0..no {
             let t = &t_exact[o];
+            // The finite-difference fallback (forward differences of the reference Jacobian,
+            // h = 1e-6: truncation ~1e-6 relative) agrees to 1e-4 of the largest entry.
+            let tmax = t.iter().fold(1e-300f64, |a, b| a.max(b.abs()));
+            for (a, b) in t.iter().zip(&t_fd[o]) {
+                assert!(
+                    (a - b).abs() <= 1e-4 * tmax,
+                    "{path}: output {o}: exact {a} vs FD fallback {b} (max {tmax})"
+                );
+            }
             let hmax = t.iter().fold(0.0f64, |a, b| a.max(b.abs()));
             let gmax = (0..n).map(|i| j0[o * n + i].abs()).fold(0.0, f64::max);
             let scale = hmax.max(gmax).max(1e-300);

@@ -25,7 +25,7 @@
 //! - Measured (`tests/static_blocks.rs`, `--nocapture`, 2 shared cores, tests in
 //!   parallel), before (dual Jacobian, forward differences of it) → after:
 //!   `wing_drag_min.mdl` (15 inputs, one 20×2 analysis): Jacobian 6.9–13 → 0.5 ms,
-//!   Hessian 112–228 → 15 ms; `vehicle.mdl` (10 inputs, two analyses sharing one
+//!   Hessian 112–228 → 11–20 ms; `vehicle.mdl` (10 inputs, two analyses sharing one
 //!   second-order sweep): Jacobian 3.8 → 0.5 ms, Hessian 40–100 → 11 ms; values 0.11 ms.
 //! - Values, Jacobian and tensor are cached for the last `x`.
 

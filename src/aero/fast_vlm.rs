@@ -7,31 +7,40 @@
 //! kernels): with `A(g) Γ = b(g)`, `g` the lattice geometry (leg points, collocation points,
 //! normals) and `ġ_k` its derivative in shape direction `k`,
 //!
-//! 1. `A₀ = A(g₀)` is assembled and factored once in `f64` (faer LU, [`DualLu`]);
+//! 1. `A₀ = A(g₀)` is assembled (the values only, [`influence_matrix`], as the `f64`
+//!    analysis does) and factored once in `f64` (faer LU, [`DualLu`]);
 //! 2. `Γ_x = A₀⁻¹(−n_x)` and `Γ_z = A₀⁻¹(−n_z)`: since `V∞ = (cos α, 0, sin α)`, every
 //!    angle of attack is `Γ(α) = cos α Γ_x + sin α Γ_z`, and likewise its derivatives;
-//! 3. one more `f64` sweep over the matrix evaluates each kernel with its gradient with
-//!    respect to its own inputs ([`super::kernel_grad`]) and accumulates, per row `i` and
-//!    seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the collocation point and normal of row `i` as
-//!    3-vectors, the leg points as a dense row of `H_s`;
-//! 4. `(Ȧ_k Γ_s)_i = ∂(AΓ_s)_i/∂g · ġ_k`: one matrix product `H_s Ġ_legs` plus `O(N n)`
-//!    dot products, then all `2n` right-hand sides `ḃ_s,k − Ȧ_k Γ_s` in one multi-column
-//!    solve with the same factorisation.
+//! 3. one more `f64` sweep over the matrix evaluates each kernel's gradient with respect to
+//!    its own inputs ([`super::kernel_grad`], the distances from a collocation point to
+//!    every leg point shared by the kernels of its row, [`super::kernel_grad::End`]) and
+//!    accumulates at once, per row `i` and seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the
+//!    collocation point and normal of row `i` as 3-vectors, the leg points as a dense row
+//!    of `H_s`; nothing per entry is stored;
+//! 4. `(Ȧ_k Γ_s)_i = ∂(AΓ_s)_i/∂g · ġ_k`: per block of 32 rows one matrix product
+//!    `H_s Ġ_legs` plus `O(N n)` dot products, then all `2n` right-hand sides
+//!    `ḃ_s,k − Ȧ_k Γ_s` in one multi-column solve with the same factorisation.
 //!
 //! Compared with [`super::vlm::Vlm`] over `DualSVec64<n>` the result is the same to rounding
 //! (tested in `tests/aero_fast.rs`), and the derivative work per matrix entry is one local
-//! gradient (≈ 2–3 kernel evaluations) whatever `n` is. The kernels and their local
-//! gradients are evaluated in one sweep (before `Γ` is known) and stored, 12 + 9 numbers per
-//! entry; the distances from a collocation point to every leg point are shared by the kernels
-//! of its row ([`super::kernel_grad::End`]).
+//! gradient whatever `n` is.
 //!
-//! Measured (`benches/vlm.rs`, one criterion run, 2 cores shared with other builds, load
-//! ≈ 7, `--warm-up-time 1 --measurement-time 2`), one analysis of the Explorer baseline with
-//! the 10 shape derivatives against the `f64` analysis ([`super::vlm::Vlm`]):
-//! 20×2: 0.140 ms f64, 0.477 ms here (3.4×), 2.16 ms through `Vlm<DualSVec64<10>>` (15×);
-//! 80×4: 9.55 ms f64, 43.8 ms here (4.6×), 134.7 ms through the dual path (14×).
-//! The target (≤ 3×) is not met; at 80×4 the 17 MB of stored local gradients no
-//! longer fit in cache.
+//! Measured (`benches/vlm.rs`, criterion, `--warm-up-time 1 --measurement-time 2`, 2 cores
+//! shared with other agents, load ≈ 3.3), one analysis of the Explorer baseline with the
+//! 10 shape derivatives against the `f64` analysis ([`super::vlm::Vlm`]):
+//! 20×2: 0.086 ms f64, 0.346–0.363 ms here (4.0–4.2×), 1.43 ms through
+//! `Vlm<DualSVec64<10>>` (17×); 80×4: 5.3–5.5 ms f64, 18.9–20.0 ms here (3.5–3.8×),
+//! 94 ms through the dual path (17×). Before (the same machine state, timed with
+//! `Instant`): the gradients were evaluated in the first sweep and stored (12 + 9 numbers
+//! per entry, 17 MB at 80×4), FastVlm::new 0.38 ms at 20×2 and 28.5 ms at 80×4, i.e.
+//! 4.9× and 5.4× with mesh and analysis. Where the time goes now (`Instant`, 20×2 / 80×4):
+//! value sweep 0.055 / 3.7 ms, LU 0.014 / 1.9 ms, gradient sweep with accumulation
+//! 0.20 / 11.9 ms, final solve 0.01 / 0.3 ms, dual lattice 0.03 / 0.26 ms, dual mesh and
+//! outputs 0.06 / 0.5 ms. The target (≤ 3×) is not met: the gradient of a kernel
+//! pair costs about 4 value evaluations (reverse mode of the Biot–Savart formula, scalar
+//! `f64`: the default x86-64 target has 2-wide SIMD only, and packing a segment and its
+//! mirror image into one register measured no faster), and at 20×2 the `O(N)` dual-number
+//! geometry and outputs alone (≈ 0.1 ms) exceed the `f64` analysis.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
@@ -85,6 +94,10 @@ pub(crate) struct RealSolve {
     pub dgamma: [Mat<f64>; 2],
 }
 
+/// Rows of the adjoint-weighted gradient matrix `H_s` held at once (then one matrix
+/// product with the leg points' derivatives): bounded memory, blocked product.
+const ROW_BLOCK: usize = 32;
+
 /// Steps 1–4 of the module documentation for the split geometry.
 pub(crate) fn real_solve(
     legs: &Split,
@@ -95,14 +108,7 @@ pub(crate) fn real_solve(
     let np = colloc.re.len();
     let nl = legs.re.len();
     let n = legs.d.ncols();
-    // With derivatives, one sweep evaluates every kernel with its local gradient (the value
-    // fills A, the gradients are kept for step 3); without, the values alone.
-    let (mat, grads) = if n == 0 {
-        (influence_matrix(&legs.re, &colloc.re, &normal.re, nc), None)
-    } else {
-        let (m, g) = influence_with_gradients(&legs.re, &colloc.re, &normal.re, nc);
-        (m, Some(g))
-    };
+    let mat = influence_matrix(&legs.re, &colloc.re, &normal.re, nc);
     let lu = DualLu::new(mat, np)?;
     let mut g = Mat::<f64>::from_fn(np, 2, |i, s| -normal.re[i][2 * s]);
     lu.solve_real_in_place(g.as_mut());
@@ -115,19 +121,13 @@ pub(crate) fn real_solve(
             });
         }
     }
-    let Some((bound_g, leg_g)) = grads else {
+    if n == 0 {
         return Ok(RealSolve {
             lu,
             gamma,
             dgamma: [Mat::zeros(np, 0), Mat::zeros(np, 0)],
         });
-    };
-    // Row i of h[s] (row-major, 3 nl columns) is ∂(A Γ_s)_i/∂(leg coordinates); gx, gn the
-    // same for the row's own collocation point and normal.
-    let w = 3 * nl;
-    let mut h = [vec![0.0; np * w], vec![0.0; np * w]];
-    let mut gx = vec![[[0.0; 3]; 2]; np];
-    let mut gn = vec![[[0.0; 3]; 2]; np];
+    }
     // Leg point l enters every row as +q_l for panel l − nc and −q_l for panel l.
     let sigma: [Vec<f64>; 2] = std::array::from_fn(|s| {
         (0..nl)
@@ -138,59 +138,90 @@ pub(crate) fn real_solve(
             })
             .collect()
     });
-    let [h0, h1] = &mut h;
-    for (i, ((r0, r1), (ax, an))) in h0
-        .chunks_exact_mut(w)
-        .zip(h1.chunks_exact_mut(w))
-        .zip(gx.iter_mut().zip(gn.iter_mut()))
-        .enumerate()
-    {
-        for (l, kg) in leg_g[i * nl..(i + 1) * nl].iter().enumerate() {
-            let (s0, s1) = (sigma[0][l], sigma[1][l]);
-            for c in 0..3 {
-                r0[3 * l + c] += s0 * kg[c];
-                r1[3 * l + c] += s1 * kg[c];
-                ax[0][c] += s0 * kg[3 + c];
-                ax[1][c] += s1 * kg[3 + c];
-                an[0][c] += s0 * kg[6 + c];
-                an[1][c] += s1 * kg[6 + c];
-            }
-        }
-        for (p, kg) in bound_g[i * np..(i + 1) * np].iter().enumerate() {
-            let (w0, w1) = (gamma[0][p], gamma[1][p]);
-            for c in 0..3 {
-                r0[3 * p + c] += w0 * kg[c];
-                r1[3 * p + c] += w1 * kg[c];
-                r0[3 * (p + nc) + c] += w0 * kg[3 + c];
-                r1[3 * (p + nc) + c] += w1 * kg[3 + c];
-                ax[0][c] += w0 * kg[6 + c];
-                ax[1][c] += w1 * kg[6 + c];
-                an[0][c] += w0 * kg[9 + c];
-                an[1][c] += w1 * kg[9 + c];
-            }
-        }
-    }
-    // rhs[:, s n + k] = ḃ_s,k − Ȧ_k Γ_s, with b_s = −n_s (s = x, z).
+    // rhs[:, s n + k] = ḃ_s,k − Ȧ_k Γ_s, with b_s = −n_s (s = x, z). Row i of hb[s]
+    // (row-major, 3 nl columns) is ∂(A Γ_s)_i/∂(leg coordinates); ax, an the same for the
+    // row's own collocation point and normal.
+    let w = 3 * nl;
     let mut rhs = Mat::<f64>::zeros(np, 2 * n);
-    for s in 0..2 {
-        let mut block = rhs.as_mut().subcols_mut(s * n, n);
-        matmul(
-            block.as_mut(),
-            Accum::Replace,
-            MatRef::from_row_major_slice(&h[s], np, w),
-            legs.d.as_ref(),
-            -1.0,
-            Par::Seq,
-        );
-        for i in 0..np {
-            for k in 0..n {
-                let mut v = -normal.d[(3 * i + 2 * s, k)];
-                for c in 0..3 {
-                    v -= gx[i][s][c] * colloc.d[(3 * i + c, k)];
-                    v -= gn[i][s][c] * normal.d[(3 * i + c, k)];
-                }
-                block[(i, k)] += v;
+    let mut hb = [
+        vec![[0.0; 3]; ROW_BLOCK * nl],
+        vec![[0.0; 3]; ROW_BLOCK * nl],
+    ];
+    let mut ends = Vec::with_capacity(nl);
+    let mut mends = Vec::with_capacity(nl);
+    #[inline(always)]
+    fn axpy(y: &mut [f64; 3], a: f64, x: &[f64; 3]) {
+        y[0] += a * x[0];
+        y[1] += a * x[1];
+        y[2] += a * x[2];
+    }
+    for i0 in (0..np).step_by(ROW_BLOCK) {
+        let rows = ROW_BLOCK.min(np - i0);
+        let [h0, h1] = &mut hb;
+        h0.fill([0.0; 3]);
+        h1.fill([0.0; 3]);
+        for (r, (r0, r1)) in h0
+            .chunks_exact_mut(nl)
+            .zip(h1.chunks_exact_mut(nl))
+            .take(rows)
+            .enumerate()
+        {
+            let i = i0 + r;
+            let (x, nrm) = (colloc.re[i], normal.re[i]);
+            ends.clear();
+            mends.clear();
+            ends.extend(legs.re.iter().map(|l| end(x, *l)));
+            mends.extend(legs.re.iter().map(|l| end(x, mirror(*l))));
+            let mut ax = [[0.0; 3]; 2];
+            let mut an = [[0.0; 3]; 2];
+            for (l, ((e, em), (q0, q1))) in ends
+                .iter()
+                .zip(&mends)
+                .zip(r0.iter_mut().zip(r1.iter_mut()))
+                .enumerate()
+            {
+                let kg = leg_pair_ends_grad(e, em, nrm);
+                let (s0, s1) = (sigma[0][l], sigma[1][l]);
+                axpy(q0, s0, &kg.da);
+                axpy(q1, s1, &kg.da);
+                axpy(&mut ax[0], s0, &kg.dx);
+                axpy(&mut ax[1], s1, &kg.dx);
+                axpy(&mut an[0], s0, &kg.dn);
+                axpy(&mut an[1], s1, &kg.dn);
             }
+            for p in 0..np {
+                let kg =
+                    bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], nrm);
+                let (w0, w1) = (gamma[0][p], gamma[1][p]);
+                axpy(&mut r0[p], w0, &kg.da);
+                axpy(&mut r1[p], w1, &kg.da);
+                axpy(&mut r0[p + nc], w0, &kg.db);
+                axpy(&mut r1[p + nc], w1, &kg.db);
+                axpy(&mut ax[0], w0, &kg.dx);
+                axpy(&mut ax[1], w1, &kg.dx);
+                axpy(&mut an[0], w0, &kg.dn);
+                axpy(&mut an[1], w1, &kg.dn);
+            }
+            for s in 0..2 {
+                for k in 0..n {
+                    let mut v = -normal.d[(3 * i + 2 * s, k)];
+                    for c in 0..3 {
+                        v -= ax[s][c] * colloc.d[(3 * i + c, k)];
+                        v -= an[s][c] * normal.d[(3 * i + c, k)];
+                    }
+                    rhs[(i, s * n + k)] = v;
+                }
+            }
+        }
+        for (s, h) in hb.iter().enumerate() {
+            matmul(
+                rhs.as_mut().submatrix_mut(i0, s * n, rows, n),
+                Accum::Add,
+                MatRef::from_row_major_slice(h[..rows * nl].as_flattened(), rows, w),
+                legs.d.as_ref(),
+                -1.0,
+                Par::Seq,
+            );
         }
     }
     lu.solve_real_in_place(rhs.as_mut());
@@ -199,52 +230,6 @@ pub(crate) fn real_solve(
         rhs.as_ref().subcols(n, n).to_owned(),
     ];
     Ok(RealSolve { lu, gamma, dgamma })
-}
-
-/// Per-entry local gradients of the influence matrix: for panel `p` at row `i`
-/// (`[da, db, dx, dn]` of the bound pair) and for leg point `l` at row `i` (`[da, dx, dn]` of
-/// the leg pair), see [`super::kernel_grad`].
-type EntryGradients = (Vec<[f64; 12]>, Vec<[f64; 9]>);
-
-/// [`influence_matrix`] with every kernel's local gradient, in one sweep.
-fn influence_with_gradients(
-    legs: &[V3<f64>],
-    colloc: &[V3<f64>],
-    normal: &[V3<f64>],
-    nc: usize,
-) -> (Vec<f64>, EntryGradients) {
-    let (np, nl) = (colloc.len(), legs.len());
-    let mut mat = Vec::with_capacity(np * np);
-    let mut bound = Vec::with_capacity(np * np);
-    let mut leg = Vec::with_capacity(np * nl);
-    let mut qn = vec![0.0; nl];
-    let mut ends = Vec::with_capacity(nl);
-    let mut mends = Vec::with_capacity(nl);
-    for i in 0..np {
-        let (x, n) = (colloc[i], normal[i]);
-        ends.clear();
-        mends.clear();
-        ends.extend(legs.iter().map(|l| end(x, *l)));
-        mends.extend(legs.iter().map(|l| end(x, mirror(*l))));
-        for (l, q) in qn.iter_mut().enumerate() {
-            let kg = leg_pair_ends_grad(&ends[l], &mends[l], n);
-            *q = kg.value;
-            let [a0, a1, a2] = kg.da;
-            let [x0, x1, x2] = kg.dx;
-            let [n0, n1, n2] = kg.dn;
-            leg.push([a0, a1, a2, x0, x1, x2, n0, n1, n2]);
-        }
-        for p in 0..np {
-            let kg = bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], n);
-            mat.push(kg.value + qn[p + nc] - qn[p]);
-            let [a0, a1, a2] = kg.da;
-            let [b0, b1, b2] = kg.db;
-            let [x0, x1, x2] = kg.dx;
-            let [n0, n1, n2] = kg.dn;
-            bound.push([a0, a1, a2, b0, b1, b2, x0, x1, x2, n0, n1, n2]);
-        }
-    }
-    (mat, (bound, leg))
 }
 
 /// A vortex lattice whose matrix work is all `f64`: the same analyses as

@@ -143,6 +143,9 @@ pub enum Command {
         /// Use the implicit (stiff) integrator.
         #[arg(long)]
         stiff: bool,
+        /// Read the model's `results NAME` from DIR: --results NAME=DIR.
+        #[arg(long = "results", value_name = "NAME=DIR")]
+        results: Vec<String>,
     },
     /// List a model's PTMS graphs (vertices, edges, M̄ and D) and draw them (DOT, SVG).
     Graph {
@@ -222,6 +225,19 @@ fn solve_and_write(
         out!("wrote {}\n", w.display());
     }
     Ok((outcome.file, outcome.solution.status.is_success()))
+}
+
+/// `--results NAME=DIR` arguments as load options.
+fn results_options(results: &[String]) -> Result<semantic::LoadOptions, String> {
+    let mut lo = semantic::LoadOptions::default();
+    for r in results {
+        let (name, dir) = r
+            .split_once('=')
+            .ok_or_else(|| format!("--results `{r}`: expected NAME=DIR"))?;
+        lo.results
+            .insert(name.trim().to_string(), PathBuf::from(dir.trim()));
+    }
+    Ok(lo)
 }
 
 /// `mdl run`: each study of the sequence in order; stops at the first that
@@ -346,15 +362,7 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             quiet,
             results,
         } => {
-            let mut lo = semantic::LoadOptions::default();
-            for r in &results {
-                let (name, dir) = r
-                    .split_once('=')
-                    .ok_or_else(|| format!("--results `{r}`: expected NAME=DIR"))?;
-                lo.results
-                    .insert(name.trim().to_string(), PathBuf::from(dir.trim()));
-            }
-            let mut l = load_with(&file, &lo, color)?;
+            let mut l = load_with(&file, &results_options(&results)?, color)?;
             for s in &set {
                 let (name, v) = parse_assignment(s)?;
                 let SettingValue::Number(x) = v else {
@@ -466,8 +474,9 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             out,
             rtol,
             stiff,
+            results,
         } => {
-            let l = load(&file, color)?;
+            let l = load_with(&file, &results_options(&results)?, color)?;
             let sol = match solution {
                 Some(p) => crate::report::read_solution(&p)?,
                 None => {

@@ -42,8 +42,8 @@ use super::filter::{Filter, Verdict};
 use super::kkt::{kkt, Kkt, KktInput};
 use super::log::{header, IterationInfo};
 use super::multipliers::least_squares_multipliers;
-use super::polish::{polish_multipliers, ActiveSet};
 use super::nlp::Nlp;
+use super::polish::{polish_multipliers, ActiveSet};
 use super::qp::{Qp, QpPattern, QpStatus};
 use super::regularise::{Augmentation, DeltaParams, Regulariser, RhoParams};
 use super::scaled::Scaled;
@@ -553,7 +553,23 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             && r.error <= 100.0 * s.acceptable_tol
             && r.inf_pr_unscaled <= s.constr_viol_tol
         {
-            match polished(&p, &x, &xl, &xu, &c, &gl, &gu, &g, &jr, &jc, &jac, &lam, &zl, &zu, s.active_tol) {
+            match polished(
+                &p,
+                &x,
+                &xl,
+                &xu,
+                &c,
+                &gl,
+                &gu,
+                &g,
+                &jr,
+                &jc,
+                &jac,
+                &lam,
+                &zl,
+                &zu,
+                s.active_tol,
+            ) {
                 Some((l2, zl2, zu2)) => {
                     let mut gl2 = vec![0.0; n];
                     grad_lagrangian(&jr, &jc, &jac, &g, &l2, &mut gl2);

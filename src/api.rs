@@ -587,8 +587,8 @@ pub fn solve_summary(f: &SolutionFile) -> String {
     let t = &f.timings;
     let _ = writeln!(
         s,
-        "time: {:.3} s (transcription {:.3}, derivatives {:.3}, QP {:.3}, regularisation {:.3}, other {:.3})",
-        f.solve_time_s, t.transcription_s, t.derivatives_s, t.qp_s, t.regularisation_s, t.other_s
+        "time: {:.3} s (transcription {:.3}, derivatives {:.3} of which static blocks {:.3}, QP {:.3}, regularisation {:.3}, other {:.3})",
+        f.solve_time_s, t.transcription_s, t.derivatives_s, t.static_blocks_s, t.qp_s, t.regularisation_s, t.other_s
     );
     for p in &f.phases {
         let _ = writeln!(

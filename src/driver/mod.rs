@@ -144,9 +144,10 @@ fn apply_setting(
         "shift_below_violation" => s.shift_below_violation = num()?,
         "consistent_algebraics" => t.consistent_algebraics = flag()?,
         "polish_multipliers" => s.polish_multipliers = flag()?,
+        "active_at_bound" => s.active_at_bound = num()?,
         _ => {
             return Err(err(
-                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory, filter_theta_max, shift_below_violation, consistent_algebraics, polish_multipliers",
+                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory, filter_theta_max, shift_below_violation, consistent_algebraics, polish_multipliers, active_at_bound",
             ))
         }
     }
@@ -174,6 +175,10 @@ pub struct Timings {
     pub transcription_s: f64,
     pub solve_s: f64,
     pub derivatives_s: f64,
+    /// Of `derivatives_s`: the static blocks (vortex lattice and its
+    /// derivatives); the rest is the ODE/constraint tapes.
+    #[serde(default)]
+    pub static_blocks_s: f64,
     pub qp_s: f64,
     pub regularisation_s: f64,
     pub other_s: f64,
@@ -455,6 +460,7 @@ fn summarise(
             transcription_s,
             solve_s: st.time_total,
             derivatives_s: st.time_derivatives,
+            static_blocks_s: nlp.stats.time_external,
             qp_s: st.time_qp,
             regularisation_s: st.time_regularisation,
             other_s: (st.time_total - st.time_derivatives - st.time_qp - st.time_regularisation)

@@ -161,6 +161,11 @@ impl Block {
             BlockFn::External { hess, .. } => hess,
         }
     }
+    /// Whether the block is an [`External`] one.
+    pub fn is_external(&self) -> bool {
+        matches!(self.func, BlockFn::External { .. })
+    }
+
     /// Why the last evaluation of an external block failed, if it did.
     pub fn last_error(&self) -> Option<String> {
         match &self.func {
@@ -343,6 +348,9 @@ pub struct EvalStats {
     pub time_values: f64,
     pub time_jacobians: f64,
     pub time_hessians: f64,
+    /// Of the three times above, the part spent in external blocks (the
+    /// static blocks' vortex-lattice analyses and their derivatives).
+    pub time_external: f64,
 }
 
 /// Variables whose bounds are equal are removed from the NLP the optimiser
@@ -721,7 +729,11 @@ impl StructuredNlp {
         let t = std::time::Instant::now();
         self.fill_inputs(x);
         for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
+            let te = std::time::Instant::now();
             b.eval_values(&w.x, &mut w.values, &mut w.tape_work);
+            if b.is_external() {
+                self.stats.time_external += te.elapsed().as_secs_f64();
+            }
         }
         self.values_at = Some(x.to_vec());
         self.stats.n_values += 1;
@@ -736,7 +748,11 @@ impl StructuredNlp {
         let t = std::time::Instant::now();
         self.fill_inputs(x);
         for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
+            let te = std::time::Instant::now();
             b.eval_jacobian(&w.x, &mut w.jac, &mut w.values);
+            if b.is_external() {
+                self.stats.time_external += te.elapsed().as_secs_f64();
+            }
         }
         self.values_at = Some(x.to_vec());
         self.jac_at = Some(x.to_vec());
@@ -909,7 +925,11 @@ impl StructuredNlp {
         }
         for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
             let np = b.n_points;
+            let te = std::time::Instant::now();
             b.eval_hessian(&w.x, &w.weights, &mut w.hess);
+            if b.is_external() {
+                self.stats.time_external += te.elapsed().as_secs_f64();
+            }
             w.dense.iter_mut().for_each(|v| *v = 0.0);
             for (e, pos) in w.dense_pos.iter().enumerate() {
                 if let Some(d) = pos {

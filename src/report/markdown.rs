@@ -50,8 +50,8 @@ pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
     let _ = writeln!(s, "| iterations | {} |", f.iterations);
     let _ = writeln!(
         s,
-        "| wall time | {:.3} s (transcription {:.3}, derivatives {:.3}, QP {:.3}, regularisation {:.3}, other {:.3}) |",
-        f.solve_time_s, t.transcription_s, t.derivatives_s, t.qp_s, t.regularisation_s, t.other_s
+        "| wall time | {:.3} s (transcription {:.3}, derivatives {:.3} of which static blocks {:.3}, QP {:.3}, regularisation {:.3}, other {:.3}) |",
+        f.solve_time_s, t.transcription_s, t.derivatives_s, t.static_blocks_s, t.qp_s, t.regularisation_s, t.other_s
     );
     let _ = writeln!(
         s,

@@ -172,7 +172,9 @@ pub struct SqpSettings {
     pub active_tol: f64,
     /// Inequalities and bounds within `active_at_bound · (1 + |bound|)` of a
     /// side (scaled) count as predicted active for the convexification even
-    /// with a zero multiplier (0 disables).
+    /// with a zero multiplier (0 disables). Measured on the coupled study
+    /// (8 × 3): 1e-7 109 iterations (as with 0), 1e-5 200 (not converged);
+    /// off by default.
     pub active_at_bound: f64,
     /// Maximum interior-point iterations per QP.
     pub qp_max_iter: u32,

@@ -59,6 +59,44 @@ pub enum DriverError {
     Settings(String),
 }
 
+/// Every key `apply_setting` accepts (for the error message and the test
+/// that each is accepted).
+pub const SETTING_NAMES: &[&str] = &[
+    "tol",
+    "constr_viol_tol",
+    "dual_tol",
+    "compl_tol",
+    "acceptable_tol",
+    "max_iter",
+    "max_time",
+    "hessian",
+    "hessian_blocks",
+    "print_level",
+    "automatic_scaling",
+    "second_order_correction",
+    "line_search",
+    "full_multiplier_step",
+    "convexify_augmented",
+    "aug_linear_term",
+    "aug_linear_inequalities",
+    "least_squares_multipliers",
+    "hessian_fallback_convexified",
+    "aug_fallback_max_rho",
+    "qp_equilibrate",
+    "qp_refine",
+    "aug_init",
+    "aug_max",
+    "active_tol",
+    "delta_init",
+    "scaling_max_gradient",
+    "nonmonotone_memory",
+    "filter_theta_max",
+    "shift_below_violation",
+    "consistent_algebraics",
+    "polish_multipliers",
+    "active_at_bound",
+];
+
 /// Applies `name = value` settings (from a model file or the command line).
 fn apply_setting(
     s: &mut SqpSettings,
@@ -146,9 +184,10 @@ fn apply_setting(
         "polish_multipliers" => s.polish_multipliers = flag()?,
         "active_at_bound" => s.active_at_bound = num()?,
         _ => {
-            return Err(err(
-                "unknown setting; known: tol, constr_viol_tol, dual_tol, compl_tol, acceptable_tol, max_iter, max_time, hessian, hessian_blocks, print_level, automatic_scaling, second_order_correction, line_search, full_multiplier_step, convexify_augmented, aug_linear_term, aug_linear_inequalities, least_squares_multipliers, hessian_fallback_convexified, aug_fallback_max_rho, qp_equilibrate, qp_refine, aug_init, aug_max, active_tol, delta_init, scaling_max_gradient, nonmonotone_memory, filter_theta_max, shift_below_violation, consistent_algebraics, polish_multipliers, active_at_bound",
-            ))
+            return Err(err(&format!(
+                "unknown setting; known: {}",
+                SETTING_NAMES.join(", ")
+            )))
         }
     }
     Ok(())
@@ -481,5 +520,47 @@ fn summarise(
             lower_bounds: sol.z_lower.clone(),
             upper_bounds: sol.z_upper.clone(),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{apply_setting, TranscriptionSettings, SETTING_NAMES};
+    use crate::ir::SettingValue;
+    use crate::solve::SqpSettings;
+
+    /// Every key of the list is accepted with a value of one of the three
+    /// kinds, and an unknown key's error lists them all (the list is what
+    /// users see; a key missing from the match would fail here).
+    #[test]
+    fn every_listed_setting_is_accepted() {
+        let values = [
+            SettingValue::Number(1.0),
+            SettingValue::Bool(true),
+            SettingValue::Text("exact".into()),
+            SettingValue::Text("filter".into()),
+        ];
+        for name in SETTING_NAMES {
+            let ok = values.iter().any(|v| {
+                apply_setting(
+                    &mut SqpSettings::default(),
+                    &mut TranscriptionSettings::default(),
+                    name,
+                    v,
+                )
+                .is_ok()
+            });
+            assert!(ok, "`{name}` is listed but not accepted");
+        }
+        let e = apply_setting(
+            &mut SqpSettings::default(),
+            &mut TranscriptionSettings::default(),
+            "no_such_key",
+            &SettingValue::Number(1.0),
+        )
+        .expect_err("unknown key");
+        for name in SETTING_NAMES {
+            assert!(e.to_string().contains(name));
+        }
     }
 }

@@ -46,6 +46,9 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Par, Side};
 
+/// Geometric bisections of the bracket around the δ found by the δ–ρ search.
+const REFINE_STEPS: usize = 3;
+
 /// Relative pivot threshold of the positive-definiteness test.
 const PIVOT_TOL: f64 = 1e-12;
 
@@ -246,6 +249,22 @@ impl Regulariser {
                     *w = a + r * b;
                 }
                 if self.is_positive_definite(work, delta) {
+                    // After a failure one growth step below, narrow the
+                    // bracket geometrically at this ρ (a ×100 first search
+                    // can overshoot the needed δ by up to 100: on B2, δ 8e3
+                    // where ~1e2 suffices, decaying by 1/3 per iteration).
+                    let tried_below = delta / growth >= p.init;
+                    if tried_below && growth > 4.0 {
+                        let mut lo = delta / growth;
+                        for _ in 0..REFINE_STEPS {
+                            let mid = (lo * delta).sqrt();
+                            if self.is_positive_definite(work, mid) {
+                                delta = mid;
+                            } else {
+                                lo = mid;
+                            }
+                        }
+                    }
                     self.last = delta;
                     self.last_rho = r;
                     return Some((r, delta));

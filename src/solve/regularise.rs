@@ -22,7 +22,7 @@
 //!    b. IPOPT's inertia correction transposed to a convex QP: the smallest
 //!       δ of the sequence for which *some* ρ ≤ ρ_max makes
 //!       `H + ρ J_AᵀJ_A + δI` positive definite, with the smallest such ρ.
-//!       δ then corrects only the reduced Hessian (δ ≈ 0.3–1 on the
+//!       δ then corrects only the reduced Hessian (δ ≈ 1–30 on the
 //!       Explorer climb, as IPOPT's would), and ρ stays as small as the
 //!       problem allows: testing δ at ρ_max directly needed δ ≈ 1e2–6e2
 //!       there, because a Cholesky of `H + 1e6 JᵀJ` fails on round-off,

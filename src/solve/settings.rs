@@ -154,9 +154,10 @@ pub struct SqpSettings {
     /// projection, whose extra curvature keeps the early steps short.
     /// The projection adds curvature where the exact Hessian has none (on
     /// the Explorer climb ~1e4 on the duration, whose exact entry is ≈ 0),
-    /// so that near a solution each step cut tf by only ~0.2 s: study 1
-    /// 159 → 14 iterations (9.6 → 0.8 s), wing fixed 137 → 13, study 2
-    /// 107 → 70; B1 unchanged (12), B2 Radau 15×3 17 → 26 (0 disables it).
+    /// so that near a solution each step cut tf by only ~0.2 s. With it
+    /// (and the δ bisection of `regularise.rs`): study 1 159 → 10
+    /// iterations (9.6 → 0.27 s), wing fixed 137 → 11, study 2 107 → 35;
+    /// B1 unchanged (12), B2 Radau 15×3 17 → 25 (0 disables it).
     pub shift_below_violation: f64,
     /// First trial ρ of the augmented-Lagrangian convexification.
     pub aug_init: f64,

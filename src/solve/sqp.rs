@@ -531,22 +531,26 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     let mut iter = 0usize;
     loop {
         // --- KKT test at (x, λ, z).
+        // The residuals at (x, λ, z) given ∇f + Jᵀλ.
+        let kkt_at = |grad_lag: &[f64], lambda: &[f64], z_lower: &[f64], z_upper: &[f64]| {
+            kkt(&KktInput {
+                x: &x,
+                xl: &xl,
+                xu: &xu,
+                c: &c,
+                gl: &gl,
+                gu: &gu,
+                grad_lag,
+                lambda,
+                z_lower,
+                z_upper,
+                dx: &p.dx,
+                sf: p.sf,
+                sc: &p.sc,
+            })
+        };
         grad_lagrangian(&jr, &jc, &jac, &g, &lam, &mut gradl);
-        let r = kkt(&KktInput {
-            x: &x,
-            xl: &xl,
-            xu: &xu,
-            c: &c,
-            gl: &gl,
-            gu: &gu,
-            grad_lag: &gradl,
-            lambda: &lam,
-            z_lower: &zl,
-            z_upper: &zu,
-            dx: &p.dx,
-            sf: p.sf,
-            sc: &p.sc,
-        });
+        let r = kkt_at(&gradl, &lam, &zl, &zu);
         // Near a solution, exact multipliers on the active set (polish.rs).
         let r = if s.polish_multipliers
             && r.error > s.tol
@@ -573,21 +577,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 Some((l2, zl2, zu2)) => {
                     let mut gl2 = vec![0.0; n];
                     grad_lagrangian(&jr, &jc, &jac, &g, &l2, &mut gl2);
-                    let r2 = kkt(&KktInput {
-                        x: &x,
-                        xl: &xl,
-                        xu: &xu,
-                        c: &c,
-                        gl: &gl,
-                        gu: &gu,
-                        grad_lag: &gl2,
-                        lambda: &l2,
-                        z_lower: &zl2,
-                        z_upper: &zu2,
-                        dx: &p.dx,
-                        sf: p.sf,
-                        sc: &p.sc,
-                    });
+                    let r2 = kkt_at(&gl2, &l2, &zl2, &zu2);
                     if r2.error < r.error {
                         lam = l2;
                         zl = zl2;

@@ -94,7 +94,6 @@ pub const SETTING_NAMES: &[&str] = &[
     "shift_below_violation",
     "consistent_algebraics",
     "polish_multipliers",
-    "active_at_bound",
 ];
 
 /// Applies `name = value` settings (from a model file or the command line).
@@ -182,7 +181,6 @@ fn apply_setting(
         "shift_below_violation" => s.shift_below_violation = num()?,
         "consistent_algebraics" => t.consistent_algebraics = flag()?,
         "polish_multipliers" => s.polish_multipliers = flag()?,
-        "active_at_bound" => s.active_at_bound = num()?,
         _ => {
             return Err(err(&format!(
                 "unknown setting; known: {}",

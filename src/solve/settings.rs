@@ -171,12 +171,6 @@ pub struct SqpSettings {
     /// Multiplier magnitude above which an inequality or bound is predicted
     /// active (scaled problem).
     pub active_tol: f64,
-    /// Inequalities and bounds within `active_at_bound · (1 + |bound|)` of a
-    /// side (scaled) count as predicted active for the convexification even
-    /// with a zero multiplier (0 disables). Measured on the coupled study
-    /// (8 × 3): 1e-7 109 iterations (as with 0), 1e-5 200 (not converged);
-    /// off by default.
-    pub active_at_bound: f64,
     /// Maximum interior-point iterations per QP.
     pub qp_max_iter: u32,
     /// QP feasibility and gap tolerance.
@@ -250,7 +244,6 @@ impl Default for SqpSettings {
             aug_growth: 10.0,
             aug_max_row_nnz: 200,
             active_tol: 1e-6,
-            active_at_bound: 0.0,
             qp_max_iter: 200,
             qp_tol: 1e-10,
             least_squares_multipliers: true,

@@ -669,7 +669,6 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                             &zl,
                             &zu,
                             s.active_tol,
-                            s.active_at_bound,
                             &mut active_rows,
                             &mut target,
                             &mut active_bounds,

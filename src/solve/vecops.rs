@@ -59,8 +59,7 @@ pub(crate) fn sym_quad(rows: &[usize], cols: &[usize], vals: &[f64], d: &[f64]) 
 
 /// Predicts the active set for the augmented-Lagrangian convexification:
 /// equalities, inequalities whose multiplier exceeds `tol` or that are
-/// violated or within `at_bound · (1 + |bound|)` of a side (target: that
-/// side), and bounds likewise.
+/// violated (target: that side), and bounds likewise.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn predict_active(
     c: &[f64],
@@ -73,7 +72,6 @@ pub(crate) fn predict_active(
     zl: &[f64],
     zu: &[f64],
     tol: f64,
-    at_bound: f64,
     rows: &mut [bool],
     target: &mut [f64],
     bounds: &mut [bool],
@@ -83,9 +81,9 @@ pub(crate) fn predict_active(
         rows[j] = true;
         if gl[j] == gu[j] {
             target[j] = gl[j];
-        } else if lam[j] > tol || c[j] > gu[j] - at_bound * (1.0 + gu[j].abs()) {
+        } else if lam[j] > tol || c[j] > gu[j] {
             target[j] = gu[j];
-        } else if lam[j] < -tol || c[j] < gl[j] + at_bound * (1.0 + gl[j].abs()) {
+        } else if lam[j] < -tol || c[j] < gl[j] {
             target[j] = gl[j];
         } else {
             rows[j] = false;
@@ -96,10 +94,9 @@ pub(crate) fn predict_active(
     }
     for i in 0..x.len() {
         bounds[i] = true;
-        let near = |b: f64| (x[i] - b).abs() <= at_bound * (1.0 + b.abs());
-        if (zl[i] > tol || near(xl[i])) && xl[i].is_finite() {
+        if zl[i] > tol && xl[i].is_finite() {
             bound_target[i] = xl[i];
-        } else if (zu[i] > tol || near(xu[i])) && xu[i].is_finite() {
+        } else if zu[i] > tol && xu[i].is_finite() {
             bound_target[i] = xu[i];
         } else {
             bounds[i] = false;

@@ -50,3 +50,15 @@ pub enum AeroError {
     #[error("the polar fit is undetermined: {0}")]
     PolarFit(String),
 }
+
+/// `Ok` for a finite angle of attack (rad), else [`AeroError::NonFinite`] naming it.
+pub fn check_angle(alpha: f64) -> Result<(), AeroError> {
+    if alpha.is_finite() {
+        Ok(())
+    } else {
+        Err(AeroError::NonFinite {
+            what: "the angle of attack".into(),
+            value: alpha,
+        })
+    }
+}

@@ -45,7 +45,7 @@
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
-use super::error::AeroError;
+use super::error::{check_angle, AeroError};
 use super::kernel_grad::{bound_pair_ends_grad, end, leg_pair_ends_grad};
 use super::lattice::Lattice;
 use super::linsolve::{DualLu, LinearSolveDual};
@@ -296,12 +296,7 @@ impl<D: LinearSolveDual + Copy> FastVlm<D> {
     /// Analysis at angle of attack `alpha` (rad): `Γ = cos α Γ_x + sin α Γ_z`, then the
     /// outputs of [`super::vlm::Vlm::analyse`]. Costs `O(N + n_span²)`.
     pub fn analyse(&self, alpha: D) -> Result<VlmSolution<D>, AeroError> {
-        if !alpha.re().is_finite() {
-            return Err(AeroError::NonFinite {
-                what: "the angle of attack".into(),
-                value: alpha.re(),
-            });
-        }
+        check_angle(alpha.re())?;
         let (sa, ca) = alpha.sin_cos();
         let gamma = self.gamma[0]
             .iter()

@@ -37,7 +37,7 @@
 use nalgebra::SMatrix;
 use num_dual::{Dual2SVec64, Dual64};
 
-use super::error::AeroError;
+use super::error::{check_angle, AeroError};
 use super::fast_vlm::{real_solve, RealSolve, Split};
 use super::kernel_grad::{bound_pair_ends_grad, end, leg_pair_ends_grad};
 use super::lattice::Lattice;
@@ -86,12 +86,7 @@ pub fn vlm_hessians(
     alpha: f64,
 ) -> Result<VlmHessians, AeroError> {
     planform.validate()?;
-    if !alpha.is_finite() {
-        return Err(AeroError::NonFinite {
-            what: "the angle of attack".into(),
-            value: alpha,
-        });
-    }
+    check_angle(alpha)?;
     let n = planform.chord_cp.len() + planform.shear_cp.len();
     match n {
         0..=10 => run::<10>(planform, n_span, n_chord, spacing, alpha, n),
@@ -226,11 +221,8 @@ impl<const K: usize> SecondOrderVlm<K> {
     /// gradients serves them all (the kernels are evaluated once, each angle adds its
     /// weights).
     pub fn analyse_many(&self, alphas: &[f64]) -> Result<Vec<(D2<K>, D2<K>)>, AeroError> {
-        if let Some(&alpha) = alphas.iter().find(|a| !a.is_finite()) {
-            return Err(AeroError::NonFinite {
-                what: "the angle of attack".into(),
-                value: alpha,
-            });
+        for &alpha in alphas {
+            check_angle(alpha)?;
         }
         let preps: Vec<Prep<K>> = alphas.iter().map(|&al| self.prepare(al)).collect();
         let sweeps = adjoint_sweep(&self.legs, &self.colloc, &self.normal, self.nc, &preps);

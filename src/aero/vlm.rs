@@ -23,7 +23,7 @@
 
 use num_dual::DualNum;
 
-use super::error::AeroError;
+use super::error::{check_angle, AeroError};
 use super::lattice::Lattice;
 use super::linsolve::{DualLu, LinearSolveDual};
 use super::mesh::Mesh;
@@ -129,12 +129,7 @@ impl<D: LinearSolveDual + Copy> Vlm<D> {
     /// Analysis at angle of attack `alpha` (rad): circulations from `A Γ = −V∞ · n`, then
     /// the lift, the Trefftz-plane induced drag and the spanwise loading.
     pub fn analyse(&self, alpha: D) -> Result<VlmSolution<D>, AeroError> {
-        if !alpha.re().is_finite() {
-            return Err(AeroError::NonFinite {
-                what: "the angle of attack".into(),
-                value: alpha.re(),
-            });
-        }
+        check_angle(alpha.re())?;
         let (sa, ca) = alpha.sin_cos();
         let vinf = [ca, D::zero(), sa];
         let rhs: Vec<D> = self.normal.iter().map(|n| -dot(vinf, *n)).collect();

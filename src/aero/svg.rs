@@ -17,7 +17,8 @@ use super::vlm::VlmSolution;
 const W: f64 = 800.0;
 const PAD: f64 = 40.0;
 
-fn polyline(pts: &[(f64, f64)], style: &str) -> String {
+/// An unfilled SVG `<polyline>` through `pts` with the given style attributes.
+pub(super) fn polyline(pts: &[(f64, f64)], style: &str) -> String {
     let mut s = String::from("<polyline fill=\"none\" ");
     s.push_str(style);
     s.push_str(" points=\"");

@@ -14,6 +14,7 @@ use super::error::AeroError;
 use super::fast_vlm::FastVlm;
 use super::mesh::Mesh;
 use super::polar::{PolarFit, EXPLORER_CD_PAR};
+use super::svg::polyline;
 
 /// The sweep and the fit (angles in degrees).
 #[derive(Clone, Debug, PartialEq)]
@@ -310,15 +311,4 @@ fn panel(s: &mut String, (x0, w, h, pad): (f64, f64, f64, f64), title: &str, ser
     text(s, (r, b + 15.0), "end", &format!("{xmax:.4}"));
     text(s, (l - 4.0, b), "end", &format!("{ymin:.4}"));
     text(s, (l - 4.0, t + 4.0), "end", &format!("{ymax:.4}"));
-}
-
-fn polyline(pts: &[(f64, f64)], style: &str) -> String {
-    let mut s = String::from("<polyline fill=\"none\" ");
-    s.push_str(style);
-    s.push_str(" points=\"");
-    for (x, y) in pts {
-        let _ = write!(s, "{x:.2},{y:.2} ");
-    }
-    s.push_str("\"/>\n");
-    s
 }

@@ -83,34 +83,43 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// A `let` (or a static block's `output`) value with an optional declared
+    /// unit: a bare number takes the unit, otherwise the dimensions must agree.
+    pub(super) fn value_with_unit(
+        &mut self,
+        ctx: &mut Ctx,
+        e: &ast::Expr,
+        unit: Option<&ast::Unit>,
+    ) -> Option<Typed> {
+        let u = self.unit_of(unit).ok()?;
+        let t = self.lower(ctx, e)?;
+        match u {
+            Some(u) if t.bare && !u.dim.is_dimensionless() => Some(self.map_ids(
+                Typed {
+                    dim: u.dim,
+                    bare: false,
+                    ..t
+                },
+                |b, x| {
+                    let v = b.as_const(x).unwrap_or(0.0);
+                    b.konst(u.to_si(v))
+                },
+            )),
+            Some(u) if u.dim != t.dim => {
+                self.declared_mismatch(e.span, t.dim, u, unit?.span);
+                None
+            }
+            _ => Some(Typed { bare: false, ..t }),
+        }
+    }
+
     fn eval_slot(&mut self, k: usize) -> Option<Typed> {
         let scope = self.slots[k].scope.clone();
         let mut ctx = Ctx::in_scope(&scope);
         let kind = self.slots[k].kind;
         let slot_name = self.slots[k].name.clone();
         match kind {
-            SlotKind::Let(d) => {
-                let unit = self.unit_of(d.unit.as_ref()).ok()?;
-                let t = self.lower(&mut ctx, &d.value)?;
-                match unit {
-                    Some(u) if t.bare && !u.dim.is_dimensionless() => Some(self.map_ids(
-                        Typed {
-                            dim: u.dim,
-                            bare: false,
-                            ..t
-                        },
-                        |b, x| {
-                            let v = b.as_const(x).unwrap_or(0.0);
-                            b.konst(u.to_si(v))
-                        },
-                    )),
-                    Some(u) if u.dim != t.dim => {
-                        self.declared_mismatch(d.value.span, t.dim, u, d.unit.as_ref()?.span);
-                        None
-                    }
-                    _ => Some(Typed { bare: false, ..t }),
-                }
-            }
+            SlotKind::Let(d) => self.value_with_unit(&mut ctx, &d.value, d.unit.as_ref()),
             SlotKind::Const(d) => {
                 let unit = self.unit_of(d.unit.as_ref()).ok()?;
                 let t = self.eval_const(

@@ -373,7 +373,7 @@ impl<'a> Checker<'a> {
                                 ok = false
                             }
                         },
-                        _ => match self.static_value(&mut ctx, &l.value, l.unit.as_ref()) {
+                        _ => match self.value_with_unit(&mut ctx, &l.value, l.unit.as_ref()) {
                             Some(t) => ctx.locals.push((l.name.name.clone(), t)),
                             None => ok = false,
                         },
@@ -404,7 +404,7 @@ impl<'a> Checker<'a> {
                     }
                 }
                 ast::StaticEntry::Output(o) => {
-                    match self.static_value(&mut ctx, &o.value, o.unit.as_ref()) {
+                    match self.value_with_unit(&mut ctx, &o.value, o.unit.as_ref()) {
                         Some(t) => {
                             let unit = self.unit_of(o.unit.as_ref()).ok().flatten();
                             let unit_s = self.unit_display(o.unit.as_ref(), unit, t.dim);
@@ -442,35 +442,6 @@ impl<'a> Checker<'a> {
     fn static_failed_object(&mut self, name: &str) {
         if let Some(f) = self.static_frames.last_mut() {
             f.objects.insert(name.to_string(), Object::Failed);
-        }
-    }
-
-    /// A `let` or `output` value with an optional declared unit.
-    fn static_value(
-        &mut self,
-        ctx: &mut Ctx,
-        e: &ast::Expr,
-        unit: Option<&ast::Unit>,
-    ) -> Option<Typed> {
-        let u = self.unit_of(unit).ok()?;
-        let t = self.lower(ctx, e)?;
-        match u {
-            Some(u) if t.bare && !u.dim.is_dimensionless() => Some(self.map_ids(
-                Typed {
-                    dim: u.dim,
-                    bare: false,
-                    ..t
-                },
-                |b, x| {
-                    let v = b.as_const(x).unwrap_or(0.0);
-                    b.konst(u.to_si(v))
-                },
-            )),
-            Some(u) if u.dim != t.dim => {
-                self.declared_mismatch(e.span, t.dim, u, unit?.span);
-                None
-            }
-            _ => Some(Typed { bare: false, ..t }),
         }
     }
 

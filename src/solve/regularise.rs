@@ -237,11 +237,7 @@ impl Regulariser {
         work: &mut [f64],
     ) -> Option<(f64, f64)> {
         let p = self.params;
-        let (mut delta, growth) = if self.last == 0.0 {
-            (p.init, p.growth.max(100.0))
-        } else {
-            ((self.last / 3.0).max(p.min), p.growth)
-        };
+        let (mut delta, growth) = self.delta_start();
         while delta <= p.max {
             let mut r = (self.last_rho / rho.growth.powi(2)).max(rho.init);
             while r <= rho.max {
@@ -249,10 +245,11 @@ impl Regulariser {
                     *w = a + r * b;
                 }
                 if self.is_positive_definite(work, delta) {
-                    // After a failure one growth step below, narrow the
-                    // bracket geometrically at this ρ (a ×100 first search
-                    // can overshoot the needed δ by up to 100: on B2, δ 8e3
-                    // where ~1e2 suffices, decaying by 1/3 per iteration).
+                    // Narrow the bracket [δ/growth, δ] geometrically at this
+                    // ρ, keeping the smallest δ that passes (a ×100 first
+                    // search can overshoot the needed δ by up to 100: on B2,
+                    // δ 8e3 where ~1e2 suffices, decaying by 1/3 per
+                    // iteration).
                     let tried_below = delta / growth >= p.init;
                     if tried_below && growth > 4.0 {
                         let mut lo = delta / growth;
@@ -276,6 +273,17 @@ impl Regulariser {
         None
     }
 
+    /// First trial δ and growth factor of a δ search (IPOPT's rule: δ_init
+    /// ×100 while no δ is remembered, else δ_last/3 ×growth).
+    fn delta_start(&self) -> (f64, f64) {
+        let p = self.params;
+        if self.last == 0.0 {
+            (p.init, p.growth.max(100.0))
+        } else {
+            ((self.last / 3.0).max(p.min), p.growth)
+        }
+    }
+
     /// The shift δ ≥ 0 making `H + δI` positive definite, or `None` beyond
     /// `δ_max`.
     pub fn find_delta(&mut self, h: &[f64]) -> Option<f64> {
@@ -283,11 +291,7 @@ impl Regulariser {
             return Some(0.0);
         }
         let p = self.params;
-        let (mut delta, growth) = if self.last == 0.0 {
-            (p.init, p.growth.max(100.0))
-        } else {
-            ((self.last / 3.0).max(p.min), p.growth)
-        };
+        let (mut delta, growth) = self.delta_start();
         while delta <= p.max {
             if self.is_positive_definite(h, delta) {
                 self.last = delta;

@@ -80,6 +80,8 @@ pub(crate) struct Regulariser {
     diag: Vec<usize>,
     vals: Vec<f64>,
     symbolic: SymbolicCholesky<usize>,
+    /// Factor column `k` is column `perm_fwd[k]` of the matrix (AMD order).
+    perm_fwd: Vec<usize>,
     l_col_ptr: Vec<usize>,
     l_values: Vec<f64>,
     buffer: MemBuffer,
@@ -112,6 +114,10 @@ impl Regulariser {
             SymbolicCholeskyRaw::Simplicial(s) => s.col_ptr().to_vec(),
             SymbolicCholeskyRaw::Supernodal(_) => return None,
         };
+        let perm_fwd = match symbolic.perm() {
+            Some(perm) => perm.arrays().0.to_vec(),
+            None => (0..n).collect(),
+        };
         let l_values = vec![0.0; symbolic.len_val()];
         let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
         let buffer = MemBuffer::new(req);
@@ -137,6 +143,7 @@ impl Regulariser {
             rowval: rowval.to_vec(),
             diag,
             vals: vec![0.0; rowval.len()],
+            perm_fwd,
             symbolic,
             l_col_ptr,
             l_values,
@@ -161,10 +168,6 @@ impl Regulariser {
         let sym =
             SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.colptr, None, &self.rowval);
         let mat = SparseColMatRef::new(sym, &self.vals);
-        let scale = self
-            .diag
-            .iter()
-            .fold(1.0f64, |a, &d| a.max(self.vals[d].abs()));
         let ok = self
             .symbolic
             .factorize_numeric_llt::<f64>(
@@ -178,10 +181,18 @@ impl Regulariser {
             )
             .is_ok();
         // A pivot that is positive only through round-off (a singular
-        // matrix) counts as a failure: d_k >= PIVOT_TOL · max |diag|.
+        // matrix) counts as a failure. The round-off of pivot k is that of
+        // the cancellation a_kk − Σ_j l_kj² (Higham, "Accuracy and Stability
+        // of Numerical Algorithms", 2nd ed., §10.1), so the test is relative
+        // to that column's own diagonal: d_k >= PIVOT_TOL · a_kk. (Relative
+        // to max |diag| instead, on the coupled Explorer study where
+        // ρ J_AᵀJ_A puts 3e9 on the diagonal, the pivots 8e-6 of the pump
+        // flows' nearly flat directions failed, and the shift δ ≈ 3e-3 that
+        // made them pass turned each step along them into a gradient step
+        // of length |∇L|/δ: 170 iterations of creeping.)
         ok && (0..self.n).all(|k| {
             let l = self.l_values[self.l_col_ptr[k]];
-            l * l >= PIVOT_TOL * scale
+            l * l >= PIVOT_TOL * self.vals[self.diag[self.perm_fwd[k]]]
         })
     }
 
@@ -440,5 +451,82 @@ impl Augmentation {
             }
         }
         any
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PARAMS: DeltaParams = DeltaParams {
+        init: 1e-4,
+        min: 1e-20,
+        max: 1e40,
+        growth: 8.0,
+    };
+
+    /// Upper-triangular CSC of the symmetric tridiagonal matrix with
+    /// diagonal `d`, off-diagonal `c`, and the first row/column also `c`:
+    /// AMD orders the columns (4, 3, 0, 1, 2) for five, a permutation that
+    /// is not its own inverse, so a pivot read against the wrong column's
+    /// diagonal shows.
+    fn banded_with_hub(d: &[f64], c: f64) -> (Vec<usize>, Vec<usize>, Vec<f64>) {
+        let (mut colptr, mut rowval, mut vals) = (vec![0], vec![], vec![]);
+        for (j, &dj) in d.iter().enumerate() {
+            if j > 1 {
+                rowval.push(0);
+                vals.push(c);
+            }
+            if j > 0 {
+                rowval.push(j - 1);
+                vals.push(c);
+            }
+            rowval.push(j);
+            vals.push(dj);
+            colptr.push(rowval.len());
+        }
+        (colptr, rowval, vals)
+    }
+
+    /// Positive definite with pivots of very different sizes (diagonal
+    /// 1e8 and 1e-6, off-diagonals 1e-9: diagonally dominant, so positive
+    /// definite by Gershgorin): the pivot 1e-6 is 1e-14 of the largest
+    /// diagonal but exact in its own column. The former test relative to
+    /// max |diag| (1e-12 · 1e8 = 1e-4) rejected it.
+    #[test]
+    fn accepts_badly_scaled_positive_definite_matrix() {
+        let (cp, rv, v) = banded_with_hub(&[1.0, 1.0, 1e8, 1.0, 1e-6], 1e-9);
+        let mut reg = Regulariser::new(&cp, &rv, PARAMS).unwrap();
+        assert_eq!(
+            reg.perm_fwd,
+            vec![4, 3, 0, 1, 2],
+            "AMD order changed: pick another matrix"
+        );
+        assert!(reg.is_positive_definite(&v, 0.0));
+        assert_eq!(reg.find_delta(&v), Some(0.0));
+    }
+
+    /// Singular (rank 1: the rows are multiples of (4, 2, 2e-3)), so the
+    /// exact second and third pivots are zero and the computed ones are
+    /// round-off of size ε·a_kk: must be rejected, then a shift found.
+    #[test]
+    fn rejects_singular_matrix_positive_only_by_round_off() {
+        // [[4, 2, 2e-3], [2, 1, 1e-3], [2e-3, 1e-3, 1e-6]].
+        let cp = vec![0, 1, 3, 6];
+        let rv = vec![0, 0, 1, 0, 1, 2];
+        let v = vec![4.0, 2.0, 1.0, 2e-3, 1e-3, 1e-6];
+        let mut reg = Regulariser::new(&cp, &rv, PARAMS).unwrap();
+        assert!(!reg.is_positive_definite(&v, 0.0));
+        let delta = reg.find_delta(&v).unwrap();
+        assert!(delta > 0.0 && reg.is_positive_definite(&v, delta));
+    }
+
+    /// Indefinite: a diagonal entry −1e-6 fails whatever the scaling.
+    #[test]
+    fn rejects_indefinite_matrix() {
+        let (cp, rv, v) = banded_with_hub(&[1.0, 1.0, 1e8, 1.0, -1e-6], 1e-9);
+        let mut reg = Regulariser::new(&cp, &rv, PARAMS).unwrap();
+        assert!(!reg.is_positive_definite(&v, 0.0));
+        assert!(reg.is_positive_definite(&v, 2e-6));
     }
 }

@@ -324,6 +324,78 @@ struct Scatter {
     factor: f64,
 }
 
+/// A lower-triangle pattern of the NLP Hessian and the scatter list that
+/// fills it from the blocks' local Hessians.
+struct HessianScatter {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    scatter: Vec<Scatter>,
+}
+
+impl HessianScatter {
+    /// Every diagonal entry first (the QP's regularisation needs them).
+    fn with_diagonal(n: usize) -> (Self, HashMap<(usize, usize), u32>) {
+        let index = (0..n).map(|j| ((j, j), j as u32)).collect();
+        let hs = HessianScatter {
+            rows: (0..n).collect(),
+            cols: (0..n).collect(),
+            scatter: vec![],
+        };
+        (hs, index)
+    }
+
+    /// Adds the terms of a local entry `(i1, i2)` (lower, `i1 >= i2`) at
+    /// point `k` of `block`: `in_i = Σ c_a x̂_a`, so the entry contributes
+    /// `c_a c_b` to `(a, b)` and, off the local diagonal, to `(b, a)`.
+    #[allow(clippy::too_many_arguments)]
+    fn add_entry(
+        &mut self,
+        index: &mut HashMap<(usize, usize), u32>,
+        block: usize,
+        src: usize,
+        m1: &[(usize, f64)],
+        m2: &[(usize, f64)],
+        off_diagonal: bool,
+    ) {
+        let mut push = |a: usize, bb: usize, f: f64| {
+            let key = (a.max(bb), a.min(bb));
+            let dst = *index.entry(key).or_insert_with(|| {
+                self.rows.push(key.0);
+                self.cols.push(key.1);
+                (self.rows.len() - 1) as u32
+            });
+            self.scatter.push(Scatter {
+                dst,
+                block: block as u32,
+                src: src as u32,
+                factor: f,
+            });
+        };
+        if off_diagonal {
+            for &(a, ca) in m1 {
+                for &(bb, cb) in m2 {
+                    let f = if a == bb { 2.0 } else { 1.0 };
+                    push(a, bb, f * ca * cb);
+                }
+            }
+        } else {
+            for (p, &(a, ca)) in m1.iter().enumerate() {
+                for &(bb, cb) in &m1[..=p] {
+                    push(a, bb, ca * cb);
+                }
+            }
+        }
+    }
+
+    /// `vals = Σ factor · source[block][src]`.
+    fn apply(&self, sources: &[&[f64]], vals: &mut [f64]) {
+        vals.iter_mut().for_each(|v| *v = 0.0);
+        for s in &self.scatter {
+            vals[s.dst as usize] += s.factor * sources[s.block as usize][s.src as usize];
+        }
+    }
+}
+
 /// Per-block buffers, reused across evaluations.
 struct BlockWork {
     x: Vec<f64>,
@@ -461,9 +533,12 @@ pub struct StructuredNlp {
     jac_scatter: Vec<Scatter>,
     grad_const: Vec<(u32, f64)>,
     grad_scatter: Vec<Scatter>,
-    hess_rows: Vec<usize>,
-    hess_cols: Vec<usize>,
-    hess_scatter: Vec<Scatter>,
+    /// The Hessian of the Lagrangian on its exact pattern (the blocks'
+    /// Hessian patterns mapped to the variables).
+    hess_exact: HessianScatter,
+    /// The same with each block's local Hessian as a dense triangle over the
+    /// inputs it uses, the pattern that [`Convexify`] may fill in.
+    hess_dense: HessianScatter,
     work: Vec<BlockWork>,
     /// The point at which `work[..].values` were last computed.
     values_at: Option<Vec<f64>>,
@@ -591,28 +666,28 @@ impl StructuredNlp {
         jac_scatter.sort_by_key(|s| (s.block, s.src));
         grad_scatter.sort_by_key(|s| (s.block, s.src));
 
-        // Hessian pattern (lower triangle, with every diagonal) and scatter.
+        // Hessian patterns (lower triangle, with every diagonal) and their
+        // scatter lists: the exact one, and the one with dense local blocks.
         let n = asm.var_names.len();
-        let mut hess_index: HashMap<(usize, usize), u32> = HashMap::new();
-        let mut hess_rows = vec![];
-        let mut hess_cols = vec![];
-        for j in 0..n {
-            hess_index.insert((j, j), j as u32);
-            hess_rows.push(j);
-            hess_cols.push(j);
-        }
-        // Each block's local Hessian is handled as a dense lower triangle
-        // over the inputs that appear in its Hessian pattern and map to free
-        // variables (so that convexification may fill it in).
-        let mut hess_scatter = vec![];
+        let (mut hess_exact, mut exact_index) = HessianScatter::with_diagonal(n);
+        let (mut hess_dense, mut dense_index) = HessianScatter::with_diagonal(n);
         let mut dense_inputs = vec![];
         for (bi, b) in asm.blocks.iter().enumerate() {
             let np = b.n_points;
+            let terms = |i: usize, k: usize| &b.inputs[i * np + k].terms[..];
+            for (e, (i1, i2)) in b.hess_pattern().iter().enumerate() {
+                for k in 0..np {
+                    let (m1, m2) = (terms(i1, k), terms(i2, k));
+                    hess_exact.add_entry(&mut exact_index, bi, e * np + k, m1, m2, i1 != i2);
+                }
+            }
+            // The dense triangle is over the inputs that appear in the
+            // Hessian pattern and map to free variables.
             let mut used: Vec<usize> = b
                 .hess_pattern()
                 .iter()
                 .flat_map(|(i1, i2)| [i1, i2])
-                .filter(|&i| (0..np).any(|k| !b.inputs[i * np + k].terms.is_empty()))
+                .filter(|&i| (0..np).any(|k| !terms(i, k).is_empty()))
                 .collect();
             used.sort_unstable();
             used.dedup();
@@ -620,37 +695,8 @@ impl StructuredNlp {
                 for (d2, &i2) in used[..=d1].iter().enumerate() {
                     let e = d1 * (d1 + 1) / 2 + d2;
                     for k in 0..np {
-                        let src = (e * np + k) as u32;
-                        let m1 = &b.inputs[i1 * np + k].terms;
-                        let m2 = &b.inputs[i2 * np + k].terms;
-                        let mut push = |a: usize, bb: usize, f: f64| {
-                            let key = (a.max(bb), a.min(bb));
-                            let dst = *hess_index.entry(key).or_insert_with(|| {
-                                hess_rows.push(key.0);
-                                hess_cols.push(key.1);
-                                (hess_rows.len() - 1) as u32
-                            });
-                            hess_scatter.push(Scatter {
-                                dst,
-                                block: bi as u32,
-                                src,
-                                factor: f,
-                            });
-                        };
-                        if i1 != i2 {
-                            for &(a, ca) in m1 {
-                                for &(bb, cb) in m2 {
-                                    let f = if a == bb { 2.0 } else { 1.0 };
-                                    push(a, bb, f * ca * cb);
-                                }
-                            }
-                        } else {
-                            for (p, &(a, ca)) in m1.iter().enumerate() {
-                                for &(bb, cb) in &m1[..=p] {
-                                    push(a, bb, ca * cb);
-                                }
-                            }
-                        }
+                        let (m1, m2) = (terms(i1, k), terms(i2, k));
+                        hess_dense.add_entry(&mut dense_index, bi, e * np + k, m1, m2, i1 != i2);
                     }
                 }
             }
@@ -667,7 +713,9 @@ impl StructuredNlp {
                 .collect();
             dense_inputs.push((used.len(), pos));
         }
-        hess_scatter.sort_by_key(|s| (s.block, s.src));
+        for h in [&mut hess_exact, &mut hess_dense] {
+            h.scatter.sort_by_key(|s| (s.block, s.src));
+        }
 
         let work = asm
             .blocks
@@ -698,9 +746,8 @@ impl StructuredNlp {
             jac_scatter,
             grad_const,
             grad_scatter,
-            hess_rows,
-            hess_cols,
-            hess_scatter,
+            hess_exact,
+            hess_dense,
             work,
             values_at: None,
             jac_at: None,
@@ -873,12 +920,23 @@ impl Nlp for StructuredNlp {
             vals[s.dst as usize] += s.factor * self.work[s.block as usize].jac[s.src as usize];
         }
     }
+    /// The exact pattern, unless the blocks are convexified (then the
+    /// dense one, which [`Convexify`] fills in).
     fn hessian_structure(&self) -> (Vec<usize>, Vec<usize>) {
-        (self.hess_rows.clone(), self.hess_cols.clone())
+        let h = self.hessian_pattern(self.convexify);
+        (h.rows.clone(), h.cols.clone())
     }
     fn hessian_values(&mut self, x: &[f64], obj_factor: f64, lambda: &[f64], vals: &mut [f64]) {
         let how = self.convexify;
         self.hessian_with(x, obj_factor, lambda, vals, how);
+    }
+    /// The dense-block pattern of [`Self::hessian_values_convexified`], when
+    /// wider than the exact one (on the coupled Explorer study 47 076
+    /// entries against 9 195: the QP's factorisations follow).
+    fn hessian_structure_convexified(&self) -> Option<(Vec<usize>, Vec<usize>)> {
+        let (exact, dense) = (&self.hess_exact, &self.hess_dense);
+        (self.convexify == Convexify::None && exact.rows.len() < dense.rows.len())
+            .then(|| (dense.rows.clone(), dense.cols.clone()))
     }
     /// The blocks projected onto the PSD cone ([`Convexify::Project`]).
     fn hessian_values_convexified(
@@ -900,7 +958,16 @@ impl Nlp for StructuredNlp {
 }
 
 impl StructuredNlp {
-    /// The Lagrangian Hessian with the local blocks treated by `convexify`.
+    /// The pattern [`Self::hessian_with`] fills for `convexify`.
+    fn hessian_pattern(&self, convexify: Convexify) -> &HessianScatter {
+        match convexify {
+            Convexify::None => &self.hess_exact,
+            _ => &self.hess_dense,
+        }
+    }
+
+    /// The Lagrangian Hessian with the local blocks treated by `convexify`,
+    /// in the pattern of [`Self::hessian_pattern`].
     fn hessian_with(
         &mut self,
         x: &[f64],
@@ -930,19 +997,23 @@ impl StructuredNlp {
             if b.is_external() {
                 self.stats.time_external += te.elapsed().as_secs_f64();
             }
-            w.dense.iter_mut().for_each(|v| *v = 0.0);
-            for (e, pos) in w.dense_pos.iter().enumerate() {
-                if let Some(d) = pos {
-                    w.dense[d * np..(d + 1) * np].copy_from_slice(&w.hess[e * np..(e + 1) * np]);
-                }
-            }
             if convexify != Convexify::None {
+                w.dense.iter_mut().for_each(|v| *v = 0.0);
+                for (e, pos) in w.dense_pos.iter().enumerate() {
+                    if let Some(d) = pos {
+                        w.dense[d * np..(d + 1) * np]
+                            .copy_from_slice(&w.hess[e * np..(e + 1) * np]);
+                    }
+                }
                 convexify_blocks(w.n_dense, np, &mut w.dense, convexify);
             }
         }
-        vals.iter_mut().for_each(|v| *v = 0.0);
-        for s in &self.hess_scatter {
-            vals[s.dst as usize] += s.factor * self.work[s.block as usize].dense[s.src as usize];
+        if convexify == Convexify::None {
+            let src: Vec<&[f64]> = self.work.iter().map(|w| &w.hess[..]).collect();
+            self.hess_exact.apply(&src, vals);
+        } else {
+            let src: Vec<&[f64]> = self.work.iter().map(|w| &w.dense[..]).collect();
+            self.hess_dense.apply(&src, vals);
         }
         self.stats.n_hessians += 1;
         self.stats.time_hessians += t.elapsed().as_secs_f64();

@@ -20,6 +20,7 @@
 
 mod bfgs;
 mod dense;
+mod family;
 mod filter;
 mod kkt;
 mod log;

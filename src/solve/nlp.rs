@@ -43,11 +43,12 @@ pub trait Nlp {
     /// [`Nlp::hessian_structure`].
     fn hessian_values(&mut self, x: &[f64], obj_factor: f64, lambda: &[f64], vals: &mut [f64]);
     /// Optional: a positive semidefinite *structure-preserving* substitute
-    /// for the Hessian of the Lagrangian (same pattern as
-    /// [`Nlp::hessian_values`]), used by the SQP only when the exact Hessian
-    /// cannot be convexified on the null space of the equality constraints
-    /// (see `regularise.rs`). Returns `false` (the default) if the problem
-    /// offers none.
+    /// for the Hessian of the Lagrangian, in the pattern of
+    /// [`Nlp::hessian_structure_convexified`] (or of
+    /// [`Nlp::hessian_structure`] if that is `None`), used by the SQP only
+    /// when the exact Hessian cannot be convexified on the null space of the
+    /// equality constraints (see `regularise.rs`). Returns `false` (the
+    /// default) if the problem offers none.
     fn hessian_values_convexified(
         &mut self,
         _x: &[f64],
@@ -56,6 +57,15 @@ pub trait Nlp {
         _vals: &mut [f64],
     ) -> bool {
         false
+    }
+    /// Optional: the lower-triangle pattern of
+    /// [`Nlp::hessian_values_convexified`] when it is wider than
+    /// [`Nlp::hessian_structure`] (convexifying may fill entries that are
+    /// zero in the exact Hessian); fixed. `None` (the default): the same
+    /// pattern. The SQP then keeps a second QP on this pattern for the
+    /// iterations that need it, and the exact, sparser one for the others.
+    fn hessian_structure_convexified(&self) -> Option<(Vec<usize>, Vec<usize>)> {
+        None
     }
     /// A name for variable `i`, used in logs and reports.
     fn variable_name(&self, i: usize) -> String {

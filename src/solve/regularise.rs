@@ -156,6 +156,18 @@ impl Regulariser {
         })
     }
 
+    /// The remembered `(δ, ρ)` of the searches (IPOPT's `δ_last`).
+    pub fn memory(&self) -> (f64, f64) {
+        (self.last, self.last_rho)
+    }
+
+    /// Continues the searches of another regulariser (a second QP family on
+    /// a wider pattern) from its remembered `(δ, ρ)`.
+    pub fn set_memory(&mut self, (last, last_rho): (f64, f64)) {
+        self.last = last;
+        self.last_rho = last_rho;
+    }
+
     fn is_positive_definite(&mut self, h: &[f64], delta: f64) -> bool {
         self.factorisations += 1;
         self.vals.copy_from_slice(h);

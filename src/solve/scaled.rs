@@ -24,6 +24,9 @@ pub(crate) struct Scaled<'a> {
     pub jac_cols: Vec<usize>,
     pub hess_rows: Vec<usize>,
     pub hess_cols: Vec<usize>,
+    /// The pattern of [`Nlp::hessian_values_convexified`] when it differs
+    /// ([`Nlp::hessian_structure_convexified`]).
+    pub hess_convexified: Option<(Vec<usize>, Vec<usize>)>,
     xbuf: Vec<f64>,
     lbuf: Vec<f64>,
     pub stats: SolveStats,
@@ -39,20 +42,28 @@ impl<'a> Scaled<'a> {
         if jac_rows.len() != jac_cols.len() {
             return Err("jacobian_structure: rows and cols differ in length".into());
         }
-        if hess_rows.len() != hess_cols.len() {
-            return Err("hessian_structure: rows and cols differ in length".into());
-        }
         if let Some(k) = (0..jac_rows.len()).find(|&k| jac_rows[k] >= m || jac_cols[k] >= n) {
             return Err(format!(
                 "jacobian_structure entry {k} = ({}, {}) outside {m} x {n}",
                 jac_rows[k], jac_cols[k]
             ));
         }
-        if let Some(k) = (0..hess_rows.len()).find(|&k| hess_rows[k] >= n || hess_cols[k] >= n) {
-            return Err(format!(
-                "hessian_structure entry {k} = ({}, {}) outside {n} x {n}",
-                hess_rows[k], hess_cols[k]
-            ));
+        let hess_convexified = nlp.hessian_structure_convexified();
+        let patterns = std::iter::once(("hessian_structure", &hess_rows, &hess_cols)).chain(
+            hess_convexified
+                .iter()
+                .map(|(r, c)| ("hessian_structure_convexified", r, c)),
+        );
+        for (what, rows, cols) in patterns {
+            if rows.len() != cols.len() {
+                return Err(format!("{what}: rows and cols differ in length"));
+            }
+            if let Some(k) = (0..rows.len()).find(|&k| rows[k] >= n || cols[k] >= n) {
+                return Err(format!(
+                    "{what} entry {k} = ({}, {}) outside {n} x {n}",
+                    rows[k], cols[k]
+                ));
+            }
         }
         let mut dx = vec![1.0; n];
         if let Some(hint) = nlp.variable_scaling() {
@@ -83,6 +94,7 @@ impl<'a> Scaled<'a> {
             jac_cols,
             hess_rows,
             hess_cols,
+            hess_convexified,
             xbuf: vec![0.0; n],
             lbuf: vec![0.0; m],
             stats: SolveStats::default(),
@@ -184,8 +196,12 @@ impl<'a> Scaled<'a> {
         self.stats.time_derivatives += t.elapsed().as_secs_f64();
         if ok {
             self.stats.n_hess += 1;
+            let (rows, cols) = match &self.hess_convexified {
+                Some((r, c)) => (r, c),
+                None => (&self.hess_rows, &self.hess_cols),
+            };
             for (k, v) in vals.iter_mut().enumerate() {
-                *v *= self.dx[self.hess_rows[k]] * self.dx[self.hess_cols[k]];
+                *v *= self.dx[rows[k]] * self.dx[cols[k]];
             }
         }
         ok

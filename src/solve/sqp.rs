@@ -38,14 +38,15 @@
 //! are returned unscaled.
 
 use super::bfgs::Bfgs;
+use super::family::{FamilyData, QpFamily};
 use super::filter::{Filter, Verdict};
 use super::kkt::{kkt, Kkt, KktInput};
 use super::log::{header, IterationInfo};
 use super::multipliers::least_squares_multipliers;
 use super::nlp::Nlp;
 use super::polish::{polish_multipliers, ActiveSet};
-use super::qp::{Qp, QpPattern, QpStatus};
-use super::regularise::{Augmentation, DeltaParams, Regulariser, RhoParams};
+use super::qp::{Qp, QpStatus};
+use super::regularise::RhoParams;
 use super::scaled::Scaled;
 use super::settings::{HessianMode, LineSearch, PrintLevel, SettingsError, SqpSettings};
 use super::solution::{Solution, SolveStats, Status};
@@ -383,18 +384,9 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             (r, cc)
         }
     };
-    let use_aug = s.convexify_augmented && s.hessian == HessianMode::Exact;
-    let extra = if use_aug {
-        Augmentation::pattern(m, &jr, &jc, s.aug_max_row_nnz)
-    } else {
-        Vec::new()
-    };
-    let pattern = QpPattern {
+    let data = FamilyData {
         n,
         m,
-        hess_rows: &hr,
-        hess_cols: &hc,
-        extra_p: &extra,
         jac_rows: &jr,
         jac_cols: &jc,
         xl: &xl,
@@ -402,28 +394,27 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         gl: &gl,
         gu: &gu,
     };
-    let mut qp = Qp::new(
-        &pattern,
-        false,
-        s.qp_max_iter,
-        s.qp_tol,
-        s.qp_refine,
-        s.qp_equilibrate,
-    );
-    let mut eqp: Option<Qp> = None;
-    let mut aug = if use_aug {
-        let p_nnz = qp.p_upper().2.len();
-        Augmentation::new(
-            m,
-            &jr,
-            &jc,
-            s.aug_max_row_nnz,
-            qp.diag_positions(),
-            p_nnz,
-            |r, c| qp.p_position(r, c),
-        )
-    } else {
-        None
+    // The QP family of the exact (or BFGS) pattern, and, built on first
+    // use, that of the convexified Hessian when its pattern is wider
+    // (family.rs).
+    let Some(main_family) = QpFamily::new(&data, hr, hc, &s) else {
+        return finish(
+            &mut p,
+            Status::NumericalError,
+            0,
+            &x,
+            &c,
+            f,
+            &lam,
+            &zl,
+            &zu,
+            Kkt::default(),
+        );
+    };
+    let mut fams = vec![main_family];
+    let convexified_pattern = match s.hessian {
+        HessianMode::Exact => p.hess_convexified.clone(),
+        HessianMode::Bfgs => None,
     };
     let rho_params = RhoParams {
         init: s.aug_init,
@@ -436,40 +427,10 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     let mut target = vec![0.0; m];
     let mut bound_target = vec![0.0; n];
     let mut gq = vec![0.0; n];
-    let mut reg = match s.hessian {
-        HessianMode::Exact => {
-            let (cp, rv, _) = qp.p_upper();
-            let params = DeltaParams {
-                init: s.delta_init,
-                min: s.delta_min,
-                max: s.delta_max,
-                growth: s.delta_growth,
-            };
-            match Regulariser::new(cp, rv, params) {
-                Some(r) => Some(r),
-                None => {
-                    return finish(
-                        &mut p,
-                        Status::NumericalError,
-                        0,
-                        &x,
-                        &c,
-                        f,
-                        &lam,
-                        &zl,
-                        &zu,
-                        Kkt::default(),
-                    )
-                }
-            }
-        }
-        HessianMode::Bfgs => None,
-    };
     let mut bfgs = match s.hessian {
         HessianMode::Bfgs => Some(Bfgs::new(n)),
         HessianMode::Exact => None,
     };
-    let mut hvals = vec![0.0; hr.len()];
 
     // Work vectors, allocated once.
     let mut gradl = vec![0.0; n];
@@ -651,12 +612,16 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         let mut delta = 0.0;
         let mut rho_aug = 0.0;
         gq.copy_from_slice(&g);
-        match (&mut reg, &mut bfgs) {
-            (Some(reg), _) => {
-                p.hessian(&x, 1.0, &lam, &mut hvals);
-                qp.set_hessian(&hvals, 0.0);
+        // The family this iteration's QP uses: the exact pattern's unless
+        // the convexified Hessian's wider one is needed.
+        let mut cur = 0;
+        match (s.hessian, &mut bfgs) {
+            (HessianMode::Exact, _) => {
                 let t = Instant::now();
-                let aug_vals = match aug.as_mut() {
+                let fam = &mut fams[0];
+                p.hessian(&x, 1.0, &lam, &mut fam.hvals);
+                fam.qp.set_hessian(&fam.hvals, 0.0);
+                let aug_vals = match fam.aug.as_mut() {
                     Some(a) => {
                         predict_active(
                             &c,
@@ -690,7 +655,10 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     fallback_max: s.aug_fallback_max_rho || near,
                     ..rho_params
                 };
-                let mut found = reg.find(qp.p_upper().2, aug_vals, rho_now);
+                let mut found = match fam.reg.as_mut() {
+                    Some(reg) => reg.find(fam.qp.p_upper().2, aug_vals, rho_now),
+                    None => None,
+                };
                 // Fallback: when the exact Hessian is not convex on the null
                 // space of the active constraints even with the augmentation
                 // (far from a solution, with poor multipliers), a shift δI
@@ -704,14 +672,43 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 if s.hessian_fallback_convexified
                     && !near
                     && matches!(found, Some((_, dl)) if dl > 0.0)
-                    && p.hessian_convexified(&x, 1.0, &lam, &mut hvals)
                 {
-                    qp.set_hessian(&hvals, 0.0);
-                    let av = aug
-                        .as_ref()
-                        .map(|a| &a.values[..])
-                        .filter(|_| aug_vals_some);
-                    found = reg.find(qp.p_upper().2, av, rho_params);
+                    if let Some((rows, cols)) = &convexified_pattern {
+                        if fams.len() == 1 {
+                            if let Some(wide) = QpFamily::new(&data, rows.clone(), cols.clone(), &s)
+                            {
+                                fams.push(wide);
+                            }
+                        }
+                        cur = fams.len() - 1;
+                    }
+                    // One δ, ρ history whichever family searches.
+                    let memory = fams[0].reg.as_ref().map(|r| r.memory());
+                    let fam = &mut fams[cur];
+                    if let (Some(reg), Some(mem)) = (fam.reg.as_mut(), memory) {
+                        reg.set_memory(mem);
+                    }
+                    if p.hessian_convexified(&x, 1.0, &lam, &mut fam.hvals) {
+                        fam.qp.set_hessian(&fam.hvals, 0.0);
+                        let av = match fam.aug.as_mut() {
+                            Some(a) if aug_vals_some => {
+                                a.assemble(&jac, &active_rows, &active_bounds);
+                                Some(&a.values[..])
+                            }
+                            _ => None,
+                        };
+                        if let Some(reg) = fam.reg.as_mut() {
+                            found = reg.find(fam.qp.p_upper().2, av, rho_params);
+                        }
+                    } else {
+                        cur = 0;
+                    }
+                }
+                if cur > 0 {
+                    let memory = fams[cur].reg.as_ref().map(|r| r.memory());
+                    if let (Some(reg), Some(mem)) = (fams[0].reg.as_mut(), memory) {
+                        reg.set_memory(mem);
+                    }
                 }
                 p.stats.time_regularisation += t.elapsed().as_secs_f64();
                 match found {
@@ -734,6 +731,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                         )
                     }
                 }
+                let fam = &mut fams[cur];
                 // The term is ½ρ‖c_A − t_A + J_A d‖² (t: the targeted
                 // side) and its bound analogue: zero with zero gradient on
                 // the linearised active set, so the QP multipliers are those
@@ -742,8 +740,8 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 // ρ ≈ 1e5 left a dual-infeasibility floor of 3e-8 on B2
                 // Radau 60×3.) d = 0 stays a fixed point at KKT points.
                 if rho_aug > 0.0 {
-                    if let Some(a) = aug.as_ref() {
-                        qp.add_scaled(&a.values, rho_aug);
+                    if let Some(a) = fam.aug.as_ref() {
+                        fam.qp.add_scaled(&a.values, rho_aug);
                         if s.aug_linear_term {
                             // Inequalities and bounds only on request:
                             // a predicted-active row that the QP leaves
@@ -772,14 +770,24 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                         }
                     }
                 }
-                qp.add_diagonal(delta);
+                fam.qp.add_diagonal(delta);
             }
-            (None, Some(b)) => {
-                b.pack_lower(&mut hvals);
-                qp.set_hessian(&hvals, 0.0);
+            (HessianMode::Bfgs, Some(b)) => {
+                let fam = &mut fams[0];
+                b.pack_lower(&mut fam.hvals);
+                fam.qp.set_hessian(&fam.hvals, 0.0);
             }
-            (None, None) => unreachable!("one Hessian mode is always set"),
+            (HessianMode::Bfgs, None) => unreachable!("BFGS mode has its matrix"),
         }
+        let QpFamily {
+            hess_rows: hr,
+            hess_cols: hc,
+            hvals,
+            extra,
+            qp,
+            eqp,
+            ..
+        } = &mut fams[cur];
         qp.set_gradient(&gq, 0.0);
         qp.set_jacobian(&jac);
         qp.set_constant(&c, &x);
@@ -787,7 +795,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         // --- Plain QP, or elastic QP when inconsistent.
         let mut qp_iters = 0;
         if !elastic {
-            match solve_qp(&mut qp, &mut p.stats) {
+            match solve_qp(qp, &mut p.stats) {
                 // Huge multipliers mean nearly inconsistent linearised
                 // constraints: treat as inconsistent (as SNOPT does).
                 QpStatus::Solved if norm_inf(&qp.lambda) <= s.elastic_lambda_max => {}
@@ -811,7 +819,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             // stalls at f = 0.9989 instead of 1.
             let e = eqp.get_or_insert_with(|| {
                 Qp::new(
-                    &pattern,
+                    &data.pattern(hr, hc, extra),
                     true,
                     s.qp_max_iter,
                     s.qp_tol,
@@ -819,7 +827,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     s.qp_equilibrate,
                 )
             });
-            e.copy_hessian_from(&qp);
+            e.copy_hessian_from(qp);
             e.set_jacobian(&jac);
             e.set_constant(&c, &x);
             loop {
@@ -971,7 +979,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 }
                 let active_qp = match (used_elastic, eqp.as_mut()) {
                     (true, Some(e)) => e,
-                    _ => &mut qp,
+                    _ => &mut *qp,
                 };
                 active_qp.set_constant(&clin, &x);
                 let st = solve_qp(active_qp, &mut p.stats);

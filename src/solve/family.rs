@@ -1,0 +1,130 @@
+//! One QP family of the SQP: a Hessian pattern and everything built on it —
+//! the Clarabel problem (plain and elastic), the augmentation `J_AᵀJ_A` on
+//! its `P` pattern, and the sparse-Cholesky regulariser with its symbolic
+//! analysis.
+//!
+//! The solver keeps one family on the exact Hessian pattern and, when the
+//! problem's structure-preserving convexification fills a wider pattern
+//! ([`super::Nlp::hessian_structure_convexified`]), a second one built on
+//! first use for the iterations that need it: the fill of a convexified
+//! block is paid for only where it is used (the coupled Explorer study's
+//! exact Hessian has 9 195 non-zeros, its dense-block pattern 47 076).
+
+use super::qp::{Qp, QpPattern};
+use super::regularise::{Augmentation, DeltaParams, Regulariser};
+use super::settings::{HessianMode, SqpSettings};
+
+/// The problem data a family is built from (scaled problem).
+pub(crate) struct FamilyData<'a> {
+    pub n: usize,
+    pub m: usize,
+    pub jac_rows: &'a [usize],
+    pub jac_cols: &'a [usize],
+    pub xl: &'a [f64],
+    pub xu: &'a [f64],
+    pub gl: &'a [f64],
+    pub gu: &'a [f64],
+}
+
+/// The QPs, augmentation and regulariser of one Hessian pattern.
+pub(crate) struct QpFamily {
+    /// Hessian pattern (lower or upper triangle, as the problem gives it).
+    pub hess_rows: Vec<usize>,
+    pub hess_cols: Vec<usize>,
+    /// Hessian values on that pattern.
+    pub hvals: Vec<f64>,
+    /// The augmentation's extra `P` entries.
+    pub extra: Vec<(usize, usize)>,
+    pub qp: Qp,
+    /// The elastic QP, built on first use.
+    pub eqp: Option<Qp>,
+    pub aug: Option<Augmentation>,
+    /// `None` for BFGS.
+    pub reg: Option<Regulariser>,
+}
+
+impl QpFamily {
+    /// Builds the family; `None` if the regulariser's symbolic analysis
+    /// fails.
+    pub fn new(
+        d: &FamilyData,
+        hess_rows: Vec<usize>,
+        hess_cols: Vec<usize>,
+        s: &SqpSettings,
+    ) -> Option<QpFamily> {
+        let use_aug = s.convexify_augmented && s.hessian == HessianMode::Exact;
+        let extra = if use_aug {
+            Augmentation::pattern(d.m, d.jac_rows, d.jac_cols, s.aug_max_row_nnz)
+        } else {
+            Vec::new()
+        };
+        let qp = Qp::new(
+            &d.pattern(&hess_rows, &hess_cols, &extra),
+            false,
+            s.qp_max_iter,
+            s.qp_tol,
+            s.qp_refine,
+            s.qp_equilibrate,
+        );
+        let aug = if use_aug {
+            Augmentation::new(
+                d.m,
+                d.jac_rows,
+                d.jac_cols,
+                s.aug_max_row_nnz,
+                qp.diag_positions(),
+                qp.p_upper().2.len(),
+                |r, c| qp.p_position(r, c),
+            )
+        } else {
+            None
+        };
+        let reg = match s.hessian {
+            HessianMode::Exact => {
+                let (cp, rv, _) = qp.p_upper();
+                let params = DeltaParams {
+                    init: s.delta_init,
+                    min: s.delta_min,
+                    max: s.delta_max,
+                    growth: s.delta_growth,
+                };
+                Some(Regulariser::new(cp, rv, params)?)
+            }
+            HessianMode::Bfgs => None,
+        };
+        Some(QpFamily {
+            hvals: vec![0.0; hess_rows.len()],
+            hess_rows,
+            hess_cols,
+            extra,
+            qp,
+            eqp: None,
+            aug,
+            reg,
+        })
+    }
+}
+
+impl FamilyData<'_> {
+    /// The QP pattern of a Hessian pattern plus the augmentation's entries.
+    pub fn pattern<'a>(
+        &'a self,
+        hess_rows: &'a [usize],
+        hess_cols: &'a [usize],
+        extra: &'a [(usize, usize)],
+    ) -> QpPattern<'a> {
+        QpPattern {
+            n: self.n,
+            m: self.m,
+            hess_rows,
+            hess_cols,
+            extra_p: extra,
+            jac_rows: self.jac_rows,
+            jac_cols: self.jac_cols,
+            xl: self.xl,
+            xu: self.xu,
+            gl: self.gl,
+            gu: self.gu,
+        }
+    }
+}

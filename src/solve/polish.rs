@@ -18,8 +18,10 @@
 //! λ_A = argmin ‖ (∇f + J_Aᵀ λ_A)_F ‖₂,     z_i = ±(∇f + J_Aᵀ λ_A)_i  (i ∉ F)
 //! ```
 //!
-//! The result is used only if every multiplier has the sign its side needs
-//! (the caller also checks that the KKT error decreased).
+//! The result is used only if every multiplier has the sign its side needs;
+//! rows and bounds with the wrong sign leave the active set and the problem
+//! is solved again (a few rounds). The caller also checks that the KKT
+//! error decreased.
 
 use faer::linalg::solvers::SolveLstsq;
 use faer::sparse::{SparseColMat, Triplet};
@@ -34,7 +36,8 @@ pub(crate) struct ActiveSet<'a> {
 }
 
 /// Polished `(λ, z_L, z_U)`, or `None` (no active rows, a failed
-/// factorisation, more active rows than free variables, a wrong sign).
+/// factorisation, more active rows than free variables, wrong signs left
+/// after [`MAX_DROP_ROUNDS`] rounds).
 pub(crate) fn polish_multipliers(
     n: usize,
     jac_rows: &[usize],
@@ -43,6 +46,54 @@ pub(crate) fn polish_multipliers(
     g: &[f64],
     set: &ActiveSet,
 ) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let mut row_side = set.row_side.to_vec();
+    let mut bound_side = set.bound_side.to_vec();
+    for _ in 0..MAX_DROP_ROUNDS {
+        let set = ActiveSet {
+            row_side: &row_side,
+            bound_side: &bound_side,
+        };
+        match polish_on(n, jac_rows, jac_cols, jac, g, &set)? {
+            Polished::Done(l, zl, zu) => return Some((l, zl, zu)),
+            Polished::WrongSign { rows, bounds } => {
+                for j in rows {
+                    row_side[j] = 0;
+                }
+                for i in bounds {
+                    bound_side[i] = 0;
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Rounds of [`polish_multipliers`]: each drops the rows and bounds whose
+/// multiplier came out with the wrong sign (weakly active ones, whose true
+/// multiplier is ~0: on the coupled Explorer study 8 × 3 the pump flows'
+/// upper bounds with z ≈ 1e-5, which the interior-point QP cannot resolve
+/// under `ρ J_AᵀJ_A`) and solves again, as an active-set method leaves its
+/// working set (Nocedal & Wright, Algorithm 16.3).
+const MAX_DROP_ROUNDS: usize = 4;
+
+/// The outcome of one least-squares solve on a fixed active set.
+enum Polished {
+    Done(Vec<f64>, Vec<f64>, Vec<f64>),
+    /// The active rows and bounds whose multiplier has the wrong sign.
+    WrongSign {
+        rows: Vec<usize>,
+        bounds: Vec<usize>,
+    },
+}
+
+fn polish_on(
+    n: usize,
+    jac_rows: &[usize],
+    jac_cols: &[usize],
+    jac: &[f64],
+    g: &[f64],
+    set: &ActiveSet,
+) -> Option<Polished> {
     let m = set.row_side.len();
     // Free variables and active rows, renumbered.
     let mut col_of = vec![usize::MAX; n];
@@ -92,31 +143,31 @@ pub(crate) fn polish_multipliers(
         }
     }
     // Signs: the upper side needs λ ≥ 0, the lower side λ ≤ 0.
-    for j in 0..m {
-        match set.row_side[j] {
-            1 if lam[j] < 0.0 => return None,
-            -1 if lam[j] > 0.0 => return None,
-            _ => {}
-        }
-    }
+    let wrong_rows: Vec<usize> = (0..m)
+        .filter(|&j| {
+            matches!(set.row_side[j], 1 if lam[j] < 0.0)
+                || matches!(set.row_side[j], -1 if lam[j] > 0.0)
+        })
+        .collect();
     // Bound multipliers from the residual of the bounded components.
     let mut r = g.to_vec();
     for ((&j, &i), &v) in jac_rows.iter().zip(jac_cols).zip(jac) {
         r[i] += v * lam[j];
     }
     let (mut zl, mut zu) = (vec![0.0; n], vec![0.0; n]);
+    let mut wrong_bounds = vec![];
     for i in 0..n {
         match set.bound_side[i] {
             // ∇f + Jᵀλ − z_L = 0 at a lower bound.
             -1 => {
                 if r[i] < 0.0 {
-                    return None;
+                    wrong_bounds.push(i);
                 }
                 zl[i] = r[i];
             }
             1 => {
                 if r[i] > 0.0 {
-                    return None;
+                    wrong_bounds.push(i);
                 }
                 zu[i] = -r[i];
             }
@@ -131,7 +182,14 @@ pub(crate) fn polish_multipliers(
             _ => {}
         }
     }
-    Some((lam, zl, zu))
+    if wrong_rows.is_empty() && wrong_bounds.is_empty() {
+        Some(Polished::Done(lam, zl, zu))
+    } else {
+        Some(Polished::WrongSign {
+            rows: wrong_rows,
+            bounds: wrong_bounds,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -152,11 +210,22 @@ mod tests {
         let (lam, zl, zu) = polish_multipliers(2, &rows, &cols, &jac, &g, &set).expect("polish");
         assert!((lam[0] + 1.0).abs() < 1e-12, "{lam:?}");
         assert!((zl[1] - 1.0).abs() < 1e-12 && zu[1] == 0.0, "{zl:?} {zu:?}");
-        // The wrong side (an upper bound on x1) gives a sign error: None.
+        // The wrong side (an upper bound on x1) gives a sign error: the bound
+        // leaves the set and both variables are free, so λ minimises
+        // ‖(1 + λ, 2 + λ)‖: λ = −1.5 (analytic), no bound multiplier.
         let wrong = ActiveSet {
             row_side: &[2],
             bound_side: &[0, 1],
         };
-        assert!(polish_multipliers(2, &rows, &cols, &jac, &g, &wrong).is_none());
+        let (lam, zl, zu) =
+            polish_multipliers(2, &rows, &cols, &jac, &g, &wrong).expect("second round");
+        assert!((lam[0] + 1.5).abs() < 1e-12, "{lam:?}");
+        assert!(zl.iter().chain(&zu).all(|&z| z == 0.0), "{zl:?} {zu:?}");
+        // A set with no active row gives None.
+        let empty = ActiveSet {
+            row_side: &[0],
+            bound_side: &[0, 0],
+        };
+        assert!(polish_multipliers(2, &rows, &cols, &jac, &g, &empty).is_none());
     }
 }

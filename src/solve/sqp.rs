@@ -207,7 +207,11 @@ fn polished(
     zu: &[f64],
     tol: f64,
 ) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-    let near = |a: f64, b: f64| (a - b).abs() <= 1e-8 * (1.0 + b.abs());
+    // At a side with a positive multiplier z the interior-point QP leaves a
+    // gap of about μ/z: 5e-7 for the pump flows' weakly active upper bounds
+    // (z ≈ 1.6e-5) on the coupled Explorer study, which a 1e-8 test missed,
+    // leaving their multipliers out of the polish and inf_du at 1.6e-5.
+    let near = |a: f64, b: f64| (a - b).abs() <= 1e-6 * (1.0 + b.abs());
     let row_side: Vec<i8> = (0..c.len())
         .map(|j| {
             if gl[j] == gu[j] {

@@ -46,12 +46,12 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
 use super::error::{check_angle, AeroError};
-use super::kernel_grad::{bound_pair_ends_grad, end, leg_pair_ends_grad};
+use super::lanes::RowSweep;
 use super::lattice::Lattice;
 use super::linsolve::{DualLu, LinearSolveDual};
 use super::mesh::Mesh;
 use super::vlm::{influence_matrix, solution, VlmSolution};
-use super::vortex::{mirror, V3};
+use super::vortex::V3;
 
 /// Real parts and derivative parts of a list of points: `re[m]`, and `d` with row `3m + c`
 /// holding the `n` derivatives of coordinate `c` of point `m`.
@@ -128,86 +128,41 @@ pub(crate) fn real_solve(
             dgamma: [Mat::zeros(np, 0), Mat::zeros(np, 0)],
         });
     }
-    // Leg point l enters every row as +q_l for panel l − nc and −q_l for panel l.
-    let sigma: [Vec<f64>; 2] = std::array::from_fn(|s| {
-        (0..nl)
-            .map(|l| {
-                let up = if l >= nc { gamma[s][l - nc] } else { 0.0 };
-                let dn = if l < np { gamma[s][l] } else { 0.0 };
-                up - dn
-            })
-            .collect()
-    });
     // rhs[:, s n + k] = ḃ_s,k − Ȧ_k Γ_s, with b_s = −n_s (s = x, z). Row i of hb[s]
-    // (row-major, 3 nl columns) is ∂(A Γ_s)_i/∂(leg coordinates); ax, an the same for the
-    // row's own collocation point and normal.
-    let w = 3 * nl;
+    // (row-major, coordinate-major within the row: coordinate coords[j] of leg point l at
+    // j nl + l) is ∂(A Γ_s)_i/∂(leg coordinates); the row's own collocation point and normal
+    // come back as 3-vectors. A coordinate whose derivatives are zero for every leg point
+    // and collocation point (y, when the span is fixed) is left out of the sweep.
+    let y_varies = (0..nl).any(|l| legs.d.row(3 * l + 1).iter().any(|v| *v != 0.0))
+        || (0..np).any(|i| colloc.d.row(3 * i + 1).iter().any(|v| *v != 0.0));
+    let coords: &[usize] = if y_varies { &[0, 1, 2] } else { &[0, 2] };
+    let w = coords.len() * nl;
+    let dlegs = Mat::<f64>::from_fn(w, n, |r, k| legs.d[(3 * (r % nl) + coords[r / nl], k)]);
     let mut rhs = Mat::<f64>::zeros(np, 2 * n);
-    let mut hb = [
-        vec![[0.0; 3]; ROW_BLOCK * nl],
-        vec![[0.0; 3]; ROW_BLOCK * nl],
-    ];
-    let mut ends = Vec::with_capacity(nl);
-    let mut mends = Vec::with_capacity(nl);
-    #[inline(always)]
-    fn axpy(y: &mut [f64; 3], a: f64, x: &[f64; 3]) {
-        y[0] += a * x[0];
-        y[1] += a * x[1];
-        y[2] += a * x[2];
-    }
+    let mut hb = [vec![0.0; ROW_BLOCK * w], vec![0.0; ROW_BLOCK * w]];
+    let mut sweep = RowSweep::new(&legs.re, [&gamma[0], &gamma[1]], nc);
     for i0 in (0..np).step_by(ROW_BLOCK) {
         let rows = ROW_BLOCK.min(np - i0);
         let [h0, h1] = &mut hb;
-        h0.fill([0.0; 3]);
-        h1.fill([0.0; 3]);
         for (r, (r0, r1)) in h0
-            .chunks_exact_mut(nl)
-            .zip(h1.chunks_exact_mut(nl))
+            .chunks_exact_mut(w)
+            .zip(h1.chunks_exact_mut(w))
             .take(rows)
             .enumerate()
         {
             let i = i0 + r;
             let (x, nrm) = (colloc.re[i], normal.re[i]);
-            ends.clear();
-            mends.clear();
-            ends.extend(legs.re.iter().map(|l| end(x, *l)));
-            mends.extend(legs.re.iter().map(|l| end(x, mirror(*l))));
-            let mut ax = [[0.0; 3]; 2];
-            let mut an = [[0.0; 3]; 2];
-            for (l, ((e, em), (q0, q1))) in ends
-                .iter()
-                .zip(&mends)
-                .zip(r0.iter_mut().zip(r1.iter_mut()))
-                .enumerate()
-            {
-                let kg = leg_pair_ends_grad(e, em, nrm);
-                let (s0, s1) = (sigma[0][l], sigma[1][l]);
-                axpy(q0, s0, &kg.da);
-                axpy(q1, s1, &kg.da);
-                axpy(&mut ax[0], s0, &kg.dx);
-                axpy(&mut ax[1], s1, &kg.dx);
-                axpy(&mut an[0], s0, &kg.dn);
-                axpy(&mut an[1], s1, &kg.dn);
-            }
-            for p in 0..np {
-                let kg =
-                    bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], nrm);
-                let (w0, w1) = (gamma[0][p], gamma[1][p]);
-                axpy(&mut r0[p], w0, &kg.da);
-                axpy(&mut r1[p], w1, &kg.da);
-                axpy(&mut r0[p + nc], w0, &kg.db);
-                axpy(&mut r1[p + nc], w1, &kg.db);
-                axpy(&mut ax[0], w0, &kg.dx);
-                axpy(&mut ax[1], w1, &kg.dx);
-                axpy(&mut an[0], w0, &kg.dn);
-                axpy(&mut an[1], w1, &kg.dn);
-            }
+            let g = if y_varies {
+                sweep.row::<true>(x, nrm, [r0, r1])
+            } else {
+                sweep.row::<false>(x, nrm, [r0, r1])
+            };
             for s in 0..2 {
                 for k in 0..n {
                     let mut v = -normal.d[(3 * i + 2 * s, k)];
                     for c in 0..3 {
-                        v -= ax[s][c] * colloc.d[(3 * i + c, k)];
-                        v -= an[s][c] * normal.d[(3 * i + c, k)];
+                        v -= g.dx[s][c] * colloc.d[(3 * i + c, k)];
+                        v -= g.dn[s][c] * normal.d[(3 * i + c, k)];
                     }
                     rhs[(i, s * n + k)] = v;
                 }
@@ -217,8 +172,8 @@ pub(crate) fn real_solve(
             matmul(
                 rhs.as_mut().submatrix_mut(i0, s * n, rows, n),
                 Accum::Add,
-                MatRef::from_row_major_slice(h[..rows * nl].as_flattened(), rows, w),
-                legs.d.as_ref(),
+                MatRef::from_row_major_slice(&h[..rows * w], rows, w),
+                dlegs.as_ref(),
                 -1.0,
                 Par::Seq,
             );

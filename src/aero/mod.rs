@@ -15,6 +15,7 @@ pub mod fast_vlm;
 pub mod gradient;
 pub mod hessian;
 pub mod kernel_grad;
+mod lanes;
 pub mod lattice;
 pub mod linsolve;
 pub mod mesh;

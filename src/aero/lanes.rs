@@ -38,11 +38,6 @@ impl F2 {
         v[i + 1] = self.0[1];
     }
     #[inline(always)]
-    fn add_to(self, v: &mut [f64], i: usize) {
-        v[i] += self.0[0];
-        v[i + 1] += self.0[1];
-    }
-    #[inline(always)]
     fn sqrt(self) -> Self {
         F2([self.0[0].sqrt(), self.0[1].sqrt()])
     }
@@ -207,21 +202,9 @@ fn semi_grad(e: &End2, n: W3) -> (W3, [F2; 2]) {
     (gr, [-(r[2] * k), r[1] * k])
 }
 
-/// Buffers and inputs of the row sweep of one lattice: leg points, the weights of the two
-/// seeds (`Γ_x`, `Γ_z` per panel, `σ = Γ_up − Γ_down` per leg point), all padded to an
-/// even length with zero weights.
-pub(crate) struct RowSweep {
-    nc: usize,
-    nl: usize,
-    np: usize,
-    /// Padded number of leg points (even, at least `np + nc + 1` rounded up, so that a
-    /// panel pair's outboard ends are in range).
-    nlp: usize,
-    leg: [Vec<f64>; 3],
-    sigma: [Vec<f64>; 2],
-    gamma: [Vec<f64>; 2],
-    // The ends of the leg points and of their mirror images seen from the row's
-    // collocation point: r_x, r_z are the same for both.
+/// The ends of the leg points and of their mirror images seen from one collocation point
+/// ([`super::kernel_grad::End`]); `r_x`, `r_z` are the same for both.
+struct Ends {
     rx: Vec<f64>,
     ry: Vec<f64>,
     mry: Vec<f64>,
@@ -232,16 +215,116 @@ pub(crate) struct RowSweep {
     mlen: Vec<f64>,
     inv: Vec<f64>,
     minv: Vec<f64>,
-    /// Per seed and coordinate: the leg-point gradient from the trailing legs and the bound
-    /// segments' first ends (`q`), from the bound segments' second ends by panel (`qb`).
-    q: [[Vec<f64>; 3]; 2],
-    qb: [[Vec<f64>; 3]; 2],
+}
+
+impl Ends {
+    /// The ends of the first `m` (even) leg points `leg` seen from `x`.
+    fn fill(&mut self, leg: &[Vec<f64>; 3], x: [f64; 3], m: usize) {
+        let xv = [F2::splat(x[0]), F2::splat(x[1]), F2::splat(x[2])];
+        let (l0, l1, l2) = (&leg[0][..m], &leg[1][..m], &leg[2][..m]);
+        let Ends {
+            rx,
+            ry,
+            mry,
+            rz,
+            rs,
+            mrs,
+            len,
+            mlen,
+            inv,
+            minv,
+        } = self;
+        let (rx, ry, mry, rz) = (&mut rx[..m], &mut ry[..m], &mut mry[..m], &mut rz[..m]);
+        let (rs, mrs, len, mlen) = (&mut rs[..m], &mut mrs[..m], &mut len[..m], &mut mlen[..m]);
+        let (inv, minv) = (&mut inv[..m], &mut minv[..m]);
+        for l in (0..m).step_by(2) {
+            let vx = xv[0] - F2::load(l0, l);
+            let vy = xv[1] - F2::load(l1, l);
+            let vmy = xv[1] + F2::load(l1, l);
+            let vz = xv[2] - F2::load(l2, l);
+            let rxz = vx * vx + vz * vz;
+            let s = rxz + vy * vy;
+            let ms = rxz + vmy * vmy;
+            let (ln, mln) = (s.sqrt(), ms.sqrt());
+            vx.store(rx, l);
+            vy.store(ry, l);
+            vmy.store(mry, l);
+            vz.store(rz, l);
+            s.store(rs, l);
+            ms.store(mrs, l);
+            ln.store(len, l);
+            mln.store(mlen, l);
+            ln.recip_where(s.ne0()).store(inv, l);
+            mln.recip_where(ms.ne0()).store(minv, l);
+        }
+    }
+
+    /// The two ends at `i`, `i + 1` (of the images with `mirror`).
+    #[inline(always)]
+    fn at(&self, i: usize, mirror: bool) -> End2 {
+        let ld = |v: &[f64]| F2::load(v, i);
+        if mirror {
+            End2 {
+                r: [ld(&self.rx), ld(&self.mry), ld(&self.rz)],
+                rs: ld(&self.mrs),
+                len: ld(&self.mlen),
+                inv_len: ld(&self.minv),
+            }
+        } else {
+            End2 {
+                r: [ld(&self.rx), ld(&self.ry), ld(&self.rz)],
+                rs: ld(&self.rs),
+                len: ld(&self.len),
+                inv_len: ld(&self.inv),
+            }
+        }
+    }
+}
+
+/// Buffers and inputs of the row sweep of one lattice: leg points, the weights of the two
+/// seeds (`Γ_x`, `Γ_z` per panel, `σ = Γ_up − Γ_down` per leg point), all padded to an
+/// even length with zero weights.
+///
+/// A row runs in three passes over structure-of-arrays buffers (few live registers per
+/// pass, the 16 of x86-64 do not spill): the ends of every leg point and of its image, the
+/// kernel gradients of the trailing-leg pairs and of the bound pairs (stored, unweighted),
+/// then the weighted sums of the two seeds.
+pub(crate) struct RowSweep {
+    nc: usize,
+    nl: usize,
+    np: usize,
+    /// Padded number of leg points (even, at least `nl + 1`, so that a panel pair's
+    /// outboard ends are in range).
+    nlp: usize,
+    leg: [Vec<f64>; 3],
+    sigma: [Vec<f64>; 2],
+    gamma: [Vec<f64>; 2],
+    ends: Ends,
+    /// Trailing-leg pair of leg point `l`: `∂/∂a`, `∂/∂x`, `∂/∂n` (y, z; x is 0).
+    lda: [Vec<f64>; 3],
+    ldx: [Vec<f64>; 3],
+    ldn: [Vec<f64>; 2],
+    /// Bound pair of panel `p`: `∂/∂a`, `∂/∂b`, `∂/∂x`, `∂/∂n`.
+    bda: [Vec<f64>; 3],
+    bdb: [Vec<f64>; 3],
+    bdx: [Vec<f64>; 3],
+    bdn: [Vec<f64>; 3],
 }
 
 /// What one row adds beside the leg points: `∂(AΓ_s)_i/∂x_i` and `∂(AΓ_s)_i/∂n_i`.
 pub(crate) struct RowGrad {
     pub dx: [[f64; 3]; 2],
     pub dn: [[f64; 3]; 2],
+}
+
+/// `Σ_j w[j] v[j]` over the first `m` (even) entries, two lanes.
+#[inline(always)]
+fn wsum(w: &[f64], v: &[f64], m: usize) -> f64 {
+    let mut acc = F2::splat(0.0);
+    for j in (0..m).step_by(2) {
+        acc = acc + F2::load(w, j) * F2::load(v, j);
+    }
+    acc.sum()
 }
 
 impl RowSweep {
@@ -275,6 +358,8 @@ impl RowSweep {
         });
         let z = vec![0.0; nlp];
         let zp = vec![0.0; npp];
+        let z3 = || std::array::from_fn(|_| z.clone());
+        let zp3 = || std::array::from_fn(|_| zp.clone());
         Self {
             nc,
             nl,
@@ -283,18 +368,25 @@ impl RowSweep {
             leg,
             sigma,
             gamma,
-            rx: z.clone(),
-            ry: z.clone(),
-            mry: z.clone(),
-            rz: z.clone(),
-            rs: z.clone(),
-            mrs: z.clone(),
-            len: z.clone(),
-            mlen: z.clone(),
-            inv: z.clone(),
-            minv: z.clone(),
-            q: std::array::from_fn(|_| std::array::from_fn(|_| z.clone())),
-            qb: std::array::from_fn(|_| std::array::from_fn(|_| zp.clone())),
+            ends: Ends {
+                rx: z.clone(),
+                ry: z.clone(),
+                mry: z.clone(),
+                rz: z.clone(),
+                rs: z.clone(),
+                mrs: z.clone(),
+                len: z.clone(),
+                mlen: z.clone(),
+                inv: z.clone(),
+                minv: z.clone(),
+            },
+            lda: z3(),
+            ldx: z3(),
+            ldn: [z.clone(), z.clone()],
+            bda: zp3(),
+            bdb: zp3(),
+            bdx: zp3(),
+            bdn: zp3(),
         }
     }
 
@@ -306,137 +398,96 @@ impl RowSweep {
     /// false).
     pub fn row<const Y: bool>(&mut self, x: [f64; 3], n: [f64; 3], h: [&mut [f64]; 2]) -> RowGrad {
         let (nc, nl, np, nlp) = (self.nc, self.nl, self.np, self.nlp);
+        let npp = (np + 1) & !1;
         let nv = [F2::splat(n[0]), F2::splat(n[1]), F2::splat(n[2])];
-        let xv = [F2::splat(x[0]), F2::splat(x[1]), F2::splat(x[2])];
-        let zero = F2::splat(0.0);
-        let mut ax = [[zero; 3]; 2];
-        let mut an = [[zero; 3]; 2];
-        // Trailing-leg pairs, two leg points at a time; the ends are kept for the bound
-        // segments.
-        for l in (0..nlp).step_by(2) {
-            let a = [
-                F2::load(&self.leg[0], l),
-                F2::load(&self.leg[1], l),
-                F2::load(&self.leg[2], l),
+        // Every pass works on local slices (the compiler then keeps their bounds in
+        // registers and packs the lanes).
+        self.ends.fill(&self.leg, x, nlp);
+        let e = &self.ends;
+        {
+            let [a0, a1, a2] = &mut self.lda;
+            let [x0, x1, x2] = &mut self.ldx;
+            let [n1s, n2s] = &mut self.ldn;
+            let (a0, a1, a2) = (&mut a0[..nlp], &mut a1[..nlp], &mut a2[..nlp]);
+            let (x0, x1, x2) = (&mut x0[..nlp], &mut x1[..nlp], &mut x2[..nlp]);
+            let (n1s, n2s) = (&mut n1s[..nlp], &mut n2s[..nlp]);
+            // Pass 2a: the trailing-leg pairs.
+            for l in (0..nlp).step_by(2) {
+                let (g1, n1) = semi_grad(&e.at(l, false), nv);
+                let (g2, n2) = semi_grad(&e.at(l, true), nv);
+                // r = x − a, r' = x − M a: ∂/∂a = −g1 + M g2; ∂/∂x = g1 − g2.
+                (g2[0] - g1[0]).store(a0, l);
+                (-g2[1] - g1[1]).store(a1, l);
+                (g2[2] - g1[2]).store(a2, l);
+                (g1[0] - g2[0]).store(x0, l);
+                (g1[1] - g2[1]).store(x1, l);
+                (g1[2] - g2[2]).store(x2, l);
+                (n1[0] - n2[0]).store(n1s, l);
+                (n1[1] - n2[1]).store(n2s, l);
+            }
+        }
+        {
+            let [a0, a1, a2] = &mut self.bda;
+            let [b0, b1, b2] = &mut self.bdb;
+            let [x0, x1, x2] = &mut self.bdx;
+            let [m0, m1, m2] = &mut self.bdn;
+            let o: [[&mut [f64]; 3]; 4] = [
+                [&mut a0[..npp], &mut a1[..npp], &mut a2[..npp]],
+                [&mut b0[..npp], &mut b1[..npp], &mut b2[..npp]],
+                [&mut x0[..npp], &mut x1[..npp], &mut x2[..npp]],
+                [&mut m0[..npp], &mut m1[..npp], &mut m2[..npp]],
             ];
-            let rx = xv[0] - a[0];
-            let ry = xv[1] - a[1];
-            let mry = xv[1] + a[1];
-            let rz = xv[2] - a[2];
-            let rxz = rx * rx + rz * rz;
-            let rs = rxz + ry * ry;
-            let mrs = rxz + mry * mry;
-            let len = rs.sqrt();
-            let mlen = mrs.sqrt();
-            let e = End2 {
-                r: [rx, ry, rz],
-                rs,
-                len,
-                inv_len: len.recip_where(rs.ne0()),
-            };
-            let em = End2 {
-                r: [rx, mry, rz],
-                rs: mrs,
-                len: mlen,
-                inv_len: mlen.recip_where(mrs.ne0()),
-            };
-            rx.store(&mut self.rx, l);
-            ry.store(&mut self.ry, l);
-            mry.store(&mut self.mry, l);
-            rz.store(&mut self.rz, l);
-            rs.store(&mut self.rs, l);
-            mrs.store(&mut self.mrs, l);
-            len.store(&mut self.len, l);
-            mlen.store(&mut self.mlen, l);
-            e.inv_len.store(&mut self.inv, l);
-            em.inv_len.store(&mut self.minv, l);
-            let (g1, n1) = semi_grad(&e, nv);
-            let (g2, n2) = semi_grad(&em, nv);
-            // r = x − a, r' = x − M a: ∂/∂a = −g1 + M g2; ∂/∂x = g1 − g2.
-            let da = [g2[0] - g1[0], -g2[1] - g1[1], g2[2] - g1[2]];
-            let dx = [g1[0] - g2[0], g1[1] - g2[1], g1[2] - g2[2]];
-            let dn = [n1[0] - n2[0], n1[1] - n2[1]];
-            for s in 0..2 {
-                let w = F2::load(&self.sigma[s], l);
-                let q = &mut self.q[s];
-                (w * da[0]).store(&mut q[0], l);
-                if Y {
-                    (w * da[1]).store(&mut q[1], l);
-                }
-                (w * da[2]).store(&mut q[2], l);
-                ax[s][0] = ax[s][0] + w * dx[0];
-                if Y {
-                    ax[s][1] = ax[s][1] + w * dx[1];
-                }
-                ax[s][2] = ax[s][2] + w * dx[2];
-                an[s][1] = an[s][1] + w * dn[0];
-                an[s][2] = an[s][2] + w * dn[1];
-            }
-        }
-        // Bound segments and their images, two panels at a time.
-        for p in (0..np).step_by(2) {
-            let b = p + nc;
-            let ld = |v: &[f64], i| F2::load(v, i);
-            let ea = End2 {
-                r: [ld(&self.rx, p), ld(&self.ry, p), ld(&self.rz, p)],
-                rs: ld(&self.rs, p),
-                len: ld(&self.len, p),
-                inv_len: ld(&self.inv, p),
-            };
-            let eb = End2 {
-                r: [ld(&self.rx, b), ld(&self.ry, b), ld(&self.rz, b)],
-                rs: ld(&self.rs, b),
-                len: ld(&self.len, b),
-                inv_len: ld(&self.inv, b),
-            };
-            let ema = End2 {
-                r: [ea.r[0], ld(&self.mry, p), ea.r[2]],
-                rs: ld(&self.mrs, p),
-                len: ld(&self.mlen, p),
-                inv_len: ld(&self.minv, p),
-            };
-            let emb = End2 {
-                r: [eb.r[0], ld(&self.mry, b), eb.r[2]],
-                rs: ld(&self.mrs, b),
-                len: ld(&self.mlen, b),
-                inv_len: ld(&self.minv, b),
-            };
-            let (a1, b1, n1) = segment_grad(&ea, &eb, nv);
-            // The image runs b' → a'.
-            let (b2, a2, n2) = segment_grad(&emb, &ema, nv);
-            let dx = add(add(a1, b1), add(a2, b2));
-            let dn = add(n1, n2);
-            let da = [-(a1[0] + a2[0]), a2[1] - a1[1], -(a1[2] + a2[2])];
-            let db = [-(b1[0] + b2[0]), b2[1] - b1[1], -(b1[2] + b2[2])];
-            for s in 0..2 {
-                let w = F2::load(&self.gamma[s], p);
+            // Pass 2b: the bound segments a → b and their images b' → a' (∂/∂a = M ∂/∂a').
+            for p in (0..np).step_by(2) {
+                let (ga1, gb1, n1) = segment_grad(&e.at(p, false), &e.at(p + nc, false), nv);
+                let (gb2, ga2, n2) = segment_grad(&e.at(p + nc, true), &e.at(p, true), nv);
+                let da = [-(ga1[0] + ga2[0]), ga2[1] - ga1[1], -(ga1[2] + ga2[2])];
+                let db = [-(gb1[0] + gb2[0]), gb2[1] - gb1[1], -(gb1[2] + gb2[2])];
+                let dx = add(add(ga1, gb1), add(ga2, gb2));
+                let dn = add(n1, n2);
                 for c in 0..3 {
-                    if c == 1 && !Y {
-                        continue;
-                    }
-                    (w * da[c]).add_to(&mut self.q[s][c], p);
-                    (w * db[c]).store(&mut self.qb[s][c], p);
-                    ax[s][c] = ax[s][c] + w * dx[c];
-                }
-                for c in 0..3 {
-                    an[s][c] = an[s][c] + w * dn[c];
+                    da[c].store(o[0][c], p);
+                    db[c].store(o[1][c], p);
+                    dx[c].store(o[2][c], p);
+                    dn[c].store(o[3][c], p);
                 }
             }
         }
+        // Pass 3: the weighted sums of the two seeds.
         let coords: &[usize] = if Y { &[0, 1, 2] } else { &[0, 2] };
         for (s, hs) in h.into_iter().enumerate() {
+            let (sg, gm) = (&self.sigma[s], &self.gamma[s]);
             for (j, &c) in coords.iter().enumerate() {
-                let (q, qb) = (&self.q[s][c], &self.qb[s][c]);
                 let row = &mut hs[j * nl..(j + 1) * nl];
-                row.copy_from_slice(&q[..nl]);
-                for (r, v) in row[nc..].iter_mut().zip(&qb[..np]) {
-                    *r += v;
+                for ((r, w), v) in row.iter_mut().zip(sg).zip(&self.lda[c]) {
+                    *r = w * v;
+                }
+                for ((r, w), v) in row.iter_mut().zip(&gm[..np]).zip(&self.bda[c]) {
+                    *r += w * v;
+                }
+                for ((r, w), v) in row[nc..].iter_mut().zip(&gm[..np]).zip(&self.bdb[c]) {
+                    *r += w * v;
                 }
             }
         }
-        RowGrad {
-            dx: std::array::from_fn(|s| std::array::from_fn(|c| ax[s][c].sum())),
-            dn: std::array::from_fn(|s| std::array::from_fn(|c| an[s][c].sum())),
-        }
+        let dx = std::array::from_fn(|s| {
+            std::array::from_fn(|c| {
+                if c == 1 && !Y {
+                    return 0.0;
+                }
+                wsum(&self.sigma[s], &self.ldx[c], nlp) + wsum(&self.gamma[s], &self.bdx[c], npp)
+            })
+        });
+        let dn = std::array::from_fn(|s| {
+            std::array::from_fn(|c| {
+                let legs = if c == 0 {
+                    0.0
+                } else {
+                    wsum(&self.sigma[s], &self.ldn[c - 1], nlp)
+                };
+                legs + wsum(&self.gamma[s], &self.bdn[c], npp)
+            })
+        });
+        RowGrad { dx, dn }
     }
 }

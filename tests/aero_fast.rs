@@ -125,3 +125,41 @@ fn vlm_gradients_match_the_dual_path() {
         close("cl c", &as_dual(a), &b.cl_c);
     }
 }
+
+/// Geometry that moves in y too (the half span as direction 5, a tip twist as direction 6,
+/// the chord control points as 0–4): the derivative sweep then keeps the y derivatives of
+/// the leg and collocation points. Same reference and tolerances as above.
+#[test]
+fn fast_path_matches_dual_path_when_the_span_and_twist_vary() {
+    let x = design();
+    let half_span = D10::from_re(EXPLORER_HALF_SPAN).derivative(5);
+    let shear: Vec<D10> = x[5..].iter().map(|v| D10::from(v.re)).collect();
+    let pf = Planform::new(
+        half_span,
+        x[..5].to_vec(),
+        shear,
+        explorer_basis().unwrap(),
+        0.0,
+        0.0,
+    )
+    .unwrap();
+    let tip_twist = D10::from_re(EXPLORER_TWIST_TIP).derivative(6);
+    for (ns, nc) in [(12, 2), (5, 3)] {
+        let mut s = pf.sections(ns, Spacing::SineTip).unwrap();
+        let eta = Spacing::SineTip.stations(ns);
+        s.twist = eta.iter().map(|e| tip_twist * *e).collect();
+        let mesh = Mesh::from_sections(&s, nc).unwrap();
+        let slow = Vlm::new(mesh.clone()).unwrap();
+        let fast = FastVlm::new(mesh).unwrap();
+        close("S", &fast.area(), &slow.area());
+        for a in [-2.0f64, 6.0] {
+            let alpha = D10::from(a.to_radians());
+            let (sf, ss) = (fast.analyse(alpha).unwrap(), slow.analyse(alpha).unwrap());
+            close(&format!("CL({a})"), &sf.cl, &ss.cl);
+            close(&format!("CDi({a})"), &sf.cdi, &ss.cdi);
+            for (j, (p, q)) in sf.strips.iter().zip(&ss.strips).enumerate() {
+                close(&format!("cl c strip {j} ({a})"), &p.cl_c, &q.cl_c);
+            }
+        }
+    }
+}

@@ -50,7 +50,8 @@ use super::lanes::RowSweep;
 use super::lattice::Lattice;
 use super::linsolve::{DualLu, LinearSolveDual};
 use super::mesh::Mesh;
-use super::vlm::{influence_matrix, solution, VlmSolution};
+use super::trefftz_grad::trefftz_strips_fast;
+use super::vlm::{influence_matrix, solution_with_cdi, trefftz_inputs, VlmSolution};
 use super::vortex::V3;
 
 /// Real parts and derivative parts of a list of points: `re[m]`, and `d` with row `3m + c`
@@ -249,17 +250,20 @@ impl<D: LinearSolveDual + Copy> FastVlm<D> {
     }
 
     /// Analysis at angle of attack `alpha` (rad): `Γ = cos α Γ_x + sin α Γ_z`, then the
-    /// outputs of [`super::vlm::Vlm::analyse`]. Costs `O(N + n_span²)`.
+    /// outputs of [`super::vlm::Vlm::analyse`], the induced drag in `f64` with its exact
+    /// gradient ([`super::trefftz_grad`]). Costs `O(N + n_span²)`.
     pub fn analyse(&self, alpha: D) -> Result<VlmSolution<D>, AeroError> {
         check_angle(alpha.re())?;
         let (sa, ca) = alpha.sin_cos();
-        let gamma = self.gamma[0]
+        let gamma: Vec<D> = self.gamma[0]
             .iter()
             .zip(&self.gamma[1])
             .map(|(gx, gz)| *gx * ca + *gz * sa)
             .collect();
-        Ok(solution(
-            &self.mesh, &self.a, &self.b, self.area, alpha, gamma,
+        let (g, y) = trefftz_inputs(&self.mesh, &gamma);
+        let cdi = trefftz_strips_fast(&g, &y, self.area);
+        Ok(solution_with_cdi(
+            &self.mesh, &self.a, &self.b, self.area, alpha, gamma, cdi,
         ))
     }
 }

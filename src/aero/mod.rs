@@ -24,6 +24,7 @@ pub mod polar;
 pub mod svg;
 pub mod sweep;
 pub mod tangent;
+mod trefftz_grad;
 pub mod vlm;
 pub mod vortex;
 

@@ -202,8 +202,21 @@ pub(crate) fn solution<D: DualNum<Primitive = f64> + Copy>(
     alpha: D,
     gamma: Vec<D>,
 ) -> VlmSolution<D> {
-    let cl = lift_coefficient(a, b, area, &gamma);
     let cdi = trefftz_cdi(mesh, area, &gamma);
+    solution_with_cdi(mesh, a, b, area, alpha, gamma, cdi)
+}
+
+/// [`solution`] with the induced drag `cdi` computed by the caller.
+pub(crate) fn solution_with_cdi<D: DualNum<Primitive = f64> + Copy>(
+    mesh: &Mesh<D>,
+    a: &[V3<D>],
+    b: &[V3<D>],
+    area: D,
+    alpha: D,
+    gamma: Vec<D>,
+    cdi: D,
+) -> VlmSolution<D> {
+    let cl = lift_coefficient(a, b, area, &gamma);
     let ar = mesh.aspect_ratio();
     let span_efficiency = cl * cl / (ar * cdi * std::f64::consts::PI);
     let strips = strips(mesh, a, b, &gamma);
@@ -270,6 +283,15 @@ fn strips<D: DualNum<Primitive = f64> + Copy>(
 /// `−σ_j` at `−y_j`. With the normal-wash `w_i` at each strip's midpoint,
 /// `D = −(ρ/2) Σ G_i w_i Δy_i` over both halves (Katz & Plotkin §8.3 and §12.3).
 fn trefftz_cdi<D: DualNum<Primitive = f64> + Copy>(mesh: &Mesh<D>, area: D, gamma: &[D]) -> D {
+    let (g, y) = trefftz_inputs(mesh, gamma);
+    trefftz_strips(&g, &y, area)
+}
+
+/// The strip circulations `G_j = Σ_k Γ_(j,k)` and the stations `y_j` of [`trefftz_cdi`].
+pub(crate) fn trefftz_inputs<D: DualNum<Primitive = f64> + Copy>(
+    mesh: &Mesh<D>,
+    gamma: &[D],
+) -> (Vec<D>, Vec<D>) {
     let nc = mesh.n_chord();
     let ns = mesh.n_span();
     let g: Vec<D> = (0..ns)
@@ -280,7 +302,7 @@ fn trefftz_cdi<D: DualNum<Primitive = f64> + Copy>(mesh: &Mesh<D>, area: D, gamm
         })
         .collect();
     let y: Vec<D> = (0..=ns).map(|j| mesh.y(j)).collect();
-    trefftz_strips(&g, &y, area)
+    (g, y)
 }
 
 /// [`trefftz_cdi`] from the strip circulations `g` (`n` values) and the stations `y`

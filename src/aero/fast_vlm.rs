@@ -47,9 +47,9 @@ use faer::{Accum, Mat, MatRef, Par};
 
 use super::error::{check_angle, AeroError};
 use super::lanes::RowSweep;
-use super::lattice::Lattice;
 use super::linsolve::{DualLu, LinearSolveDual};
 use super::mesh::Mesh;
+use super::split_lattice::split_lattice;
 use super::trefftz_grad::trefftz_strips_fast;
 use super::vlm::{influence_matrix, solution_with_cdi, trefftz_inputs, VlmSolution};
 use super::vortex::V3;
@@ -205,30 +205,28 @@ impl<D: LinearSolveDual + Copy> FastVlm<D> {
     /// Builds the lattice, factors its matrix and solves for the circulations of the two
     /// unit freestreams with their derivatives. Errors as [`super::vlm::Vlm::new`].
     pub fn new(mesh: Mesh<D>) -> Result<Self, AeroError> {
-        let lat = Lattice::new(&mesh)?;
-        let n = n_directions(&lat.legs)
-            .max(n_directions(&lat.colloc))
-            .max(n_directions(&lat.normal));
-        let (legs, colloc, normal) = (
-            split(&lat.legs, n),
-            split(&lat.colloc, n),
-            split(&lat.normal, n),
-        );
-        let rs = real_solve(&legs, &colloc, &normal, lat.n_chord)?;
-        let np = lat.n_panels();
+        let nc = mesh.n_chord();
+        let (legs, colloc, normal) = split_lattice(&mesh)?;
+        let n = legs.d.ncols();
+        let rs = real_solve(&legs, &colloc, &normal, nc)?;
+        let np = colloc.re.len();
         let mut buf = vec![0.0; n];
+        let mut number = |re: f64, d: &Mat<f64>, row: usize| {
+            for (k, v) in buf.iter_mut().enumerate() {
+                *v = d[(row, k)];
+            }
+            D::from_parts(re, &buf)
+        };
         let gamma = std::array::from_fn(|s| {
             (0..np)
-                .map(|i| {
-                    for (k, v) in buf.iter_mut().enumerate() {
-                        *v = rs.dgamma[s][(i, k)];
-                    }
-                    D::from_parts(rs.gamma[s][i], &buf)
-                })
+                .map(|i| number(rs.gamma[s][i], &rs.dgamma[s], i))
                 .collect()
         });
-        let a = (0..np).map(|p| lat.a(p)).collect();
-        let b = (0..np).map(|p| lat.b(p)).collect();
+        let mut point = |m: usize| -> V3<D> {
+            std::array::from_fn(|c| number(legs.re[m][c], &legs.d, 3 * m + c))
+        };
+        let a = (0..np).map(&mut point).collect();
+        let b = (nc..nc + np).map(&mut point).collect();
         let area = mesh.area();
         Ok(Self {
             mesh,

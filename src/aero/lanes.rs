@@ -317,14 +317,22 @@ pub(crate) struct RowGrad {
     pub dn: [[f64; 3]; 2],
 }
 
-/// `Σ_j w[j] v[j]` over the first `m` (even) entries, two lanes.
+/// `Σ_j w_s[j] v_k[j]` over the first `m` (even) entries for both weights `w_s` and every
+/// `v_k`, in one pass with independent two-lane accumulators (no chain of dependent adds).
 #[inline(always)]
-fn wsum(w: &[f64], v: &[f64], m: usize) -> f64 {
-    let mut acc = F2::splat(0.0);
+fn wsums<const K: usize>(w: [&[f64]; 2], v: [&[f64]; K], m: usize) -> [[f64; K]; 2] {
+    let (w0, w1) = (&w[0][..m], &w[1][..m]);
+    let v: [&[f64]; K] = v.map(|x| &x[..m]);
+    let mut acc = [[F2::splat(0.0); K]; 2];
     for j in (0..m).step_by(2) {
-        acc = acc + F2::load(w, j) * F2::load(v, j);
+        let (a, b) = (F2::load(w0, j), F2::load(w1, j));
+        for k in 0..K {
+            let x = F2::load(v[k], j);
+            acc[0][k] = acc[0][k] + a * x;
+            acc[1][k] = acc[1][k] + b * x;
+        }
     }
-    acc.sum()
+    acc.map(|r| r.map(F2::sum))
 }
 
 impl RowSweep {
@@ -470,23 +478,28 @@ impl RowSweep {
                 }
             }
         }
+        let [l0, l1, l2] = &self.ldx;
+        let [m1, m2] = &self.ldn;
+        let lw = wsums([&self.sigma[0], &self.sigma[1]], [l0, l1, l2, m1, m2], nlp);
+        let [b0, b1, b2] = &self.bdx;
+        let [c0, c1, c2] = &self.bdn;
+        let bw = wsums(
+            [&self.gamma[0], &self.gamma[1]],
+            [b0, b1, b2, c0, c1, c2],
+            npp,
+        );
         let dx = std::array::from_fn(|s| {
             std::array::from_fn(|c| {
                 if c == 1 && !Y {
-                    return 0.0;
+                    0.0
+                } else {
+                    lw[s][c] + bw[s][c]
                 }
-                wsum(&self.sigma[s], &self.ldx[c], nlp) + wsum(&self.gamma[s], &self.bdx[c], npp)
             })
         });
         let dn = std::array::from_fn(|s| {
-            std::array::from_fn(|c| {
-                let legs = if c == 0 {
-                    0.0
-                } else {
-                    wsum(&self.sigma[s], &self.ldn[c - 1], nlp)
-                };
-                legs + wsum(&self.gamma[s], &self.bdn[c], npp)
-            })
+            let legs = [0.0, lw[s][3], lw[s][4]];
+            std::array::from_fn(|c| legs[c] + bw[s][3 + c])
         });
         RowGrad { dx, dn }
     }

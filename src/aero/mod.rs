@@ -21,6 +21,7 @@ pub mod linsolve;
 pub mod mesh;
 pub mod planform;
 pub mod polar;
+mod split_lattice;
 pub mod svg;
 pub mod sweep;
 pub mod tangent;

@@ -18,62 +18,68 @@ const FOUR_PI: f64 = 4.0 * std::f64::consts::PI;
 /// Same threshold as [`super::vortex`] and [`super::kernel_grad`].
 const ON_LINE_SIN2: f64 = 1e-24;
 
-/// Two `f64` lanes.
+/// Lanes per vector: four `f64` (one AVX register, two SSE2 registers).
+pub(crate) const W: usize = 4;
+
+/// `W` lanes of `f64`.
 #[derive(Clone, Copy, Debug)]
-#[repr(align(16))]
-pub(crate) struct F2(pub [f64; 2]);
+#[repr(align(32))]
+pub(crate) struct F2(pub [f64; W]);
 
 impl F2 {
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        F2([v, v])
+        F2([v; W])
     }
     #[inline(always)]
     fn load(v: &[f64], i: usize) -> Self {
-        F2([v[i], v[i + 1]])
+        let s = &v[i..i + W];
+        F2(std::array::from_fn(|k| s[k]))
     }
     #[inline(always)]
     fn store(self, v: &mut [f64], i: usize) {
-        v[i] = self.0[0];
-        v[i + 1] = self.0[1];
+        v[i..i + W].copy_from_slice(&self.0);
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        F2([self.0[0].sqrt(), self.0[1].sqrt()])
+        F2(self.0.map(f64::sqrt))
     }
     /// `1/self` where `keep`, 0 elsewhere.
     #[inline(always)]
-    fn recip_where(self, keep: [bool; 2]) -> Self {
-        let r = F2([1.0 / self.0[0], 1.0 / self.0[1]]);
-        F2([
-            if keep[0] { r.0[0] } else { 0.0 },
-            if keep[1] { r.0[1] } else { 0.0 },
-        ])
+    fn recip_where(self, keep: [bool; W]) -> Self {
+        F2(std::array::from_fn(|k| {
+            let r = 1.0 / self.0[k];
+            if keep[k] {
+                r
+            } else {
+                0.0
+            }
+        }))
     }
     #[inline(always)]
-    fn gt(self, o: Self) -> [bool; 2] {
-        [self.0[0] > o.0[0], self.0[1] > o.0[1]]
+    fn gt(self, o: Self) -> [bool; W] {
+        std::array::from_fn(|k| self.0[k] > o.0[k])
     }
     #[inline(always)]
-    fn ne0(self) -> [bool; 2] {
-        [self.0[0] != 0.0, self.0[1] != 0.0]
+    fn ne0(self) -> [bool; W] {
+        std::array::from_fn(|k| self.0[k] != 0.0)
     }
     #[inline(always)]
     fn sum(self) -> f64 {
-        self.0[0] + self.0[1]
+        self.0.iter().sum()
     }
 }
 
 #[inline(always)]
-fn and(a: [bool; 2], b: [bool; 2]) -> [bool; 2] {
-    [a[0] & b[0], a[1] & b[1]]
+fn and(a: [bool; W], b: [bool; W]) -> [bool; W] {
+    std::array::from_fn(|k| a[k] & b[k])
 }
 
 impl Add for F2 {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
-        F2([self.0[0] + o.0[0], self.0[1] + o.0[1]])
+        F2(std::array::from_fn(|k| self.0[k] + o.0[k]))
     }
 }
 
@@ -81,7 +87,7 @@ impl Sub for F2 {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
-        F2([self.0[0] - o.0[0], self.0[1] - o.0[1]])
+        F2(std::array::from_fn(|k| self.0[k] - o.0[k]))
     }
 }
 
@@ -89,7 +95,7 @@ impl Mul for F2 {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        F2([self.0[0] * o.0[0], self.0[1] * o.0[1]])
+        F2(std::array::from_fn(|k| self.0[k] * o.0[k]))
     }
 }
 
@@ -97,7 +103,7 @@ impl Mul<f64> for F2 {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: f64) -> Self {
-        F2([self.0[0] * o, self.0[1] * o])
+        F2(std::array::from_fn(|k| self.0[k] * o))
     }
 }
 
@@ -105,7 +111,7 @@ impl Neg for F2 {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
-        F2([-self.0[0], -self.0[1]])
+        F2(self.0.map(|v| -v))
     }
 }
 
@@ -218,7 +224,8 @@ struct Ends {
 }
 
 impl Ends {
-    /// The ends of the first `m` (even) leg points `leg` seen from `x`.
+    /// The ends of the first `m` (a multiple of [`W`]) leg points `leg` seen from `x`.
+    #[inline(always)]
     fn fill(&mut self, leg: &[Vec<f64>; 3], x: [f64; 3], m: usize) {
         let xv = [F2::splat(x[0]), F2::splat(x[1]), F2::splat(x[2])];
         let (l0, l1, l2) = (&leg[0][..m], &leg[1][..m], &leg[2][..m]);
@@ -237,7 +244,7 @@ impl Ends {
         let (rx, ry, mry, rz) = (&mut rx[..m], &mut ry[..m], &mut mry[..m], &mut rz[..m]);
         let (rs, mrs, len, mlen) = (&mut rs[..m], &mut mrs[..m], &mut len[..m], &mut mlen[..m]);
         let (inv, minv) = (&mut inv[..m], &mut minv[..m]);
-        for l in (0..m).step_by(2) {
+        for l in (0..m).step_by(W) {
             let vx = xv[0] - F2::load(l0, l);
             let vy = xv[1] - F2::load(l1, l);
             let vmy = xv[1] + F2::load(l1, l);
@@ -290,6 +297,9 @@ impl Ends {
 /// kernel gradients of the trailing-leg pairs and of the bound pairs (stored, unweighted),
 /// then the weighted sums of the two seeds.
 pub(crate) struct RowSweep {
+    /// The instruction set detected at run time (AVX2 + FMA when present, else the
+    /// baseline SSE2; pulp's `Arch`, as faer uses it).
+    arch: pulp::Arch,
     nc: usize,
     nl: usize,
     np: usize,
@@ -311,6 +321,23 @@ pub(crate) struct RowSweep {
     bdn: [Vec<f64>; 3],
 }
 
+/// One row as a [`pulp::WithSimd`] operation: everything it calls is `#[inline(always)]`,
+/// so the dispatched copy is compiled for the detected instruction set.
+struct RowOp<'a, const Y: bool> {
+    sweep: &'a mut RowSweep,
+    x: [f64; 3],
+    n: [f64; 3],
+    h: [&'a mut [f64]; 2],
+}
+
+impl<const Y: bool> pulp::WithSimd for RowOp<'_, Y> {
+    type Output = RowGrad;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> RowGrad {
+        self.sweep.row_impl::<Y>(self.x, self.n, self.h)
+    }
+}
+
 /// What one row adds beside the leg points: `∂(AΓ_s)_i/∂x_i` and `∂(AΓ_s)_i/∂n_i`.
 pub(crate) struct RowGrad {
     pub dx: [[f64; 3]; 2],
@@ -324,7 +351,7 @@ fn wsums<const K: usize>(w: [&[f64]; 2], v: [&[f64]; K], m: usize) -> [[f64; K];
     let (w0, w1) = (&w[0][..m], &w[1][..m]);
     let v: [&[f64]; K] = v.map(|x| &x[..m]);
     let mut acc = [[F2::splat(0.0); K]; 2];
-    for j in (0..m).step_by(2) {
+    for j in (0..m).step_by(W) {
         let (a, b) = (F2::load(w0, j), F2::load(w1, j));
         for k in 0..K {
             let x = F2::load(v[k], j);
@@ -341,7 +368,7 @@ impl RowSweep {
     pub fn new(legs: &[[f64; 3]], gamma: [&[f64]; 2], nc: usize) -> Self {
         let nl = legs.len();
         let np = gamma[0].len();
-        let nlp = (nl + 2) & !1;
+        let nlp = (nl + W - 1).div_ceil(W) * W;
         // Padding: copies of the last leg point (finite distances) with zero weights.
         let last = legs.last().copied().unwrap_or([0.0, 1.0, 0.0]);
         let leg =
@@ -358,7 +385,7 @@ impl RowSweep {
                 })
                 .collect()
         });
-        let npp = (np + 1) & !1;
+        let npp = np.div_ceil(W) * W;
         let gamma = std::array::from_fn(|s| {
             (0..npp)
                 .map(|p| gamma[s].get(p).copied().unwrap_or(0.0))
@@ -369,6 +396,7 @@ impl RowSweep {
         let z3 = || std::array::from_fn(|_| z.clone());
         let zp3 = || std::array::from_fn(|_| zp.clone());
         Self {
+            arch: pulp::Arch::new(),
             nc,
             nl,
             np,
@@ -405,8 +433,20 @@ impl RowSweep {
     /// collocation-point and normal gradients (the y component of `dx` is 0 when `Y` is
     /// false).
     pub fn row<const Y: bool>(&mut self, x: [f64; 3], n: [f64; 3], h: [&mut [f64]; 2]) -> RowGrad {
+        let arch = self.arch;
+        arch.dispatch(RowOp::<Y> {
+            sweep: self,
+            x,
+            n,
+            h,
+        })
+    }
+
+    /// [`RowSweep::row`], inlined into the dispatched function.
+    #[inline(always)]
+    fn row_impl<const Y: bool>(&mut self, x: [f64; 3], n: [f64; 3], h: [&mut [f64]; 2]) -> RowGrad {
         let (nc, nl, np, nlp) = (self.nc, self.nl, self.np, self.nlp);
-        let npp = (np + 1) & !1;
+        let npp = np.div_ceil(W) * W;
         let nv = [F2::splat(n[0]), F2::splat(n[1]), F2::splat(n[2])];
         // Every pass works on local slices (the compiler then keeps their bounds in
         // registers and packs the lanes).
@@ -420,7 +460,7 @@ impl RowSweep {
             let (x0, x1, x2) = (&mut x0[..nlp], &mut x1[..nlp], &mut x2[..nlp]);
             let (n1s, n2s) = (&mut n1s[..nlp], &mut n2s[..nlp]);
             // Pass 2a: the trailing-leg pairs.
-            for l in (0..nlp).step_by(2) {
+            for l in (0..nlp).step_by(W) {
                 let (g1, n1) = semi_grad(&e.at(l, false), nv);
                 let (g2, n2) = semi_grad(&e.at(l, true), nv);
                 // r = x − a, r' = x − M a: ∂/∂a = −g1 + M g2; ∂/∂x = g1 − g2.
@@ -446,7 +486,7 @@ impl RowSweep {
                 [&mut m0[..npp], &mut m1[..npp], &mut m2[..npp]],
             ];
             // Pass 2b: the bound segments a → b and their images b' → a' (∂/∂a = M ∂/∂a').
-            for p in (0..np).step_by(2) {
+            for p in (0..np).step_by(W) {
                 let (ga1, gb1, n1) = segment_grad(&e.at(p, false), &e.at(p + nc, false), nv);
                 let (gb2, ga2, n2) = segment_grad(&e.at(p + nc, true), &e.at(p, true), nv);
                 let da = [-(ga1[0] + ga2[0]), ga2[1] - ga1[1], -(ga1[2] + ga2[2])];

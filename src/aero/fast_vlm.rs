@@ -158,12 +158,14 @@ pub(crate) fn real_solve(
             } else {
                 sweep.row::<false>(x, nrm, [r0, r1])
             };
-            for s in 0..2 {
-                for k in 0..n {
-                    let mut v = -normal.d[(3 * i + 2 * s, k)];
+            for k in 0..n {
+                let cd = &colloc.d.col_as_slice(k)[3 * i..3 * i + 3];
+                let nd = &normal.d.col_as_slice(k)[3 * i..3 * i + 3];
+                for s in 0..2 {
+                    let mut v = -nd[2 * s];
                     for c in 0..3 {
-                        v -= g.dx[s][c] * colloc.d[(3 * i + c, k)];
-                        v -= g.dn[s][c] * normal.d[(3 * i + c, k)];
+                        v -= g.dx[s][c] * cd[c];
+                        v -= g.dn[s][c] * nd[c];
                     }
                     rhs[(i, s * n + k)] = v;
                 }
@@ -194,8 +196,8 @@ pub(crate) fn real_solve(
 /// derivative sweep (module documentation).
 pub struct FastVlm<D> {
     mesh: Mesh<D>,
-    a: Vec<V3<D>>,
-    b: Vec<V3<D>>,
+    /// Spanwise extents of the bound segments, per panel.
+    dy: Vec<D>,
     area: D,
     /// `Γ_x`, `Γ_z` with their derivatives.
     gamma: [Vec<D>; 2],
@@ -222,16 +224,20 @@ impl<D: LinearSolveDual + Copy> FastVlm<D> {
                 .map(|i| number(rs.gamma[s][i], &rs.dgamma[s], i))
                 .collect()
         });
-        let mut point = |m: usize| -> V3<D> {
-            std::array::from_fn(|c| number(legs.re[m][c], &legs.d, 3 * m + c))
-        };
-        let a = (0..np).map(&mut point).collect();
-        let b = (nc..nc + np).map(&mut point).collect();
+        // Spanwise extent of each bound segment, legs[p + nc]_y − legs[p]_y.
+        let dy = (0..np)
+            .map(|p| {
+                let (i, o) = (3 * p + 1, 3 * (p + nc) + 1);
+                for (k, v) in buf.iter_mut().enumerate() {
+                    *v = legs.d[(o, k)] - legs.d[(i, k)];
+                }
+                D::from_parts(legs.re[p + nc][1] - legs.re[p][1], &buf)
+            })
+            .collect();
         let area = mesh.area();
         Ok(Self {
             mesh,
-            a,
-            b,
+            dy,
             area,
             gamma,
         })
@@ -261,7 +267,7 @@ impl<D: LinearSolveDual + Copy> FastVlm<D> {
         let (g, y) = trefftz_inputs(&self.mesh, &gamma);
         let cdi = trefftz_strips_fast(&g, &y, self.area);
         Ok(solution_with_cdi(
-            &self.mesh, &self.a, &self.b, self.area, alpha, gamma, cdi,
+            &self.mesh, &self.dy, self.area, alpha, gamma, cdi,
         ))
     }
 }

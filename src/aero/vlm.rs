@@ -203,23 +203,25 @@ pub(crate) fn solution<D: DualNum<Primitive = f64> + Copy>(
     gamma: Vec<D>,
 ) -> VlmSolution<D> {
     let cdi = trefftz_cdi(mesh, area, &gamma);
-    solution_with_cdi(mesh, a, b, area, alpha, gamma, cdi)
+    let dy: Vec<D> = a.iter().zip(b).map(|(a, b)| b[1] - a[1]).collect();
+    solution_with_cdi(mesh, &dy, area, alpha, gamma, cdi)
 }
 
-/// [`solution`] with the induced drag `cdi` computed by the caller.
+/// [`solution`] from the spanwise extents `dy_p = (b_p − a_p)_y` of the bound segments
+/// (all the lift and the strip loads need of them), with the induced drag `cdi` computed
+/// by the caller.
 pub(crate) fn solution_with_cdi<D: DualNum<Primitive = f64> + Copy>(
     mesh: &Mesh<D>,
-    a: &[V3<D>],
-    b: &[V3<D>],
+    dy: &[D],
     area: D,
     alpha: D,
     gamma: Vec<D>,
     cdi: D,
 ) -> VlmSolution<D> {
-    let cl = lift_coefficient(a, b, area, &gamma);
+    let cl = lift_coefficient(dy, area, &gamma);
     let ar = mesh.aspect_ratio();
     let span_efficiency = cl * cl / (ar * cdi * std::f64::consts::PI);
-    let strips = strips(mesh, a, b, &gamma);
+    let strips = strips(mesh, dy, &gamma);
     VlmSolution {
         alpha,
         circulation: gamma,
@@ -232,19 +234,17 @@ pub(crate) fn solution_with_cdi<D: DualNum<Primitive = f64> + Copy>(
 
 /// `CL = 4 Σ_p Γ_p (b_p − a_p)_y / S` (both halves, ρ = V = 1).
 pub(crate) fn lift_coefficient<D: DualNum<Primitive = f64> + Copy>(
-    a: &[V3<D>],
-    b: &[V3<D>],
+    dy: &[D],
     area: D,
     gamma: &[D],
 ) -> D {
-    let lift_half = (0..gamma.len()).fold(D::zero(), |acc, p| acc + gamma[p] * (b[p][1] - a[p][1]));
+    let lift_half = (0..gamma.len()).fold(D::zero(), |acc, p| acc + gamma[p] * dy[p]);
     lift_half * 4.0 / area
 }
 
 fn strips<D: DualNum<Primitive = f64> + Copy>(
     mesh: &Mesh<D>,
-    a: &[V3<D>],
-    b: &[V3<D>],
+    dy: &[D],
     gamma: &[D],
 ) -> Vec<StripLoad<D>> {
     let nc = mesh.n_chord();
@@ -254,13 +254,9 @@ fn strips<D: DualNum<Primitive = f64> + Copy>(
             let width = y1 - y0;
             let (mut g, mut l) = (D::zero(), D::zero());
             let range = j * nc..(j + 1) * nc;
-            for ((gp, a), b) in gamma[range.clone()]
-                .iter()
-                .zip(&a[range.clone()])
-                .zip(&b[range])
-            {
+            for (gp, d) in gamma[range.clone()].iter().zip(&dy[range]) {
                 g += *gp;
-                l += *gp * (b[1] - a[1]);
+                l += *gp * *d;
             }
             let cl_c = l * 2.0 / width;
             let chord = (mesh.chord(j) + mesh.chord(j + 1)) * 0.5;

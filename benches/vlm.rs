@@ -3,12 +3,16 @@
 //! to the 10 shape variables (chord and x-shear control points) as `DualSVec64<10>`:
 //! through `Vlm` (every kernel in dual arithmetic) and through `FastVlm` (all O(N²) work in
 //! f64, see `src/aero/fast_vlm.rs`). Target (issue 4): derivatives ≤ 3× the analysis alone.
-//! Measured (one run, 2 cores shared with other agents, load ≈ 3.3,
-//! `--warm-up-time 1 --measurement-time 2`):
-//! 20×2: f64 0.086 ms, FastVlm 0.346–0.363 ms (4.0–4.2×), Vlm dual 1.43 ms (17×);
-//! 80×4: f64 5.3 ms, FastVlm 18.9–20.0 ms (3.5–3.8×), Vlm dual 94 ms (17×).
-//! Before the fused gradient sweep (stored per-entry gradients) FastVlm was ≈ 4.9× and
-//! 5.4× on the same machine (see `src/aero/fast_vlm.rs` for the split of the time).
+//! Measured (one run, 2 cores shared with other agents, `/proc/loadavg` 4.1 → 3.6,
+//! `--warm-up-time 1 --measurement-time 2`; point estimate, criterion's interval in
+//! brackets):
+//! 20×2: f64 0.0886 ms [0.0876, 0.0897], FastVlm 0.257 ms [0.250, 0.266] (2.9×),
+//! Vlm dual 1.45 ms (16×);
+//! 80×4: f64 5.51 ms [5.46, 5.56], FastVlm 11.2 ms [11.13, 11.28] (2.0×), Vlm dual 92.6 ms
+//! (17×). Target met on both (at 20×2 with no margin).
+//! Before (same command, load 3.8 → 3.5): FastVlm 3.6× at 20×2 (0.351 / 0.0987 ms) and
+//! 3.2× at 80×4 (18.8 / 5.93 ms); see `src/aero/fast_vlm.rs` for what changed and the
+//! split of the time.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use mdl::aero::*;

@@ -7,40 +7,57 @@
 //! kernels): with `A(g) Γ = b(g)`, `g` the lattice geometry (leg points, collocation points,
 //! normals) and `ġ_k` its derivative in shape direction `k`,
 //!
+//! 0. the geometry comes straight from the split mesh corners as real parts and
+//!    derivative matrices ([`super::split_lattice`]: no dual arithmetic);
 //! 1. `A₀ = A(g₀)` is assembled (the values only, [`influence_matrix`], as the `f64`
 //!    analysis does) and factored once in `f64` (faer LU, [`DualLu`]);
 //! 2. `Γ_x = A₀⁻¹(−n_x)` and `Γ_z = A₀⁻¹(−n_z)`: since `V∞ = (cos α, 0, sin α)`, every
 //!    angle of attack is `Γ(α) = cos α Γ_x + sin α Γ_z`, and likewise its derivatives;
 //! 3. one more `f64` sweep over the matrix evaluates each kernel's gradient with respect to
-//!    its own inputs ([`super::kernel_grad`], the distances from a collocation point to
-//!    every leg point shared by the kernels of its row, [`super::kernel_grad::End`]) and
-//!    accumulates at once, per row `i` and seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the
-//!    collocation point and normal of row `i` as 3-vectors, the leg points as a dense row
-//!    of `H_s`; nothing per entry is stored;
+//!    its own inputs ([`super::lanes`]: the kernels of [`super::kernel_grad`] on several
+//!    leg points at once, SIMD with run-time dispatch; the distances from a collocation
+//!    point to every leg point shared by the kernels of its row) and accumulates, per row
+//!    `i` and seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the collocation point and normal of row
+//!    `i` as 3-vectors, the leg points as a dense row of `H_s` (without the y coordinates
+//!    when no leg or collocation point moves in y, as with a fixed span); nothing per entry
+//!    is stored;
 //! 4. `(Ȧ_k Γ_s)_i = ∂(AΓ_s)_i/∂g · ġ_k`: per block of 32 rows one matrix product
 //!    `H_s Ġ_legs` plus `O(N n)` dot products, then all `2n` right-hand sides
-//!    `ḃ_s,k − Ȧ_k Γ_s` in one multi-column solve with the same factorisation.
+//!    `ḃ_s,k − Ȧ_k Γ_s` in one multi-column solve with the same factorisation;
+//! 5. the outputs as in [`super::vlm`], the Trefftz drag in `f64` with its gradient by hand
+//!    ([`super::trefftz_grad`]).
 //!
 //! Compared with [`super::vlm::Vlm`] over `DualSVec64<n>` the result is the same to rounding
 //! (tested in `tests/aero_fast.rs`), and the derivative work per matrix entry is one local
 //! gradient whatever `n` is.
 //!
 //! Measured (`benches/vlm.rs`, criterion, `--warm-up-time 1 --measurement-time 2`, 2 cores
-//! shared with other agents, load ≈ 3.3), one analysis of the Explorer baseline with the
-//! 10 shape derivatives against the `f64` analysis ([`super::vlm::Vlm`]):
-//! 20×2: 0.086 ms f64, 0.346–0.363 ms here (4.0–4.2×), 1.43 ms through
-//! `Vlm<DualSVec64<10>>` (17×); 80×4: 5.3–5.5 ms f64, 18.9–20.0 ms here (3.5–3.8×),
-//! 94 ms through the dual path (17×). Before (the same machine state, timed with
-//! `Instant`): the gradients were evaluated in the first sweep and stored (12 + 9 numbers
-//! per entry, 17 MB at 80×4), FastVlm::new 0.38 ms at 20×2 and 28.5 ms at 80×4, i.e.
-//! 4.9× and 5.4× with mesh and analysis. Where the time goes now (`Instant`, 20×2 / 80×4):
-//! value sweep 0.055 / 3.7 ms, LU 0.014 / 1.9 ms, gradient sweep with accumulation
-//! 0.20 / 11.9 ms, final solve 0.01 / 0.3 ms, dual lattice 0.03 / 0.26 ms, dual mesh and
-//! outputs 0.06 / 0.5 ms. The target (≤ 3×) is not met: the gradient of a kernel
-//! pair costs about 4 value evaluations (reverse mode of the Biot–Savart formula, scalar
-//! `f64`: the default x86-64 target has 2-wide SIMD only, and packing a segment and its
-//! mirror image into one register measured no faster), and at 20×2 the `O(N)` dual-number
-//! geometry and outputs alone (≈ 0.1 ms) exceed the `f64` analysis.
+//! shared with other agents, `/proc/loadavg` 4.1 → 3.6 during the run), one analysis of the
+//! Explorer baseline with the 10 shape derivatives against the `f64` analysis
+//! ([`super::vlm::Vlm`], unchanged): 20×2: f64 0.0886 ms (0.0876–0.0897), here 0.257 ms
+//! (0.250–0.266): 2.9× (2.8–3.0×); `Vlm<DualSVec64<10>>` 1.45 ms (16×). 80×4: f64 5.51 ms
+//! (5.46–5.56), here 11.2 ms (11.13–11.28): 2.0×; dual path 92.6 ms (17×). The issue's
+//! target (≤ 3×) is met on both, at 20×2 with no margin. Before this change, same command,
+//! load 3.8 → 3.5: 20×2 0.0987 / 0.351 ms (3.6×), 80×4 5.93 / 18.8 ms (3.2×); an earlier
+//! run gave 4.0–4.2× and 3.5–3.8×.
+//!
+//! What changed, each measured with `Instant` (best of 5, 20×2 / 80×4): the gradient sweep
+//! on 2 lanes in structure-of-arrays passes 0.25 / 11.4 → 0.12 / 6.6 ms (2-lane code whose
+//! buffers were reached through `self` was not packed by the compiler and ran no faster
+//! than scalar); one pass with independent accumulators for the row's own sums → 0.11 /
+//! 6.1 ms; 4 lanes with AVX2 dispatch → 0.08 / 4.7 ms (4 lanes on SSE2 alone: 0.10 / 5.5);
+//! dropping the y coordinates of the leg points from the sweep and the matrix product:
+//! a few per cent (the matrix product is 0.8 → 0.55 ms at 80×4). The Trefftz drag in
+//! `f64` with its hand gradient: the outputs 0.036 / 0.46 → 0.012 / 0.09 ms. The lattice
+//! from the split corners: dual lattice + split 0.040 / 0.31 → 0.020 / 0.18 ms. Building
+//! `n_p` dual numbers for the outputs instead of `6 n_p`: ≈ 0.01 ms at 20×2.
+//!
+//! Where the time goes now (`Instant`, 20×2 / 80×4): the `f64` value sweep 0.055 / 3.45 ms
+//! and LU 0.014 / 1.7–2.1 ms (both shared with the `f64` analysis), gradient sweep 0.08 /
+//! 4.7 ms, the rest of the real solve (the matrix products, the two solves, buffers)
+//! ≈ 0.035 / 1.3 ms, split lattice 0.020 / 0.18 ms, the dual mesh (built by the caller)
+//! 0.017 / 0.07 ms, outputs 0.011 / 0.08 ms. The `f64` value sweep is scalar: written on
+//! lanes the same way it would be faster, and the ratio worse.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};

@@ -1,10 +1,14 @@
-//! The derivative sweep of [`super::fast_vlm`] over one row of the influence matrix, two
-//! leg points (or two panels) at a time: the same hand-written reverse-mode kernel
+//! The derivative sweep of [`super::fast_vlm`] over one row of the influence matrix, [`W`]
+//! leg points (or panels) at a time: the same hand-written reverse-mode kernel
 //! gradients as [`super::kernel_grad`] (Griewank & Walther, "Evaluating Derivatives", 2nd
 //! ed., §3.2, of the Biot–Savart formulas of Katz & Plotkin, "Low-Speed Aerodynamics", 2nd
-//! ed., eqs. 10.115–10.117), written on pairs of `f64` ([`F2`]) in structure-of-arrays
-//! buffers so that the compiler emits the 2-wide SIMD of the portable x86-64 target
-//! (SSE2: packed add, multiply, divide, square root).
+//! ed., eqs. 10.115–10.117), written on short arrays of `f64` ([`Wide`]) in
+//! structure-of-arrays buffers so that the compiler packs them into SIMD registers
+//! (packed add, multiply, divide, square root). The row runs through pulp's run-time
+//! dispatch (`pulp::Arch`, the mechanism faer's own kernels use): one copy of the code is
+//! compiled for AVX2 + FMA and used when the CPU has them, the other for the SSE2 baseline
+//! of x86-64, so the binary stays portable. No fused multiply-adds are formed (Rust does
+//! not contract `a * b + c`), so both copies do the same IEEE operations.
 //!
 //! The on-line tests of [`super::kernel_grad`] (which return a zero gradient) become
 //! masks: the reciprocal of a kernel's denominator is set to zero in a masked lane, and
@@ -24,17 +28,17 @@ pub(crate) const W: usize = 4;
 /// `W` lanes of `f64`.
 #[derive(Clone, Copy, Debug)]
 #[repr(align(32))]
-pub(crate) struct F2(pub [f64; W]);
+pub(crate) struct Wide(pub [f64; W]);
 
-impl F2 {
+impl Wide {
     #[inline(always)]
     fn splat(v: f64) -> Self {
-        F2([v; W])
+        Wide([v; W])
     }
     #[inline(always)]
     fn load(v: &[f64], i: usize) -> Self {
         let s = &v[i..i + W];
-        F2(std::array::from_fn(|k| s[k]))
+        Wide(std::array::from_fn(|k| s[k]))
     }
     #[inline(always)]
     fn store(self, v: &mut [f64], i: usize) {
@@ -42,12 +46,12 @@ impl F2 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        F2(self.0.map(f64::sqrt))
+        Wide(self.0.map(f64::sqrt))
     }
     /// `1/self` where `keep`, 0 elsewhere.
     #[inline(always)]
     fn recip_where(self, keep: [bool; W]) -> Self {
-        F2(std::array::from_fn(|k| {
+        Wide(std::array::from_fn(|k| {
             let r = 1.0 / self.0[k];
             if keep[k] {
                 r
@@ -75,50 +79,50 @@ fn and(a: [bool; W], b: [bool; W]) -> [bool; W] {
     std::array::from_fn(|k| a[k] & b[k])
 }
 
-impl Add for F2 {
+impl Add for Wide {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
-        F2(std::array::from_fn(|k| self.0[k] + o.0[k]))
+        Wide(std::array::from_fn(|k| self.0[k] + o.0[k]))
     }
 }
 
-impl Sub for F2 {
+impl Sub for Wide {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
-        F2(std::array::from_fn(|k| self.0[k] - o.0[k]))
+        Wide(std::array::from_fn(|k| self.0[k] - o.0[k]))
     }
 }
 
-impl Mul for F2 {
+impl Mul for Wide {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        F2(std::array::from_fn(|k| self.0[k] * o.0[k]))
+        Wide(std::array::from_fn(|k| self.0[k] * o.0[k]))
     }
 }
 
-impl Mul<f64> for F2 {
+impl Mul<f64> for Wide {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: f64) -> Self {
-        F2(std::array::from_fn(|k| self.0[k] * o))
+        Wide(std::array::from_fn(|k| self.0[k] * o))
     }
 }
 
-impl Neg for F2 {
+impl Neg for Wide {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
-        F2(self.0.map(|v| -v))
+        Wide(self.0.map(|v| -v))
     }
 }
 
-type W3 = [F2; 3];
+type W3 = [Wide; 3];
 
 #[inline(always)]
-fn dot(a: W3, b: W3) -> F2 {
+fn dot(a: W3, b: W3) -> Wide {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
@@ -132,7 +136,7 @@ fn cross(a: W3, b: W3) -> W3 {
 }
 
 #[inline(always)]
-fn scale(a: W3, s: F2) -> W3 {
+fn scale(a: W3, s: Wide) -> W3 {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
@@ -141,16 +145,16 @@ fn add(a: W3, b: W3) -> W3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-/// A field point seen from two vortex end points ([`super::kernel_grad::End`]).
+/// A field point seen from [`W`] vortex end points ([`super::kernel_grad::End`]).
 #[derive(Clone, Copy)]
 struct End2 {
     r: W3,
-    rs: F2,
-    len: F2,
-    inv_len: F2,
+    rs: Wide,
+    len: Wide,
+    inv_len: Wide,
 }
 
-/// [`super::kernel_grad::segment_ends_grad`] on two lanes: `∂/∂r₁`, `∂/∂r₂`, `∂/∂n`.
+/// [`super::kernel_grad::segment_ends_grad`] on [`W`] lanes: `∂/∂r₁`, `∂/∂r₂`, `∂/∂n`.
 #[inline(always)]
 fn segment_grad(e1: &End2, e2: &End2, n: W3) -> (W3, W3, W3) {
     let (r1, r2) = (e1.r, e2.r);
@@ -184,10 +188,10 @@ fn segment_grad(e1: &End2, e2: &End2, n: W3) -> (W3, W3, W3) {
     (gr1, gr2, scale(c, k))
 }
 
-/// [`super::kernel_grad::semi_end_grad`] on two lanes: `∂/∂r` and `∂/∂n` (whose x
+/// [`super::kernel_grad::semi_end_grad`] on [`W`] lanes: `∂/∂r` and `∂/∂n` (whose x
 /// component is zero).
 #[inline(always)]
-fn semi_grad(e: &End2, n: W3) -> (W3, [F2; 2]) {
+fn semi_grad(e: &End2, n: W3) -> (W3, [Wide; 2]) {
     let r = e.r;
     let h2 = r[1] * r[1] + r[2] * r[2];
     let keep = and(h2.gt(e.rs * ON_LINE_SIN2), e.rs.ne0());
@@ -227,7 +231,7 @@ impl Ends {
     /// The ends of the first `m` (a multiple of [`W`]) leg points `leg` seen from `x`.
     #[inline(always)]
     fn fill(&mut self, leg: &[Vec<f64>; 3], x: [f64; 3], m: usize) {
-        let xv = [F2::splat(x[0]), F2::splat(x[1]), F2::splat(x[2])];
+        let xv = [Wide::splat(x[0]), Wide::splat(x[1]), Wide::splat(x[2])];
         let (l0, l1, l2) = (&leg[0][..m], &leg[1][..m], &leg[2][..m]);
         let Ends {
             rx,
@@ -245,10 +249,10 @@ impl Ends {
         let (rs, mrs, len, mlen) = (&mut rs[..m], &mut mrs[..m], &mut len[..m], &mut mlen[..m]);
         let (inv, minv) = (&mut inv[..m], &mut minv[..m]);
         for l in (0..m).step_by(W) {
-            let vx = xv[0] - F2::load(l0, l);
-            let vy = xv[1] - F2::load(l1, l);
-            let vmy = xv[1] + F2::load(l1, l);
-            let vz = xv[2] - F2::load(l2, l);
+            let vx = xv[0] - Wide::load(l0, l);
+            let vy = xv[1] - Wide::load(l1, l);
+            let vmy = xv[1] + Wide::load(l1, l);
+            let vz = xv[2] - Wide::load(l2, l);
             let rxz = vx * vx + vz * vz;
             let s = rxz + vy * vy;
             let ms = rxz + vmy * vmy;
@@ -266,10 +270,10 @@ impl Ends {
         }
     }
 
-    /// The two ends at `i`, `i + 1` (of the images with `mirror`).
+    /// The ends at `i .. i + W` (of the images with `mirror`).
     #[inline(always)]
     fn at(&self, i: usize, mirror: bool) -> End2 {
-        let ld = |v: &[f64]| F2::load(v, i);
+        let ld = |v: &[f64]| Wide::load(v, i);
         if mirror {
             End2 {
                 r: [ld(&self.rx), ld(&self.mry), ld(&self.rz)],
@@ -289,8 +293,8 @@ impl Ends {
 }
 
 /// Buffers and inputs of the row sweep of one lattice: leg points, the weights of the two
-/// seeds (`Γ_x`, `Γ_z` per panel, `σ = Γ_up − Γ_down` per leg point), all padded to an
-/// even length with zero weights.
+/// seeds (`Γ_x`, `Γ_z` per panel, `σ = Γ_up − Γ_down` per leg point), all padded to a
+/// multiple of [`W`] with zero weights.
 ///
 /// A row runs in three passes over structure-of-arrays buffers (few live registers per
 /// pass, the 16 of x86-64 do not spill): the ends of every leg point and of its image, the
@@ -303,8 +307,8 @@ pub(crate) struct RowSweep {
     nc: usize,
     nl: usize,
     np: usize,
-    /// Padded number of leg points (even, at least `nl + 1`, so that a panel pair's
-    /// outboard ends are in range).
+    /// Padded number of leg points (a multiple of [`W`], at least `nl + W − 1`, so that
+    /// the outboard ends of the last group of panels are in range).
     nlp: usize,
     leg: [Vec<f64>; 3],
     sigma: [Vec<f64>; 2],
@@ -344,22 +348,23 @@ pub(crate) struct RowGrad {
     pub dn: [[f64; 3]; 2],
 }
 
-/// `Σ_j w_s[j] v_k[j]` over the first `m` (even) entries for both weights `w_s` and every
-/// `v_k`, in one pass with independent two-lane accumulators (no chain of dependent adds).
+/// `Σ_j w_s[j] v_k[j]` over the first `m` (a multiple of [`W`]) entries for both weights
+/// `w_s` and every `v_k`, in one pass with independent accumulators (no chain of dependent
+/// adds).
 #[inline(always)]
 fn wsums<const K: usize>(w: [&[f64]; 2], v: [&[f64]; K], m: usize) -> [[f64; K]; 2] {
     let (w0, w1) = (&w[0][..m], &w[1][..m]);
     let v: [&[f64]; K] = v.map(|x| &x[..m]);
-    let mut acc = [[F2::splat(0.0); K]; 2];
+    let mut acc = [[Wide::splat(0.0); K]; 2];
     for j in (0..m).step_by(W) {
-        let (a, b) = (F2::load(w0, j), F2::load(w1, j));
+        let (a, b) = (Wide::load(w0, j), Wide::load(w1, j));
         for k in 0..K {
-            let x = F2::load(v[k], j);
+            let x = Wide::load(v[k], j);
             acc[0][k] = acc[0][k] + a * x;
             acc[1][k] = acc[1][k] + b * x;
         }
     }
-    acc.map(|r| r.map(F2::sum))
+    acc.map(|r| r.map(Wide::sum))
 }
 
 impl RowSweep {
@@ -447,7 +452,7 @@ impl RowSweep {
     fn row_impl<const Y: bool>(&mut self, x: [f64; 3], n: [f64; 3], h: [&mut [f64]; 2]) -> RowGrad {
         let (nc, nl, np, nlp) = (self.nc, self.nl, self.np, self.nlp);
         let npp = np.div_ceil(W) * W;
-        let nv = [F2::splat(n[0]), F2::splat(n[1]), F2::splat(n[2])];
+        let nv = [Wide::splat(n[0]), Wide::splat(n[1]), Wide::splat(n[2])];
         // Every pass works on local slices (the compiler then keeps their bounds in
         // registers and packs the lanes).
         self.ends.fill(&self.leg, x, nlp);

@@ -18,8 +18,8 @@
 //! With `D = DualSVec64<10>` every Biot–Savart operation carries ten directions: measured on
 //! the Explorer baseline (`benches/vlm.rs`, one run, 2 shared cores) an analysis with the
 //! ten shape derivatives costs about 17× the `f64` analysis. For derivatives use
-//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`: 4.0–4.2× at
-//! 20×2, 3.5–3.8× at 80×4).
+//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`: 2.9× the `f64`
+//! analysis at 20×2, 2.0× at 80×4).
 
 use num_dual::DualNum;
 

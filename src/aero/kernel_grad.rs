@@ -4,8 +4,9 @@
 //! Biot–Savart formulas of [`super::vortex`] (Katz & Plotkin, "Low-Speed Aerodynamics",
 //! 2nd ed., eqs. 10.115–10.117).
 //!
-//! Generic over the number type: with `f64` they give the local gradients of the
-//! derivative path of [`super::fast_vlm`]; with a forward dual number they give
+//! Generic over the number type: with `f64` they are the scalar reference of
+//! [`super::lanes`], which runs the same formulas on several lanes for the derivative path
+//! of [`super::fast_vlm`]; with a forward dual number they give
 //! gradient-times-direction products of the second-order path of [`super::hessian`]
 //! (forward over reverse). The on-line tests look at real parts only, as in
 //! [`super::vortex`], and a field point on a vortex line gets zero value and zero gradient.

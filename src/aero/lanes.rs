@@ -549,3 +549,120 @@ impl RowSweep {
         RowGrad { dx, dn }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::kernel_grad::{bound_pair_ends_grad, end, leg_pair_ends_grad};
+    use crate::aero::vortex::{lerp, mirror};
+
+    fn axpy(y: &mut [f64; 3], a: f64, x: &[f64; 3]) {
+        for c in 0..3 {
+            y[c] += a * x[c];
+        }
+    }
+
+    /// The scalar row of `super::super::fast_vlm` before the lanes: per leg point the
+    /// weighted `∂/∂a` of every kernel, and the row's own `∂/∂x`, `∂/∂n`.
+    #[allow(clippy::type_complexity)]
+    fn scalar_row(
+        legs: &[[f64; 3]],
+        gamma: [&[f64]; 2],
+        nc: usize,
+        x: [f64; 3],
+        n: [f64; 3],
+    ) -> ([Vec<[f64; 3]>; 2], [[f64; 3]; 2], [[f64; 3]; 2]) {
+        let (nl, np) = (legs.len(), gamma[0].len());
+        let mut q = [vec![[0.0; 3]; nl], vec![[0.0; 3]; nl]];
+        let (mut dx, mut dn) = ([[0.0; 3]; 2], [[0.0; 3]; 2]);
+        let ends: Vec<_> = legs.iter().map(|l| end(x, *l)).collect();
+        let mends: Vec<_> = legs.iter().map(|l| end(x, mirror(*l))).collect();
+        for l in 0..nl {
+            let kg = leg_pair_ends_grad(&ends[l], &mends[l], n);
+            for s in 0..2 {
+                let up = if l >= nc { gamma[s][l - nc] } else { 0.0 };
+                let w = up - if l < np { gamma[s][l] } else { 0.0 };
+                axpy(&mut q[s][l], w, &kg.da);
+                axpy(&mut dx[s], w, &kg.dx);
+                axpy(&mut dn[s], w, &kg.dn);
+            }
+        }
+        for p in 0..np {
+            let kg = bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], n);
+            for s in 0..2 {
+                let w = gamma[s][p];
+                axpy(&mut q[s][p], w, &kg.da);
+                axpy(&mut q[s][p + nc], w, &kg.db);
+                axpy(&mut dx[s], w, &kg.dx);
+                axpy(&mut dn[s], w, &kg.dn);
+            }
+        }
+        (q, dx, dn)
+    }
+
+    /// `RowSweep::row` against the scalar kernels of `super::super::kernel_grad` (the
+    /// reference; the whole derivative path is checked against dual numbers in
+    /// `tests/aero_fast.rs`) on a small swept, cambered lattice (3 strips × 2 panels, 6
+    /// panels: the lane groups are partly padding), at field points in general position, on
+    /// the downstream extension of a trailing leg, on the line of a bound segment and at a
+    /// leg point itself (the masked lanes: zero gradient, as the scalar kernels). Both
+    /// variants (`Y` true and false). Tolerance 1e-13 relative to the largest entry (the
+    /// lane sums run in another order).
+    #[test]
+    fn lanes_match_the_scalar_kernels() {
+        let nc = 2;
+        let legs: Vec<[f64; 3]> = (0..4)
+            .flat_map(|j| {
+                (0..nc).map(move |k| {
+                    let (j, k) = (j as f64, k as f64);
+                    [0.3 * k + 0.05 * j, 0.5 + j, 0.01 * k - 0.002 * j]
+                })
+            })
+            .collect();
+        let g0: Vec<f64> = (0..6).map(|p| 1.0 + 0.3 * p as f64).collect();
+        let g1: Vec<f64> = (0..6).map(|p| 0.5 - 0.1 * p as f64).collect();
+        let gamma = [&g0[..], &g1[..]];
+        let points = [
+            [0.7, 1.2, 0.1],
+            [legs[3][0] + 2.0, legs[3][1], legs[3][2]],
+            lerp(legs[0], legs[nc], 1.5),
+            legs[5],
+        ];
+        let n = [0.1, -0.05, 0.99];
+        let nl = legs.len();
+        let mut sweep = RowSweep::new(&legs, gamma, nc);
+        for x in points {
+            let (q, dx, dn) = scalar_row(&legs, gamma, nc, x, n);
+            let scale = q
+                .iter()
+                .flatten()
+                .flatten()
+                .chain(dx.iter().flatten())
+                .chain(dn.iter().flatten())
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(scale.is_finite() && scale > 0.0);
+            for y in [true, false] {
+                let (mut h0, mut h1) = (vec![0.0; 3 * nl], vec![0.0; 3 * nl]);
+                let g = if y {
+                    sweep.row::<true>(x, n, [&mut h0, &mut h1])
+                } else {
+                    sweep.row::<false>(x, n, [&mut h0, &mut h1])
+                };
+                let coords: &[usize] = if y { &[0, 1, 2] } else { &[0, 2] };
+                for (s, h) in [&h0, &h1].into_iter().enumerate() {
+                    for (j, &c) in coords.iter().enumerate() {
+                        for l in 0..nl {
+                            let e = (h[j * nl + l] - q[s][l][c]).abs();
+                            assert!(e <= 1e-13 * scale, "x {x:?} leg {l} coord {c}: {e:e}");
+                        }
+                    }
+                    for c in 0..3 {
+                        let want = if c == 1 && !y { 0.0 } else { dx[s][c] };
+                        assert!((g.dx[s][c] - want).abs() <= 1e-13 * scale, "dx {x:?}");
+                        assert!((g.dn[s][c] - dn[s][c]).abs() <= 1e-13 * scale, "dn {x:?}");
+                    }
+                }
+            }
+        }
+    }
+}

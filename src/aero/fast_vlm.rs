@@ -7,51 +7,69 @@
 //! kernels): with `A(g) Γ = b(g)`, `g` the lattice geometry (leg points, collocation points,
 //! normals) and `ġ_k` its derivative in shape direction `k`,
 //!
+//! 0. the geometry comes straight from the split mesh corners as real parts and
+//!    derivative matrices ([`super::split_lattice`]: no dual arithmetic);
 //! 1. `A₀ = A(g₀)` is assembled (the values only, [`influence_matrix`], as the `f64`
 //!    analysis does) and factored once in `f64` (faer LU, [`DualLu`]);
 //! 2. `Γ_x = A₀⁻¹(−n_x)` and `Γ_z = A₀⁻¹(−n_z)`: since `V∞ = (cos α, 0, sin α)`, every
 //!    angle of attack is `Γ(α) = cos α Γ_x + sin α Γ_z`, and likewise its derivatives;
 //! 3. one more `f64` sweep over the matrix evaluates each kernel's gradient with respect to
-//!    its own inputs ([`super::kernel_grad`], the distances from a collocation point to
-//!    every leg point shared by the kernels of its row, [`super::kernel_grad::End`]) and
-//!    accumulates at once, per row `i` and seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the
-//!    collocation point and normal of row `i` as 3-vectors, the leg points as a dense row
-//!    of `H_s`; nothing per entry is stored;
+//!    its own inputs ([`super::lanes`]: the kernels of [`super::kernel_grad`] on several
+//!    leg points at once, SIMD with run-time dispatch; the distances from a collocation
+//!    point to every leg point shared by the kernels of its row) and accumulates, per row
+//!    `i` and seed `s ∈ {x, z}`, `∂(A Γ_s)_i/∂g` — the collocation point and normal of row
+//!    `i` as 3-vectors, the leg points as a dense row of `H_s` (without the y coordinates
+//!    when no leg or collocation point moves in y, as with a fixed span); nothing per entry
+//!    is stored;
 //! 4. `(Ȧ_k Γ_s)_i = ∂(AΓ_s)_i/∂g · ġ_k`: per block of 32 rows one matrix product
 //!    `H_s Ġ_legs` plus `O(N n)` dot products, then all `2n` right-hand sides
-//!    `ḃ_s,k − Ȧ_k Γ_s` in one multi-column solve with the same factorisation.
+//!    `ḃ_s,k − Ȧ_k Γ_s` in one multi-column solve with the same factorisation;
+//! 5. the outputs as in [`super::vlm`], the Trefftz drag in `f64` with its gradient by hand
+//!    ([`super::trefftz_grad`]).
 //!
 //! Compared with [`super::vlm::Vlm`] over `DualSVec64<n>` the result is the same to rounding
 //! (tested in `tests/aero_fast.rs`), and the derivative work per matrix entry is one local
 //! gradient whatever `n` is.
 //!
 //! Measured (`benches/vlm.rs`, criterion, `--warm-up-time 1 --measurement-time 2`, 2 cores
-//! shared with other agents, load ≈ 3.3), one analysis of the Explorer baseline with the
-//! 10 shape derivatives against the `f64` analysis ([`super::vlm::Vlm`]):
-//! 20×2: 0.086 ms f64, 0.346–0.363 ms here (4.0–4.2×), 1.43 ms through
-//! `Vlm<DualSVec64<10>>` (17×); 80×4: 5.3–5.5 ms f64, 18.9–20.0 ms here (3.5–3.8×),
-//! 94 ms through the dual path (17×). Before (the same machine state, timed with
-//! `Instant`): the gradients were evaluated in the first sweep and stored (12 + 9 numbers
-//! per entry, 17 MB at 80×4), FastVlm::new 0.38 ms at 20×2 and 28.5 ms at 80×4, i.e.
-//! 4.9× and 5.4× with mesh and analysis. Where the time goes now (`Instant`, 20×2 / 80×4):
-//! value sweep 0.055 / 3.7 ms, LU 0.014 / 1.9 ms, gradient sweep with accumulation
-//! 0.20 / 11.9 ms, final solve 0.01 / 0.3 ms, dual lattice 0.03 / 0.26 ms, dual mesh and
-//! outputs 0.06 / 0.5 ms. The target (≤ 3×) is not met: the gradient of a kernel
-//! pair costs about 4 value evaluations (reverse mode of the Biot–Savart formula, scalar
-//! `f64`: the default x86-64 target has 2-wide SIMD only, and packing a segment and its
-//! mirror image into one register measured no faster), and at 20×2 the `O(N)` dual-number
-//! geometry and outputs alone (≈ 0.1 ms) exceed the `f64` analysis.
+//! shared with other agents, `/proc/loadavg` 4.1 → 3.6 during the run), one analysis of the
+//! Explorer baseline with the 10 shape derivatives against the `f64` analysis
+//! ([`super::vlm::Vlm`], unchanged): 20×2: f64 0.0886 ms (0.0876–0.0897), here 0.257 ms
+//! (0.250–0.266): 2.9× (2.8–3.0×); `Vlm<DualSVec64<10>>` 1.45 ms (16×). 80×4: f64 5.51 ms
+//! (5.46–5.56), here 11.2 ms (11.13–11.28): 2.0×; dual path 92.6 ms (17×). The issue's
+//! target (≤ 3×) is met on both, at 20×2 with no margin. Before this change, same command,
+//! load 3.8 → 3.5: 20×2 0.0987 / 0.351 ms (3.6×), 80×4 5.93 / 18.8 ms (3.2×); an earlier
+//! run gave 4.0–4.2× and 3.5–3.8×.
+//!
+//! What changed, each measured with `Instant` (best of 5, 20×2 / 80×4): the gradient sweep
+//! on 2 lanes in structure-of-arrays passes 0.25 / 11.4 → 0.12 / 6.6 ms (2-lane code whose
+//! buffers were reached through `self` was not packed by the compiler and ran no faster
+//! than scalar); one pass with independent accumulators for the row's own sums → 0.11 /
+//! 6.1 ms; 4 lanes with AVX2 dispatch → 0.08 / 4.7 ms (4 lanes on SSE2 alone: 0.10 / 5.5);
+//! dropping the y coordinates of the leg points from the sweep and the matrix product:
+//! a few per cent (the matrix product is 0.8 → 0.55 ms at 80×4). The Trefftz drag in
+//! `f64` with its hand gradient: the outputs 0.036 / 0.46 → 0.012 / 0.09 ms. The lattice
+//! from the split corners: dual lattice + split 0.040 / 0.31 → 0.020 / 0.18 ms. Building
+//! `n_p` dual numbers for the outputs instead of `6 n_p`: ≈ 0.01 ms at 20×2.
+//!
+//! Where the time goes now (`Instant`, 20×2 / 80×4): the `f64` value sweep 0.055 / 3.45 ms
+//! and LU 0.014 / 1.7–2.1 ms (both shared with the `f64` analysis), gradient sweep 0.08 /
+//! 4.7 ms, the rest of the real solve (the matrix products, the two solves, buffers)
+//! ≈ 0.035 / 1.3 ms, split lattice 0.020 / 0.18 ms, the dual mesh (built by the caller)
+//! 0.017 / 0.07 ms, outputs 0.011 / 0.08 ms. The `f64` value sweep is scalar: written on
+//! lanes the same way it would be faster, and the ratio worse.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 
 use super::error::{check_angle, AeroError};
-use super::kernel_grad::{bound_pair_ends_grad, end, leg_pair_ends_grad};
-use super::lattice::Lattice;
+use super::lanes::RowSweep;
 use super::linsolve::{DualLu, LinearSolveDual};
 use super::mesh::Mesh;
-use super::vlm::{influence_matrix, solution, VlmSolution};
-use super::vortex::{mirror, V3};
+use super::split_lattice::split_lattice;
+use super::trefftz_grad::trefftz_strips_fast;
+use super::vlm::{influence_matrix, solution_with_cdi, trefftz_inputs, VlmSolution};
+use super::vortex::V3;
 
 /// Real parts and derivative parts of a list of points: `re[m]`, and `d` with row `3m + c`
 /// holding the `n` derivatives of coordinate `c` of point `m`.
@@ -128,86 +146,43 @@ pub(crate) fn real_solve(
             dgamma: [Mat::zeros(np, 0), Mat::zeros(np, 0)],
         });
     }
-    // Leg point l enters every row as +q_l for panel l − nc and −q_l for panel l.
-    let sigma: [Vec<f64>; 2] = std::array::from_fn(|s| {
-        (0..nl)
-            .map(|l| {
-                let up = if l >= nc { gamma[s][l - nc] } else { 0.0 };
-                let dn = if l < np { gamma[s][l] } else { 0.0 };
-                up - dn
-            })
-            .collect()
-    });
     // rhs[:, s n + k] = ḃ_s,k − Ȧ_k Γ_s, with b_s = −n_s (s = x, z). Row i of hb[s]
-    // (row-major, 3 nl columns) is ∂(A Γ_s)_i/∂(leg coordinates); ax, an the same for the
-    // row's own collocation point and normal.
-    let w = 3 * nl;
+    // (row-major, coordinate-major within the row: coordinate coords[j] of leg point l at
+    // j nl + l) is ∂(A Γ_s)_i/∂(leg coordinates); the row's own collocation point and normal
+    // come back as 3-vectors. A coordinate whose derivatives are zero for every leg point
+    // and collocation point (y, when the span is fixed) is left out of the sweep.
+    let y_varies = (0..nl).any(|l| legs.d.row(3 * l + 1).iter().any(|v| *v != 0.0))
+        || (0..np).any(|i| colloc.d.row(3 * i + 1).iter().any(|v| *v != 0.0));
+    let coords: &[usize] = if y_varies { &[0, 1, 2] } else { &[0, 2] };
+    let w = coords.len() * nl;
+    let dlegs = Mat::<f64>::from_fn(w, n, |r, k| legs.d[(3 * (r % nl) + coords[r / nl], k)]);
     let mut rhs = Mat::<f64>::zeros(np, 2 * n);
-    let mut hb = [
-        vec![[0.0; 3]; ROW_BLOCK * nl],
-        vec![[0.0; 3]; ROW_BLOCK * nl],
-    ];
-    let mut ends = Vec::with_capacity(nl);
-    let mut mends = Vec::with_capacity(nl);
-    #[inline(always)]
-    fn axpy(y: &mut [f64; 3], a: f64, x: &[f64; 3]) {
-        y[0] += a * x[0];
-        y[1] += a * x[1];
-        y[2] += a * x[2];
-    }
+    let mut hb = [vec![0.0; ROW_BLOCK * w], vec![0.0; ROW_BLOCK * w]];
+    let mut sweep = RowSweep::new(&legs.re, [&gamma[0], &gamma[1]], nc);
     for i0 in (0..np).step_by(ROW_BLOCK) {
         let rows = ROW_BLOCK.min(np - i0);
         let [h0, h1] = &mut hb;
-        h0.fill([0.0; 3]);
-        h1.fill([0.0; 3]);
         for (r, (r0, r1)) in h0
-            .chunks_exact_mut(nl)
-            .zip(h1.chunks_exact_mut(nl))
+            .chunks_exact_mut(w)
+            .zip(h1.chunks_exact_mut(w))
             .take(rows)
             .enumerate()
         {
             let i = i0 + r;
             let (x, nrm) = (colloc.re[i], normal.re[i]);
-            ends.clear();
-            mends.clear();
-            ends.extend(legs.re.iter().map(|l| end(x, *l)));
-            mends.extend(legs.re.iter().map(|l| end(x, mirror(*l))));
-            let mut ax = [[0.0; 3]; 2];
-            let mut an = [[0.0; 3]; 2];
-            for (l, ((e, em), (q0, q1))) in ends
-                .iter()
-                .zip(&mends)
-                .zip(r0.iter_mut().zip(r1.iter_mut()))
-                .enumerate()
-            {
-                let kg = leg_pair_ends_grad(e, em, nrm);
-                let (s0, s1) = (sigma[0][l], sigma[1][l]);
-                axpy(q0, s0, &kg.da);
-                axpy(q1, s1, &kg.da);
-                axpy(&mut ax[0], s0, &kg.dx);
-                axpy(&mut ax[1], s1, &kg.dx);
-                axpy(&mut an[0], s0, &kg.dn);
-                axpy(&mut an[1], s1, &kg.dn);
-            }
-            for p in 0..np {
-                let kg =
-                    bound_pair_ends_grad(&ends[p], &ends[p + nc], &mends[p], &mends[p + nc], nrm);
-                let (w0, w1) = (gamma[0][p], gamma[1][p]);
-                axpy(&mut r0[p], w0, &kg.da);
-                axpy(&mut r1[p], w1, &kg.da);
-                axpy(&mut r0[p + nc], w0, &kg.db);
-                axpy(&mut r1[p + nc], w1, &kg.db);
-                axpy(&mut ax[0], w0, &kg.dx);
-                axpy(&mut ax[1], w1, &kg.dx);
-                axpy(&mut an[0], w0, &kg.dn);
-                axpy(&mut an[1], w1, &kg.dn);
-            }
-            for s in 0..2 {
-                for k in 0..n {
-                    let mut v = -normal.d[(3 * i + 2 * s, k)];
+            let g = if y_varies {
+                sweep.row::<true>(x, nrm, [r0, r1])
+            } else {
+                sweep.row::<false>(x, nrm, [r0, r1])
+            };
+            for k in 0..n {
+                let cd = &colloc.d.col_as_slice(k)[3 * i..3 * i + 3];
+                let nd = &normal.d.col_as_slice(k)[3 * i..3 * i + 3];
+                for s in 0..2 {
+                    let mut v = -nd[2 * s];
                     for c in 0..3 {
-                        v -= ax[s][c] * colloc.d[(3 * i + c, k)];
-                        v -= an[s][c] * normal.d[(3 * i + c, k)];
+                        v -= g.dx[s][c] * cd[c];
+                        v -= g.dn[s][c] * nd[c];
                     }
                     rhs[(i, s * n + k)] = v;
                 }
@@ -217,8 +192,8 @@ pub(crate) fn real_solve(
             matmul(
                 rhs.as_mut().submatrix_mut(i0, s * n, rows, n),
                 Accum::Add,
-                MatRef::from_row_major_slice(h[..rows * nl].as_flattened(), rows, w),
-                legs.d.as_ref(),
+                MatRef::from_row_major_slice(&h[..rows * w], rows, w),
+                dlegs.as_ref(),
                 -1.0,
                 Par::Seq,
             );
@@ -238,8 +213,8 @@ pub(crate) fn real_solve(
 /// derivative sweep (module documentation).
 pub struct FastVlm<D> {
     mesh: Mesh<D>,
-    a: Vec<V3<D>>,
-    b: Vec<V3<D>>,
+    /// Spanwise extents of the bound segments, per panel.
+    dy: Vec<D>,
     area: D,
     /// `Γ_x`, `Γ_z` with their derivatives.
     gamma: [Vec<D>; 2],
@@ -249,35 +224,37 @@ impl<D: LinearSolveDual + Copy> FastVlm<D> {
     /// Builds the lattice, factors its matrix and solves for the circulations of the two
     /// unit freestreams with their derivatives. Errors as [`super::vlm::Vlm::new`].
     pub fn new(mesh: Mesh<D>) -> Result<Self, AeroError> {
-        let lat = Lattice::new(&mesh)?;
-        let n = n_directions(&lat.legs)
-            .max(n_directions(&lat.colloc))
-            .max(n_directions(&lat.normal));
-        let (legs, colloc, normal) = (
-            split(&lat.legs, n),
-            split(&lat.colloc, n),
-            split(&lat.normal, n),
-        );
-        let rs = real_solve(&legs, &colloc, &normal, lat.n_chord)?;
-        let np = lat.n_panels();
+        let nc = mesh.n_chord();
+        let (legs, colloc, normal) = split_lattice(&mesh)?;
+        let n = legs.d.ncols();
+        let rs = real_solve(&legs, &colloc, &normal, nc)?;
+        let np = colloc.re.len();
         let mut buf = vec![0.0; n];
+        let mut number = |re: f64, d: &Mat<f64>, row: usize| {
+            for (k, v) in buf.iter_mut().enumerate() {
+                *v = d[(row, k)];
+            }
+            D::from_parts(re, &buf)
+        };
         let gamma = std::array::from_fn(|s| {
             (0..np)
-                .map(|i| {
-                    for (k, v) in buf.iter_mut().enumerate() {
-                        *v = rs.dgamma[s][(i, k)];
-                    }
-                    D::from_parts(rs.gamma[s][i], &buf)
-                })
+                .map(|i| number(rs.gamma[s][i], &rs.dgamma[s], i))
                 .collect()
         });
-        let a = (0..np).map(|p| lat.a(p)).collect();
-        let b = (0..np).map(|p| lat.b(p)).collect();
+        // Spanwise extent of each bound segment, legs[p + nc]_y − legs[p]_y.
+        let dy = (0..np)
+            .map(|p| {
+                let (i, o) = (3 * p + 1, 3 * (p + nc) + 1);
+                for (k, v) in buf.iter_mut().enumerate() {
+                    *v = legs.d[(o, k)] - legs.d[(i, k)];
+                }
+                D::from_parts(legs.re[p + nc][1] - legs.re[p][1], &buf)
+            })
+            .collect();
         let area = mesh.area();
         Ok(Self {
             mesh,
-            a,
-            b,
+            dy,
             area,
             gamma,
         })
@@ -294,17 +271,20 @@ impl<D: LinearSolveDual + Copy> FastVlm<D> {
     }
 
     /// Analysis at angle of attack `alpha` (rad): `Γ = cos α Γ_x + sin α Γ_z`, then the
-    /// outputs of [`super::vlm::Vlm::analyse`]. Costs `O(N + n_span²)`.
+    /// outputs of [`super::vlm::Vlm::analyse`], the induced drag in `f64` with its exact
+    /// gradient ([`super::trefftz_grad`]). Costs `O(N + n_span²)`.
     pub fn analyse(&self, alpha: D) -> Result<VlmSolution<D>, AeroError> {
         check_angle(alpha.re())?;
         let (sa, ca) = alpha.sin_cos();
-        let gamma = self.gamma[0]
+        let gamma: Vec<D> = self.gamma[0]
             .iter()
             .zip(&self.gamma[1])
             .map(|(gx, gz)| *gx * ca + *gz * sa)
             .collect();
-        Ok(solution(
-            &self.mesh, &self.a, &self.b, self.area, alpha, gamma,
+        let (g, y) = trefftz_inputs(&self.mesh, &gamma);
+        let cdi = trefftz_strips_fast(&g, &y, self.area);
+        Ok(solution_with_cdi(
+            &self.mesh, &self.dy, self.area, alpha, gamma, cdi,
         ))
     }
 }

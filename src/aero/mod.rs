@@ -15,14 +15,17 @@ pub mod fast_vlm;
 pub mod gradient;
 pub mod hessian;
 pub mod kernel_grad;
+mod lanes;
 pub mod lattice;
 pub mod linsolve;
 pub mod mesh;
 pub mod planform;
 pub mod polar;
+mod split_lattice;
 pub mod svg;
 pub mod sweep;
 pub mod tangent;
+mod trefftz_grad;
 pub mod vlm;
 pub mod vortex;
 

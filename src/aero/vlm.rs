@@ -18,8 +18,8 @@
 //! With `D = DualSVec64<10>` every Biot–Savart operation carries ten directions: measured on
 //! the Explorer baseline (`benches/vlm.rs`, one run, 2 shared cores) an analysis with the
 //! ten shape derivatives costs about 17× the `f64` analysis. For derivatives use
-//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`: 4.0–4.2× at
-//! 20×2, 3.5–3.8× at 80×4).
+//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`: 2.9× the `f64`
+//! analysis at 20×2, 2.0× at 80×4).
 
 use num_dual::DualNum;
 
@@ -202,11 +202,26 @@ pub(crate) fn solution<D: DualNum<Primitive = f64> + Copy>(
     alpha: D,
     gamma: Vec<D>,
 ) -> VlmSolution<D> {
-    let cl = lift_coefficient(a, b, area, &gamma);
     let cdi = trefftz_cdi(mesh, area, &gamma);
+    let dy: Vec<D> = a.iter().zip(b).map(|(a, b)| b[1] - a[1]).collect();
+    solution_with_cdi(mesh, &dy, area, alpha, gamma, cdi)
+}
+
+/// [`solution`] from the spanwise extents `dy_p = (b_p − a_p)_y` of the bound segments
+/// (all the lift and the strip loads need of them), with the induced drag `cdi` computed
+/// by the caller.
+pub(crate) fn solution_with_cdi<D: DualNum<Primitive = f64> + Copy>(
+    mesh: &Mesh<D>,
+    dy: &[D],
+    area: D,
+    alpha: D,
+    gamma: Vec<D>,
+    cdi: D,
+) -> VlmSolution<D> {
+    let cl = lift_coefficient(dy, area, &gamma);
     let ar = mesh.aspect_ratio();
     let span_efficiency = cl * cl / (ar * cdi * std::f64::consts::PI);
-    let strips = strips(mesh, a, b, &gamma);
+    let strips = strips(mesh, dy, &gamma);
     VlmSolution {
         alpha,
         circulation: gamma,
@@ -219,19 +234,17 @@ pub(crate) fn solution<D: DualNum<Primitive = f64> + Copy>(
 
 /// `CL = 4 Σ_p Γ_p (b_p − a_p)_y / S` (both halves, ρ = V = 1).
 pub(crate) fn lift_coefficient<D: DualNum<Primitive = f64> + Copy>(
-    a: &[V3<D>],
-    b: &[V3<D>],
+    dy: &[D],
     area: D,
     gamma: &[D],
 ) -> D {
-    let lift_half = (0..gamma.len()).fold(D::zero(), |acc, p| acc + gamma[p] * (b[p][1] - a[p][1]));
+    let lift_half = (0..gamma.len()).fold(D::zero(), |acc, p| acc + gamma[p] * dy[p]);
     lift_half * 4.0 / area
 }
 
 fn strips<D: DualNum<Primitive = f64> + Copy>(
     mesh: &Mesh<D>,
-    a: &[V3<D>],
-    b: &[V3<D>],
+    dy: &[D],
     gamma: &[D],
 ) -> Vec<StripLoad<D>> {
     let nc = mesh.n_chord();
@@ -241,13 +254,9 @@ fn strips<D: DualNum<Primitive = f64> + Copy>(
             let width = y1 - y0;
             let (mut g, mut l) = (D::zero(), D::zero());
             let range = j * nc..(j + 1) * nc;
-            for ((gp, a), b) in gamma[range.clone()]
-                .iter()
-                .zip(&a[range.clone()])
-                .zip(&b[range])
-            {
+            for (gp, d) in gamma[range.clone()].iter().zip(&dy[range]) {
                 g += *gp;
-                l += *gp * (b[1] - a[1]);
+                l += *gp * *d;
             }
             let cl_c = l * 2.0 / width;
             let chord = (mesh.chord(j) + mesh.chord(j + 1)) * 0.5;
@@ -270,6 +279,15 @@ fn strips<D: DualNum<Primitive = f64> + Copy>(
 /// `−σ_j` at `−y_j`. With the normal-wash `w_i` at each strip's midpoint,
 /// `D = −(ρ/2) Σ G_i w_i Δy_i` over both halves (Katz & Plotkin §8.3 and §12.3).
 fn trefftz_cdi<D: DualNum<Primitive = f64> + Copy>(mesh: &Mesh<D>, area: D, gamma: &[D]) -> D {
+    let (g, y) = trefftz_inputs(mesh, gamma);
+    trefftz_strips(&g, &y, area)
+}
+
+/// The strip circulations `G_j = Σ_k Γ_(j,k)` and the stations `y_j` of [`trefftz_cdi`].
+pub(crate) fn trefftz_inputs<D: DualNum<Primitive = f64> + Copy>(
+    mesh: &Mesh<D>,
+    gamma: &[D],
+) -> (Vec<D>, Vec<D>) {
     let nc = mesh.n_chord();
     let ns = mesh.n_span();
     let g: Vec<D> = (0..ns)
@@ -280,7 +298,7 @@ fn trefftz_cdi<D: DualNum<Primitive = f64> + Copy>(mesh: &Mesh<D>, area: D, gamm
         })
         .collect();
     let y: Vec<D> = (0..=ns).map(|j| mesh.y(j)).collect();
-    trefftz_strips(&g, &y, area)
+    (g, y)
 }
 
 /// [`trefftz_cdi`] from the strip circulations `g` (`n` values) and the stations `y`

@@ -621,10 +621,13 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         let mut cur = 0;
         match (s.hessian, &mut bfgs) {
             (HessianMode::Exact, _) => {
-                let t = Instant::now();
                 let fam = &mut fams[0];
                 p.hessian(&x, 1.0, &lam, &mut fam.hvals);
                 fam.qp.set_hessian(&fam.hvals, 0.0);
+                // Regularisation time, less the convexified Hessian's
+                // evaluation (counted with the derivatives).
+                let t = Instant::now();
+                let mut t_hessian = 0.0;
                 let aug_vals = match fam.aug.as_mut() {
                     Some(a) => {
                         predict_active(
@@ -686,26 +689,33 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                         }
                         cur = fams.len() - 1;
                     }
-                    // One δ, ρ history whichever family searches.
-                    let memory = fams[0].reg.as_ref().map(|r| r.memory());
-                    let fam = &mut fams[cur];
-                    if let (Some(reg), Some(mem)) = (fam.reg.as_mut(), memory) {
-                        reg.set_memory(mem);
-                    }
-                    if p.hessian_convexified(&x, 1.0, &lam, &mut fam.hvals) {
-                        fam.qp.set_hessian(&fam.hvals, 0.0);
-                        let av = match fam.aug.as_mut() {
-                            Some(a) if aug_vals_some => {
-                                a.assemble(&jac, &active_rows, &active_bounds);
-                                Some(&a.values[..])
-                            }
-                            _ => None,
-                        };
-                        if let Some(reg) = fam.reg.as_mut() {
-                            found = reg.find(fam.qp.p_upper().2, av, rho_params);
+                    // The convexified values need their own pattern's family
+                    // (if it could not be built, no projection).
+                    if convexified_pattern.is_none() || cur == 1 {
+                        // One δ, ρ history whichever family searches.
+                        let memory = fams[0].reg.as_ref().map(|r| r.memory());
+                        let fam = &mut fams[cur];
+                        if let (Some(reg), Some(mem)) = (fam.reg.as_mut(), memory) {
+                            reg.set_memory(mem);
                         }
-                    } else {
-                        cur = 0;
+                        let th = Instant::now();
+                        let convexified = p.hessian_convexified(&x, 1.0, &lam, &mut fam.hvals);
+                        t_hessian += th.elapsed().as_secs_f64();
+                        if convexified {
+                            fam.qp.set_hessian(&fam.hvals, 0.0);
+                            let av = match fam.aug.as_mut() {
+                                Some(a) if aug_vals_some => {
+                                    a.assemble(&jac, &active_rows, &active_bounds);
+                                    Some(&a.values[..])
+                                }
+                                _ => None,
+                            };
+                            if let Some(reg) = fam.reg.as_mut() {
+                                found = reg.find(fam.qp.p_upper().2, av, rho_params);
+                            }
+                        } else {
+                            cur = 0;
+                        }
                     }
                 }
                 if cur > 0 {
@@ -714,7 +724,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                         reg.set_memory(mem);
                     }
                 }
-                p.stats.time_regularisation += t.elapsed().as_secs_f64();
+                p.stats.time_regularisation += t.elapsed().as_secs_f64() - t_hessian;
                 match found {
                     Some((r_aug, dl)) => {
                         rho_aug = r_aug;

@@ -10,21 +10,9 @@
 //! block is paid for only where it is used (the coupled Explorer study's
 //! exact Hessian has 9 195 non-zeros, its dense-block pattern 47 076).
 
-use super::qp::{Qp, QpPattern};
+use super::qp::{Qp, QpData};
 use super::regularise::{Augmentation, DeltaParams, Regulariser};
 use super::settings::{HessianMode, SqpSettings};
-
-/// The problem data a family is built from (scaled problem).
-pub(crate) struct FamilyData<'a> {
-    pub n: usize,
-    pub m: usize,
-    pub jac_rows: &'a [usize],
-    pub jac_cols: &'a [usize],
-    pub xl: &'a [f64],
-    pub xu: &'a [f64],
-    pub gl: &'a [f64],
-    pub gu: &'a [f64],
-}
 
 /// The QPs, augmentation and regulariser of one Hessian pattern.
 pub(crate) struct QpFamily {
@@ -47,7 +35,7 @@ impl QpFamily {
     /// Builds the family; `None` if the regulariser's symbolic analysis
     /// fails.
     pub fn new(
-        d: &FamilyData,
+        d: &QpData,
         hess_rows: Vec<usize>,
         hess_cols: Vec<usize>,
         s: &SqpSettings,
@@ -102,29 +90,5 @@ impl QpFamily {
             aug,
             reg,
         })
-    }
-}
-
-impl FamilyData<'_> {
-    /// The QP pattern of a Hessian pattern plus the augmentation's entries.
-    pub fn pattern<'a>(
-        &'a self,
-        hess_rows: &'a [usize],
-        hess_cols: &'a [usize],
-        extra: &'a [(usize, usize)],
-    ) -> QpPattern<'a> {
-        QpPattern {
-            n: self.n,
-            m: self.m,
-            hess_rows,
-            hess_cols,
-            extra_p: extra,
-            jac_rows: self.jac_rows,
-            jac_cols: self.jac_cols,
-            xl: self.xl,
-            xu: self.xu,
-            gl: self.gl,
-            gu: self.gu,
-        }
     }
 }

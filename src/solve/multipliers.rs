@@ -22,7 +22,7 @@
 //! The system is the KKT system of the equality-constrained QP
 //! `min ½‖w‖² + ∇fᵀw s.t. J_E w = 0`, solved with the same QP machinery.
 
-use super::qp::{Qp, QpPattern, QpStatus};
+use super::qp::{Qp, QpData, QpStatus};
 
 /// `λ₀` (scaled problem), or `None` if the QP fails or `‖λ₀‖∞ > cap`.
 #[allow(clippy::too_many_arguments)]
@@ -52,12 +52,9 @@ pub(crate) fn least_squares_multipliers(
     if !lo.iter().any(|v| v.is_finite()) {
         return None;
     }
-    let pat = QpPattern {
+    let data = QpData {
         n,
         m,
-        hess_rows: &[],
-        hess_cols: &[],
-        extra_p: &[],
         jac_rows,
         jac_cols,
         xl: &ninf,
@@ -65,7 +62,7 @@ pub(crate) fn least_squares_multipliers(
         gl: &lo,
         gu: &hi,
     };
-    let mut qp = Qp::new(&pat, false, 50, 1e-8, false, true);
+    let mut qp = Qp::new(&data.pattern(&[], &[], &[]), false, 50, 1e-8, false, true);
     qp.set_hessian(&[], 1.0);
     qp.set_gradient(g, 0.0);
     qp.set_jacobian(jac);

@@ -23,21 +23,44 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
-/// Fixed data of the QP family: sizes, patterns (scaled problem) and bounds.
-pub(crate) struct QpPattern<'a> {
+/// The problem side of a QP family (scaled problem): sizes, the Jacobian
+/// pattern and the bounds, shared by every Hessian pattern.
+pub(crate) struct QpData<'a> {
     pub n: usize,
     pub m: usize,
-    /// Hessian pattern (either triangle; mapped to the upper one).
-    pub hess_rows: &'a [usize],
-    pub hess_cols: &'a [usize],
-    /// Further upper-triangle entries `(row <= col)` of `P`.
-    pub extra_p: &'a [(usize, usize)],
     pub jac_rows: &'a [usize],
     pub jac_cols: &'a [usize],
     pub xl: &'a [f64],
     pub xu: &'a [f64],
     pub gl: &'a [f64],
     pub gu: &'a [f64],
+}
+
+/// Fixed data of the QP family: the problem side and the patterns of `P`.
+pub(crate) struct QpPattern<'a> {
+    pub data: &'a QpData<'a>,
+    /// Hessian pattern (either triangle; mapped to the upper one).
+    pub hess_rows: &'a [usize],
+    pub hess_cols: &'a [usize],
+    /// Further upper-triangle entries `(row <= col)` of `P`.
+    pub extra_p: &'a [(usize, usize)],
+}
+
+impl<'a> QpData<'a> {
+    /// The QP pattern of a Hessian pattern plus further `P` entries.
+    pub fn pattern(
+        &'a self,
+        hess_rows: &'a [usize],
+        hess_cols: &'a [usize],
+        extra_p: &'a [(usize, usize)],
+    ) -> QpPattern<'a> {
+        QpPattern {
+            data: self,
+            hess_rows,
+            hess_cols,
+            extra_p,
+        }
+    }
 }
 
 /// What a row of `A d + s = b` stands for.
@@ -112,36 +135,36 @@ impl Qp {
         refine: bool,
         equilibrate: bool,
     ) -> Qp {
-        let (n, m) = (pat.n, pat.m);
+        let (n, m) = (pat.data.n, pat.data.m);
         // Rows: zero cone first, then nonnegative cone.
         let mut rows = Vec::new();
         for j in 0..m {
-            if fixed(pat.gl[j], pat.gu[j]) {
+            if fixed(pat.data.gl[j], pat.data.gu[j]) {
                 rows.push(Row::ConEq(j));
             }
         }
         for i in 0..n {
-            if fixed(pat.xl[i], pat.xu[i]) {
+            if fixed(pat.data.xl[i], pat.data.xu[i]) {
                 rows.push(Row::VarFix(i));
             }
         }
         let n_zero = rows.len();
         for j in 0..m {
-            if !fixed(pat.gl[j], pat.gu[j]) {
-                if pat.gu[j] < f64::INFINITY {
+            if !fixed(pat.data.gl[j], pat.data.gu[j]) {
+                if pat.data.gu[j] < f64::INFINITY {
                     rows.push(Row::ConUp(j));
                 }
-                if pat.gl[j] > f64::NEG_INFINITY {
+                if pat.data.gl[j] > f64::NEG_INFINITY {
                     rows.push(Row::ConLo(j));
                 }
             }
         }
         for i in 0..n {
-            if !fixed(pat.xl[i], pat.xu[i]) {
-                if pat.xu[i] < f64::INFINITY {
+            if !fixed(pat.data.xl[i], pat.data.xu[i]) {
+                if pat.data.xu[i] < f64::INFINITY {
                     rows.push(Row::VarUp(i));
                 }
-                if pat.xl[i] > f64::NEG_INFINITY {
+                if pat.data.xl[i] > f64::NEG_INFINITY {
                     rows.push(Row::VarLo(i));
                 }
             }
@@ -151,10 +174,10 @@ impl Qp {
         let mut slacks = Vec::new();
         if elastic {
             for j in 0..m {
-                if pat.gl[j] > f64::NEG_INFINITY {
+                if pat.data.gl[j] > f64::NEG_INFINITY {
                     slacks.push((j, 1.0));
                 }
-                if pat.gu[j] < f64::INFINITY {
+                if pat.data.gu[j] < f64::INFINITY {
                     slacks.push((j, -1.0));
                 }
             }
@@ -185,7 +208,7 @@ impl Qp {
                 Row::SlackNonneg => {}
             }
         }
-        for (k, (&j, &i)) in pat.jac_rows.iter().zip(pat.jac_cols).enumerate() {
+        for (k, (&j, &i)) in pat.data.jac_rows.iter().zip(pat.data.jac_cols).enumerate() {
             for &(r, s) in &con_rows[j] {
                 entries.push((i, r, Some(k), s));
             }
@@ -285,10 +308,10 @@ impl Qp {
             cones,
             q,
             b: vec![0.0; n_rows],
-            xl: pat.xl.to_vec(),
-            xu: pat.xu.to_vec(),
-            gl: pat.gl.to_vec(),
-            gu: pat.gu.to_vec(),
+            xl: pat.data.xl.to_vec(),
+            xu: pat.data.xu.to_vec(),
+            gl: pat.data.gl.to_vec(),
+            gu: pat.data.gu.to_vec(),
             settings,
             solver: None,
             d: vec![0.0; n],

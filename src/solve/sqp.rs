@@ -38,14 +38,14 @@
 //! are returned unscaled.
 
 use super::bfgs::Bfgs;
-use super::family::{FamilyData, QpFamily};
+use super::family::QpFamily;
 use super::filter::{Filter, Verdict};
 use super::kkt::{kkt, Kkt, KktInput};
 use super::log::{header, IterationInfo};
 use super::multipliers::least_squares_multipliers;
 use super::nlp::Nlp;
 use super::polish::{polish_multipliers, ActiveSet};
-use super::qp::{Qp, QpStatus};
+use super::qp::{Qp, QpData, QpStatus};
 use super::regularise::RhoParams;
 use super::scaled::Scaled;
 use super::settings::{HessianMode, LineSearch, PrintLevel, SettingsError, SqpSettings};
@@ -388,7 +388,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             (r, cc)
         }
     };
-    let data = FamilyData {
+    let data = QpData {
         n,
         m,
         jac_rows: &jr,

@@ -25,12 +25,17 @@ pub struct IterationInfo {
     pub alpha: f64,
     /// QP interior-point iterations of that step.
     pub qp_iterations: usize,
+    /// That step's QP was solved on the previous QP's working set, without
+    /// Clarabel (`ws` in the `qp` column).
+    pub qp_working_set: bool,
     /// Backtracking trials of that step.
     pub ls_trials: usize,
     /// The step was a second-order correction.
     pub soc: bool,
     /// The step came from the elastic QP.
     pub elastic: bool,
+    /// The step was a feasibility step (no objective; flag `f`).
+    pub feasibility: bool,
 }
 
 /// The column header.
@@ -64,10 +69,16 @@ impl IterationInfo {
         } else {
             format!("{:>6}", "-")
         };
-        let flag = match (self.soc, self.elastic) {
-            (true, _) => "s",
-            (false, true) => "e",
+        let flag = match (self.soc, self.elastic, self.feasibility) {
+            (true, _, _) => "s",
+            (false, true, _) => "e",
+            (false, false, true) => "f",
             _ => " ",
+        };
+        let qp = if self.qp_working_set && self.qp_iterations == 0 {
+            "ws".to_string()
+        } else {
+            self.qp_iterations.to_string()
         };
         format!(
             "{:>4}  {:>14.7e}  {:>8.2e}  {:>8.2e}  {:>8.2e}  {:>8.2e}  {}  {}  {:>8.2e}{}  {:>4}  {:>3}",
@@ -81,7 +92,7 @@ impl IterationInfo {
             ra,
             self.alpha,
             flag,
-            self.qp_iterations,
+            qp,
             self.ls_trials
         )
     }

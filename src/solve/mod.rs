@@ -34,6 +34,7 @@ mod settings;
 mod solution;
 mod sqp;
 mod vecops;
+mod working_set;
 
 pub use dense::{DenseNlp, HessianFn, ScalarFn, VectorFn};
 pub use log::{header as log_header, IterationInfo};

@@ -23,6 +23,11 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
+use super::working_set::{Outcome, Singular, WorkingSetKkt};
+
+/// Working-set updates tried before Clarabel (each one sparse LDLᵀ).
+const WORKING_SET_ROUNDS: usize = 6;
+
 /// The problem side of a QP family (scaled problem): sizes, the Jacobian
 /// pattern and the bounds, shared by every Hessian pattern.
 pub(crate) struct QpData<'a> {
@@ -94,6 +99,8 @@ pub(crate) struct Qp {
     /// (jacobian triplet, nz position in A, sign)
     jac_targets: Vec<(usize, usize, f64)>,
     rows: Vec<Row>,
+    /// Rows `..n_zero` are the zero cone.
+    n_zero: usize,
     cones: Vec<SupportedConeT<f64>>,
     q: Vec<f64>,
     b: Vec<f64>,
@@ -103,6 +110,11 @@ pub(crate) struct Qp {
     gu: Vec<f64>,
     settings: DefaultSettings<f64>,
     solver: Option<DefaultSolver<f64>>,
+    /// Rows active at the last solution: the next solve's working set.
+    working: Option<Vec<bool>>,
+    /// The working-set KKT solver, built on first use (`None` inside if its
+    /// symbolic analysis failed).
+    kkt: Option<Option<WorkingSetKkt>>,
     /// Step `d`.
     pub d: Vec<f64>,
     /// Constraint multipliers.
@@ -115,6 +127,9 @@ pub(crate) struct Qp {
     pub iterations: usize,
     /// `true` when the last solve had to build the Clarabel problem.
     pub rebuilt: bool,
+    /// `true` when the last solve was the working-set one
+    /// ([`Qp::solve_on_working_set`]).
+    pub on_working_set: bool,
     /// Clarabel's status of the last solve, for messages.
     pub last_status: String,
 }
@@ -305,6 +320,7 @@ impl Qp {
             a,
             jac_targets,
             rows,
+            n_zero,
             cones,
             q,
             b: vec![0.0; n_rows],
@@ -314,12 +330,15 @@ impl Qp {
             gu: pat.data.gu.to_vec(),
             settings,
             solver: None,
+            working: None,
+            kkt: None,
             d: vec![0.0; n],
             lambda: vec![0.0; m],
             z_lower: vec![0.0; n],
             z_upper: vec![0.0; n],
             iterations: 0,
             rebuilt: false,
+            on_working_set: false,
             last_status: String::new(),
         }
     }
@@ -420,12 +439,67 @@ impl Qp {
         if sol.x.iter().any(|v| !v.is_finite()) {
             return QpStatus::Failed;
         }
-        self.d.copy_from_slice(&sol.x[..self.n]);
+        let (x, z) = (sol.x.clone(), sol.z.clone());
+        // Active rows: the zero cone, and the rows whose multiplier exceeds
+        // their slack (strict complementarity decides at an
+        // interior-point solution).
+        let working = (0..self.rows.len())
+            .map(|r| r < self.n_zero || sol.z[r] > sol.s[r])
+            .collect();
+        self.working = Some(working);
+        self.unpack(&x, &z);
+        status
+    }
+
+    /// Tries the QP on the last solution's active rows (working_set.rs):
+    /// `true` if that gave the QP's solution (left in the public buffers),
+    /// `false` if Clarabel has to solve it. Plain QPs only (the elastic
+    /// one's slacks have no curvature).
+    pub fn solve_on_working_set(&mut self) -> bool {
+        self.on_working_set = false;
+        if self.nv != self.n {
+            return false;
+        }
+        let Some(working) = self.working.as_mut() else {
+            return false;
+        };
+        let kkt = self
+            .kkt
+            .get_or_insert_with(|| WorkingSetKkt::new(&self.p, &self.a));
+        let Some(kkt) = kkt.as_mut() else {
+            return false;
+        };
+        let mut optimal = false;
+        for _ in 0..WORKING_SET_ROUNDS {
+            match kkt.solve(&self.p, &self.a, &self.q, &self.b, self.n_zero, working) {
+                Ok(Outcome::Optimal) => {
+                    optimal = true;
+                    break;
+                }
+                Ok(Outcome::Flipped(_)) => {}
+                Err(Singular) => break,
+            }
+        }
+        if !optimal {
+            return false;
+        }
+        let (x, z) = (kkt.x.clone(), kkt.z.clone());
+        self.unpack(&x, &z);
+        self.iterations = 0;
+        self.on_working_set = true;
+        self.last_status = "Solved on the working set".to_string();
+        true
+    }
+
+    /// The step and the multipliers from a solution `(x, z)` of the
+    /// Clarabel form.
+    fn unpack(&mut self, x: &[f64], z: &[f64]) {
+        self.d.copy_from_slice(&x[..self.n]);
         self.lambda.iter_mut().for_each(|v| *v = 0.0);
         self.z_lower.iter_mut().for_each(|v| *v = 0.0);
         self.z_upper.iter_mut().for_each(|v| *v = 0.0);
         for (r, row) in self.rows.iter().enumerate() {
-            let z = sol.z[r];
+            let z = z[r];
             match *row {
                 Row::ConEq(j) | Row::ConUp(j) => self.lambda[j] += z,
                 Row::ConLo(j) => self.lambda[j] -= z,
@@ -441,7 +515,6 @@ impl Qp {
                 Row::SlackNonneg => {}
             }
         }
-        status
     }
 }
 

@@ -198,6 +198,15 @@ pub struct SqpSettings {
     /// Clarabel's Ruiz equilibration of the QP data (computed on the first
     /// QP and kept). Off was no faster on B2 and stalled Radau 60×3.
     pub qp_equilibrate: bool,
+    /// Before Clarabel, try each QP on the rows active at the previous
+    /// QP's solution, by one sparse LDLᵀ of its KKT matrix
+    /// (`working_set.rs`); Clarabel solves it when that is not optimal.
+    pub qp_working_set: bool,
+    /// When only the constraint violation is above `tol` (scaled dual and
+    /// complementarity errors below it), take the step of the QP without
+    /// the objective's gradient and keep the multipliers: a projection onto
+    /// the linearised constraints.
+    pub feasibility_steps: bool,
 }
 
 impl Default for SqpSettings {
@@ -252,6 +261,8 @@ impl Default for SqpSettings {
             qp_refine: false,
             polish_multipliers: true,
             qp_equilibrate: true,
+            qp_working_set: true,
+            feasibility_steps: true,
         }
     }
 }

@@ -63,6 +63,8 @@ pub struct SolveStats {
     pub qp_iterations: usize,
     /// Number of QPs solved.
     pub n_qp: usize,
+    /// Of those, solved on the previous QP's working set (no Clarabel).
+    pub n_qp_working_set: usize,
     /// Second-order corrections accepted.
     pub n_soc_accepted: usize,
     /// Iterations spent in elastic mode.

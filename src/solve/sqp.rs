@@ -172,9 +172,17 @@ fn invalid(n: usize, m: usize, message: String) -> Solution {
     }
 }
 
-/// Solves `qp`, rebuilding it once (fresh equilibration) on failure.
-fn solve_qp(qp: &mut Qp, stats: &mut SolveStats) -> QpStatus {
+/// Solves `qp`: first on the previous solution's working set if
+/// `working_set`, then by Clarabel, rebuilding it once (fresh
+/// equilibration) on failure.
+fn solve_qp(qp: &mut Qp, stats: &mut SolveStats, working_set: bool) -> QpStatus {
     let t = Instant::now();
+    if working_set && qp.solve_on_working_set() {
+        stats.n_qp += 1;
+        stats.n_qp_working_set += 1;
+        stats.time_qp += t.elapsed().as_secs_f64();
+        return QpStatus::Solved;
+    }
     let mut status = qp.solve();
     stats.qp_iterations += qp.iterations;
     stats.n_qp += 1;
@@ -473,6 +481,8 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         rho_aug: 0.0,
         alpha: 0.0,
         qp_iterations: 0,
+        qp_working_set: false,
+        feasibility: false,
         ls_trials: 0,
         soc: false,
         elastic: false,
@@ -615,7 +625,23 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         // --- QP data.
         let mut delta = 0.0;
         let mut rho_aug = 0.0;
-        gq.copy_from_slice(&g);
+        // Dual-converged but not primal: a feasibility step, the QP without
+        // the objective's gradient, i.e. the correction of least P-norm
+        // onto the linearised constraints (the second-order correction of
+        // N&W §18.3 taken at the current point), keeping the multipliers.
+        // Along a flat valley of the optimum (wing_drag_min: a singular
+        // reduced Hessian, δ ≈ 1e-8) the plain steps stay long (|∇L|/δ ≈
+        // 0.1 at |∇L| ≈ 1e-9), and their second-order constraint error held
+        // inf_pr at 1e-6 for 80 iterations.
+        let feasibility_step = s.feasibility_steps
+            && r.inf_du / r.s_d <= s.tol
+            && r.compl / r.s_d <= s.tol
+            && r.inf_pr > s.tol;
+        if feasibility_step {
+            gq.iter_mut().for_each(|v| *v = 0.0);
+        } else {
+            gq.copy_from_slice(&g);
+        }
         // The family this iteration's QP uses: the exact pattern's unless
         // the convexified Hessian's wider one is needed.
         let mut cur = 0;
@@ -809,7 +835,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         // --- Plain QP, or elastic QP when inconsistent.
         let mut qp_iters = 0;
         if !elastic {
-            match solve_qp(qp, &mut p.stats) {
+            match solve_qp(qp, &mut p.stats, s.qp_working_set) {
                 // Huge multipliers mean nearly inconsistent linearised
                 // constraints: treat as inconsistent (as SNOPT does).
                 QpStatus::Solved if norm_inf(&qp.lambda) <= s.elastic_lambda_max => {}
@@ -846,7 +872,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             e.set_constant(&c, &x);
             loop {
                 e.set_gradient(&gq, rho);
-                let st = solve_qp(e, &mut p.stats);
+                let st = solve_qp(e, &mut p.stats, s.qp_working_set);
                 qp_iters += e.iterations;
                 if st != QpStatus::Solved {
                     let mut sol = finish(
@@ -908,6 +934,11 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             lam_hat.copy_from_slice(&e.lambda);
             zl_hat.copy_from_slice(&e.z_lower);
             zu_hat.copy_from_slice(&e.z_upper);
+        } else if feasibility_step {
+            d.copy_from_slice(&qp.d);
+            lam_hat.copy_from_slice(&lam);
+            zl_hat.copy_from_slice(&zl);
+            zu_hat.copy_from_slice(&zu);
         } else {
             d.copy_from_slice(&qp.d);
             lam_hat.copy_from_slice(&qp.lambda);
@@ -996,7 +1027,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     _ => &mut *qp,
                 };
                 active_qp.set_constant(&clin, &x);
-                let st = solve_qp(active_qp, &mut p.stats);
+                let st = solve_qp(active_qp, &mut p.stats, s.qp_working_set);
                 qp_iters += active_qp.iterations;
                 if st == QpStatus::Solved {
                     let mut xs = std::mem::take(&mut x_trial);
@@ -1130,6 +1161,8 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         info.rho_aug = rho_aug;
         info.alpha = if soc_used { 1.0 } else { alpha };
         info.qp_iterations = qp_iters;
+        info.qp_working_set = !used_elastic && fams[cur].qp.on_working_set;
+        info.feasibility = feasibility_step;
         info.ls_trials = trials;
         info.soc = soc_used;
         info.elastic = used_elastic;

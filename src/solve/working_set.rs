@@ -1,0 +1,436 @@
+//! The QP solved on a guessed working set, by one sparse LDLᵀ factorisation
+//! of its KKT matrix, before the interior-point solver is called.
+//!
+//! Near a solution the active set of successive SQP subproblems settles
+//! (Robinson 1974), and active-set SQP codes solve each QP in a few
+//! iterations from the previous working set (SNOPT: Gill, Murray & Saunders
+//! 2005), where an interior-point QP solver starts afresh every time
+//! (about 22 Clarabel iterations per QP on the coupled Explorer study). Here
+//! the rows active at the previous QP's solution are the working set `W`,
+//! and the equality-constrained QP in Clarabel's form
+//!
+//! ```text
+//! minimise ½ dᵀPd + qᵀd   subject to   A_W d = b_W
+//! ```
+//!
+//! is solved through its KKT system (Nocedal & Wright, §16.1, eq. 16.4).
+//! The result is the QP's solution when it is also feasible for the rows
+//! outside `W` and its multipliers on `W`'s inequality rows are
+//! nonnegative: the KKT conditions of a convex QP are sufficient (N&W
+//! Theorem 16.4). Otherwise the caller falls back to Clarabel.
+//!
+//! The KKT matrix is assembled on the pattern of *all* rows, so that one
+//! symbolic analysis (AMD ordering, faer) serves every working set: a row
+//! outside `W` gets zero entries and −1 on its diagonal, which decouples it
+//! (its multiplier is 0). A row in `W` gets a static −ε on its diagonal:
+//! with `P` positive definite the matrix is then quasi-definite and factors
+//! stably in any symmetric order (Vanderbei 1995); iterative refinement
+//! against the ε = 0 system removes the perturbation.
+
+use clarabel::algebra::CscMatrix;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+/// Static regularisation of the working rows' diagonal.
+const EPS: f64 = 1e-10;
+/// Pivots below `DYN_EPS` in magnitude (absolute: the SQP's data are
+/// scaled) or of the wrong sign are replaced by `±DYN_DELTA` with the
+/// expected sign (+ for the variables, − for the rows); the refinement
+/// then fails if that changed the solution.
+const DYN_EPS: f64 = 1e-14;
+const DYN_DELTA: f64 = 1e-8;
+/// Refinement steps allowed, and the relative residual to reach (see
+/// [`WorkingSetKkt::solve`]).
+const MAX_REFINE: usize = 10;
+const REFINE_TOL: f64 = 1e-12;
+/// Relative tolerances of the optimality checks: a row outside `W` may be
+/// violated by `FEAS_TOL·(1 + |b_r|)`, a multiplier on `W` may be
+/// `−DUAL_TOL·max(1, ‖q‖∞)` (it is then set to zero, which leaves a
+/// stationarity error of that size: relative to ‖z‖∞ instead, 1e-9 let
+/// 3e-5 through on the coupled Explorer study, where ‖z‖∞ ≈ 3e4, and the
+/// SQP stalled at that dual infeasibility).
+const FEAS_TOL: f64 = 1e-9;
+const DUAL_TOL: f64 = 1e-11;
+
+/// Where a KKT entry's value comes from.
+#[derive(Clone, Copy)]
+enum Src {
+    /// `P`'s value at this position.
+    P(usize),
+    /// `A`'s value at this position, of row `r`.
+    A(usize, usize),
+    /// The diagonal of row `r`.
+    Diag(usize),
+}
+
+/// The outcome of one working-set solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Outcome {
+    /// The solution is the QP's.
+    Optimal,
+    /// This many rows changed sides: violated rows outside the working set
+    /// joined it, rows with a wrong-sign multiplier left it.
+    Flipped(usize),
+}
+
+/// The factorisation failed or the refinement did not converge (a singular
+/// working set, or `P` not positive definite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Singular;
+
+/// The KKT matrix `[P Aᵀ; A −D]` of a QP in Clarabel's form, its symbolic
+/// factorisation and the work vectors of its solves.
+pub(crate) struct WorkingSetKkt {
+    nv: usize,
+    nrows: usize,
+    colptr: Vec<usize>,
+    rowval: Vec<usize>,
+    src: Vec<Src>,
+    vals: Vec<f64>,
+    signs: Vec<i8>,
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    buffer: MemBuffer,
+    rhs: Vec<f64>,
+    sol: Vec<f64>,
+    res: Vec<f64>,
+    /// `|K₀||x|` during the refinement, then `A x`.
+    mag: Vec<f64>,
+    /// Step and multipliers of the last successful solve.
+    pub x: Vec<f64>,
+    pub z: Vec<f64>,
+}
+
+impl WorkingSetKkt {
+    /// Symbolic analysis of the KKT pattern of `P` (upper triangle, `nv`
+    /// columns) and `A` (`nrows` × `nv`). `None` if faer rejects it.
+    pub fn new(p: &CscMatrix<f64>, a: &CscMatrix<f64>) -> Option<WorkingSetKkt> {
+        let (nv, nrows) = (p.n, a.m);
+        let dim = nv + nrows;
+        // A's entries by row, each row's sorted by column.
+        let mut by_row: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nrows];
+        for col in 0..a.n {
+            for pos in a.colptr[col]..a.colptr[col + 1] {
+                by_row[a.rowval[pos]].push((col, pos));
+            }
+        }
+        let mut colptr = Vec::with_capacity(dim + 1);
+        let mut rowval = Vec::new();
+        let mut src = Vec::new();
+        colptr.push(0);
+        for col in 0..nv {
+            for pos in p.colptr[col]..p.colptr[col + 1] {
+                rowval.push(p.rowval[pos]);
+                src.push(Src::P(pos));
+            }
+            colptr.push(rowval.len());
+        }
+        for (r, entries) in by_row.iter().enumerate() {
+            for &(col, pos) in entries {
+                rowval.push(col);
+                src.push(Src::A(pos, r));
+            }
+            rowval.push(nv + r);
+            src.push(Src::Diag(r));
+            colptr.push(rowval.len());
+        }
+        let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &colptr, None, &rowval);
+        let symbolic = factorize_symbolic_cholesky(
+            sym,
+            Side::Upper,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .ok()?;
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        let mut signs = vec![1i8; dim];
+        for s in signs.iter_mut().skip(nv) {
+            *s = -1;
+        }
+        Some(WorkingSetKkt {
+            nv,
+            nrows,
+            l_values: vec![0.0; symbolic.len_val()],
+            vals: vec![0.0; rowval.len()],
+            colptr,
+            rowval,
+            src,
+            signs,
+            symbolic,
+            buffer: MemBuffer::new(req),
+            rhs: vec![0.0; dim],
+            sol: vec![0.0; dim],
+            res: vec![0.0; dim],
+            mag: vec![0.0; dim],
+            x: vec![0.0; nv],
+            z: vec![0.0; nrows],
+        })
+    }
+
+    /// Solves the QP `min ½dᵀPd + qᵀd, A d + s = b, s ∈ {0}^n_zero × R₊`
+    /// on the working set (`working[r]`; rows below `n_zero` must be in
+    /// it). If optimal, the step and the multipliers (zero outside `W`) are
+    /// in [`WorkingSetKkt::x`] and [`WorkingSetKkt::z`]; otherwise the rows
+    /// that violate optimality change sides in `working`, the update of the
+    /// primal-dual active-set method (Hintermüller, Ito & Kunisch 2003).
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        p: &CscMatrix<f64>,
+        a: &CscMatrix<f64>,
+        q: &[f64],
+        b: &[f64],
+        n_zero: usize,
+        working: &mut [bool],
+    ) -> Result<Outcome, Singular> {
+        let nv = self.nv;
+        for (v, s) in self.vals.iter_mut().zip(&self.src) {
+            *v = match *s {
+                Src::P(pos) => p.nzval[pos],
+                Src::A(pos, r) if working[r] => a.nzval[pos],
+                Src::A(..) => 0.0,
+                Src::Diag(r) if working[r] => -EPS,
+                Src::Diag(_) => -1.0,
+            };
+        }
+        for i in 0..nv {
+            self.rhs[i] = -q[i];
+        }
+        for r in 0..self.nrows {
+            self.rhs[nv + r] = if working[r] { b[r] } else { 0.0 };
+        }
+        let dim = nv + self.nrows;
+        let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &self.colptr, None, &self.rowval);
+        let mat = SparseColMatRef::new(sym, &self.vals);
+        let reg = LdltRegularization {
+            dynamic_regularization_signs: Some(&self.signs),
+            dynamic_regularization_delta: DYN_DELTA,
+            dynamic_regularization_epsilon: DYN_EPS,
+        };
+        let ldlt = self
+            .symbolic
+            .factorize_numeric_ldlt::<f64>(
+                &mut self.l_values,
+                mat,
+                Side::Upper,
+                reg,
+                Par::Seq,
+                MemStack::new(&mut self.buffer),
+                Default::default(),
+            )
+            .map_err(|_| Singular)?;
+        // Solve, then refine against K₀.
+        self.sol.copy_from_slice(&self.rhs);
+        ldlt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(&mut self.sol, dim, 1),
+            Par::Seq,
+            MemStack::new(&mut self.buffer),
+        );
+        // Converged when each block's residual (stationarity rows,
+        // constraint rows) is at round-off level against that block's
+        // largest term, max_i (|K₀||x| + |rhs|)_i, as Clarabel's
+        // residuals are relative to their largest terms. (One scale
+        // for both blocks let a large `b` excuse stationarity residuals of
+        // 1e-7 and stalled the SQP's end game at inf_du 3e-9; against
+        // ‖q‖∞ alone the round-off of P's ρ·J_AᵀJ_A entries, ~3e9 on the
+        // coupled Explorer study, never passed; componentwise, rows whose
+        // terms all vanish never passed.)
+        let mut converged = false;
+        let mut mag = std::mem::take(&mut self.mag);
+        for step in 0..MAX_REFINE {
+            let mut res = std::mem::take(&mut self.res);
+            multiply(
+                &self.colptr,
+                &self.rowval,
+                &self.vals,
+                nv,
+                working,
+                &self.sol,
+                &mut res,
+                &mut mag,
+            );
+            let (mut rx, mut sx, mut rc, mut sc) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            for (i, ((r, h), m)) in res.iter_mut().zip(&self.rhs).zip(&mag).enumerate() {
+                *r = h - *r;
+                if i < nv {
+                    rx = rx.max(r.abs());
+                    sx = sx.max(m + h.abs());
+                } else {
+                    rc = rc.max(r.abs());
+                    sc = sc.max(m + h.abs());
+                }
+            }
+            // (f64::max drops NaN, so the solution itself is tested.)
+            if self.sol.iter().any(|v| !v.is_finite()) || !(rx.is_finite() && rc.is_finite()) {
+                self.res = res;
+                return Err(Singular);
+            }
+            // At least one step: the first solve's error from ε is of the
+            // order of the tolerance.
+            if rx <= REFINE_TOL * sx && rc <= REFINE_TOL * sc && step > 0 {
+                self.res = res;
+                converged = true;
+                break;
+            }
+            ldlt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut res, dim, 1),
+                Par::Seq,
+                MemStack::new(&mut self.buffer),
+            );
+            for (s, r) in self.sol.iter_mut().zip(&res) {
+                *s += r;
+            }
+            self.res = res;
+        }
+        self.mag = mag;
+        if !converged {
+            return Err(Singular);
+        }
+        // Optimality on the rows: feasibility outside W, signs on W.
+        let (x, z) = self.sol.split_at(nv);
+        let zmin = -DUAL_TOL * q.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let ax = &mut self.mag[..self.nrows];
+        ax.iter_mut().for_each(|v| *v = 0.0);
+        for col in 0..a.n {
+            for pos in a.colptr[col]..a.colptr[col + 1] {
+                ax[a.rowval[pos]] += a.nzval[pos] * x[col];
+            }
+        }
+        let mut flipped = 0;
+        for r in n_zero..self.nrows {
+            let flip = if working[r] {
+                z[r] < zmin
+            } else {
+                b[r] - ax[r] < -FEAS_TOL * (1.0 + b[r].abs())
+            };
+            if flip {
+                working[r] = !working[r];
+                flipped += 1;
+            }
+        }
+        if flipped > 0 {
+            return Ok(Outcome::Flipped(flipped));
+        }
+        self.x.copy_from_slice(x);
+        for (zo, (zi, &w)) in self.z.iter_mut().zip(z.iter().zip(working.iter())) {
+            *zo = if w { zi.max(0.0) } else { 0.0 };
+        }
+        // Equality rows keep their sign.
+        self.z[..n_zero].copy_from_slice(&z[..n_zero]);
+        Ok(Outcome::Optimal)
+    }
+}
+
+/// `out = K₀ v` and `mag = |K₀| |v|`, with `K₀` the KKT matrix (upper CSC
+/// `colptr`, `rowval`, `vals`) without the static ε of the working rows.
+#[allow(clippy::too_many_arguments)]
+fn multiply(
+    colptr: &[usize],
+    rowval: &[usize],
+    vals: &[f64],
+    nv: usize,
+    working: &[bool],
+    v: &[f64],
+    out: &mut [f64],
+    mag: &mut [f64],
+) {
+    out.iter_mut().for_each(|o| *o = 0.0);
+    mag.iter_mut().for_each(|o| *o = 0.0);
+    for col in 0..colptr.len() - 1 {
+        for k in colptr[col]..colptr[col + 1] {
+            let (row, val) = (rowval[k], vals[k]);
+            out[row] += val * v[col];
+            mag[row] += (val * v[col]).abs();
+            if row != col {
+                out[col] += val * v[row];
+                mag[col] += (val * v[row]).abs();
+            }
+        }
+    }
+    for (r, &w) in working.iter().enumerate() {
+        if w {
+            let e = EPS * v[nv + r];
+            out[nv + r] += e;
+            mag[nv + r] -= e.abs();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `min ½(x₀² + x₁²) − x₀ − x₁` with `x₀ + x₁ = 1` (zero cone) and
+    /// `x₀ ≤ 0.2` (nonnegative row `0.2 − x₀ ≥ 0`). By hand (Lagrange):
+    /// with the bound active, x = (0.2, 0.8); the equality's multiplier
+    /// from the second stationarity row is `1 − x₁ = 0.2`, and the bound's
+    /// from the first, `1 − x₀ − 0.2 = 0.6`.
+    fn problem() -> (CscMatrix<f64>, CscMatrix<f64>, Vec<f64>, Vec<f64>) {
+        let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
+        // Rows: 0: x₀ + x₁ = 1; 1: x₀ + s = 0.2.
+        let a = CscMatrix::new(2, 2, vec![0, 2, 3], vec![0, 1, 0], vec![1.0, 1.0, 1.0]);
+        (p, a, vec![-1.0, -1.0], vec![1.0, 0.2])
+    }
+
+    #[test]
+    fn right_working_set_gives_the_hand_solution() {
+        // Tolerance 1e-12: the refinement's target on an exact system.
+        let (p, a, q, b) = problem();
+        let mut k = WorkingSetKkt::new(&p, &a).unwrap();
+        let mut w = [true, true];
+        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Optimal));
+        for (got, want) in k.x.iter().zip([0.2, 0.8]) {
+            assert!((got - want).abs() < 1e-12, "{:?}", k.x);
+        }
+        for (got, want) in k.z.iter().zip([0.2, 0.6]) {
+            assert!((got - want).abs() < 1e-12, "{:?}", k.z);
+        }
+    }
+
+    #[test]
+    fn wrong_working_sets_flip_to_the_right_one() {
+        let (p, a, q, b) = problem();
+        let mut k = WorkingSetKkt::new(&p, &a).unwrap();
+        // Without the bound the minimiser x = (0.5, 0.5) violates it: it
+        // joins, and the next solve is the hand solution.
+        let mut w = [true, false];
+        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Flipped(1)));
+        assert_eq!(w, [true, true]);
+        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Optimal));
+        assert!((k.x[0] - 0.2).abs() < 1e-12);
+        // With the bound at 0.9 instead, holding it active gives x = (0.9,
+        // 0.1), equality multiplier 0.9 and bound multiplier
+        // 1 − 0.9 − 0.9 = −0.8 < 0: it leaves, and the hand solution
+        // (0.5, 0.5) follows with a zero bound multiplier.
+        let b = vec![1.0, 0.9];
+        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Flipped(1)));
+        assert_eq!(w, [true, false]);
+        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Optimal));
+        assert!(
+            (k.x[0] - 0.5).abs() < 1e-12 && k.z[1] == 0.0,
+            "{:?} {:?}",
+            k.x,
+            k.z
+        );
+    }
+
+    #[test]
+    fn dependent_working_rows_are_singular() {
+        // x₀ + x₁ = 1 and x₀ + x₁ = 2: no solution.
+        let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
+        let a = CscMatrix::new(2, 2, vec![0, 2, 4], vec![0, 1, 0, 1], vec![1.0; 4]);
+        let mut k = WorkingSetKkt::new(&p, &a).unwrap();
+        let r = k.solve(&p, &a, &[0.0, 0.0], &[1.0, 2.0], 2, &mut [true, true]);
+        assert_eq!(r, Err(Singular));
+    }
+}

@@ -10,7 +10,9 @@
 //! the figures are single runs on a shared machine, to be read as ratios
 //! within one run. Options (environment):
 //! - `STUDIES_SEGMENTS=8` sets the grid (default: the models' 20 × 3);
-//! - `STUDIES_CASES=vehicle,coupled` runs only those studies.
+//! - `STUDIES_CASES=vehicle,coupled` runs only those studies;
+//!   `coupled_wing_fixed` is study 3 with the wing fixed at the baseline
+//!   (the independent CasADi + IPOPT implementation's second case).
 
 use mdl::driver::{solve_model, SolveOptions};
 use mdl::ocp::transcribe::GridOverride;
@@ -45,6 +47,40 @@ fn solve(
     }
 }
 
+/// Study 3 with the wing fixed: `coupled.mdl` without the shared wing, its
+/// static block's outputs replaced by the baseline wing's polar (README,
+/// "Polar fit": CL_α 5.7753 /rad, CL0 −0.08616, k 0.012171, CD0 = 0.012 +
+/// 7.89e-5, S 15.7399 m²). Written to `dir`; the PTMS library is imported by
+/// absolute path.
+fn wing_fixed_variant(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string("models/explorer/coupled.mdl").expect("coupled.mdl");
+    let lib = std::fs::canonicalize("models/lib/explorer_ptms.mdl").expect("the PTMS library");
+    let mut out = String::new();
+    for line in text.lines() {
+        let line = if line.trim() == "import \"../lib/wing.mdl\"" {
+            String::new()
+        } else if line.trim() == "import \"../lib/explorer_ptms.mdl\"" {
+            format!("import \"{}\"", lib.display())
+        } else {
+            line.replace("aero.CLa", "5.7753")
+                .replace("aero.CL0", "(-0.08616)")
+                .replace("aero.CD0", "0.0120789")
+                .replace("aero.k", "0.012171")
+                .replace("aero.S", "15.7399 [m^2]")
+        };
+        out.push_str(&line);
+        out.push('\n');
+    }
+    assert!(
+        !out.contains("aero."),
+        "coupled.mdl uses more of `aero` than the polar"
+    );
+    std::fs::create_dir_all(dir).expect("temporary folder");
+    let path = dir.join("coupled_wing_fixed.mdl");
+    std::fs::write(&path, out).expect("variant written");
+    path
+}
+
 fn main() {
     // `cargo bench` passes `--bench`; a filter argument other than that is
     // not supported (the table is all there is).
@@ -77,6 +113,13 @@ fn main() {
         rows.push((
             "3 coupled",
             solve("models/explorer/coupled.mdl", &[], segments),
+        ));
+    }
+    if wanted("coupled_wing_fixed") {
+        let model = wing_fixed_variant(&tmp);
+        rows.push((
+            "3 coupled, wing fixed",
+            solve(&model.to_string_lossy(), &[], segments),
         ));
     }
     println!(

@@ -245,9 +245,8 @@ impl WorkingSetKkt {
         // coupled Explorer study, never passed; componentwise, rows whose
         // terms all vanish never passed.)
         let mut converged = false;
-        let mut mag = std::mem::take(&mut self.mag);
         for step in 0..MAX_REFINE {
-            let mut res = std::mem::take(&mut self.res);
+            let (res, mag) = (&mut self.res, &mut self.mag);
             multiply(
                 &self.colptr,
                 &self.rowval,
@@ -255,11 +254,11 @@ impl WorkingSetKkt {
                 nv,
                 working,
                 &self.sol,
-                &mut res,
-                &mut mag,
+                res,
+                mag,
             );
             let (mut rx, mut sx, mut rc, mut sc) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-            for (i, ((r, h), m)) in res.iter_mut().zip(&self.rhs).zip(&mag).enumerate() {
+            for (i, ((r, h), m)) in res.iter_mut().zip(&self.rhs).zip(mag.iter()).enumerate() {
                 *r = h - *r;
                 if i < nv {
                     rx = rx.max(r.abs());
@@ -271,28 +270,24 @@ impl WorkingSetKkt {
             }
             // (f64::max drops NaN, so the solution itself is tested.)
             if self.sol.iter().any(|v| !v.is_finite()) || !(rx.is_finite() && rc.is_finite()) {
-                self.res = res;
                 return Err(Singular);
             }
             // At least one step: the first solve's error from ε is of the
             // order of the tolerance.
             if rx <= REFINE_TOL * sx && rc <= REFINE_TOL * sc && step > 0 {
-                self.res = res;
                 converged = true;
                 break;
             }
             ldlt.solve_in_place_with_conj(
                 Conj::No,
-                MatMut::from_column_major_slice_mut(&mut res, dim, 1),
+                MatMut::from_column_major_slice_mut(res, dim, 1),
                 Par::Seq,
                 MemStack::new(&mut self.buffer),
             );
-            for (s, r) in self.sol.iter_mut().zip(&res) {
+            for (s, r) in self.sol.iter_mut().zip(res.iter()) {
                 *s += r;
             }
-            self.res = res;
         }
-        self.mag = mag;
         if !converged {
             return Err(Singular);
         }
@@ -432,5 +427,16 @@ mod tests {
         let mut k = WorkingSetKkt::new(&p, &a).unwrap();
         let r = k.solve(&p, &a, &[0.0, 0.0], &[1.0, 2.0], 2, &mut [true, true]);
         assert_eq!(r, Err(Singular));
+        // So is a non-finite solution (a NaN in q) ...
+        let r = k.solve(&p, &a, &[f64::NAN, 0.0], &[1.0, 2.0], 1, &mut [true, false]);
+        assert_eq!(r, Err(Singular));
+        // ... and the same solver serves the next QP (its work vectors
+        // survive the early returns): with the second row an inequality
+        // x₀ + x₁ ≤ 2 left out, min ½‖x‖² on x₀ + x₁ = 1 is (0.5, 0.5) by
+        // symmetry.
+        let mut w = [true, false];
+        let r = k.solve(&p, &a, &[0.0, 0.0], &[1.0, 2.0], 1, &mut w);
+        assert_eq!(r, Ok(Outcome::Optimal));
+        assert!((k.x[0] - 0.5).abs() < 1e-12 && (k.x[1] - 0.5).abs() < 1e-12);
     }
 }

@@ -91,7 +91,6 @@ pub(crate) enum QpStatus {
 /// One QP family with fixed pattern; outputs are left in the public buffers.
 pub(crate) struct Qp {
     n: usize,
-    nv: usize,
     p: CscMatrix<f64>,
     hess_pos: Vec<usize>,
     diag_pos: Vec<usize>,
@@ -110,6 +109,8 @@ pub(crate) struct Qp {
     gu: Vec<f64>,
     settings: DefaultSettings<f64>,
     solver: Option<DefaultSolver<f64>>,
+    /// Largest elastic slack of the last solution.
+    max_slack: f64,
     /// Rows active at the last solution: the next solve's working set.
     working: Option<Vec<bool>>,
     /// The working-set KKT solver, built on first use (`None` inside if its
@@ -313,7 +314,6 @@ impl Qp {
         }
         Qp {
             n,
-            nv,
             p,
             hess_pos,
             diag_pos,
@@ -330,6 +330,7 @@ impl Qp {
             gu: pat.data.gu.to_vec(),
             settings,
             solver: None,
+            max_slack: 0.0,
             working: None,
             kkt: None,
             d: vec![0.0; n],
@@ -453,13 +454,12 @@ impl Qp {
 
     /// Tries the QP on the last solution's active rows (working_set.rs):
     /// `true` if that gave the QP's solution (left in the public buffers),
-    /// `false` if Clarabel has to solve it. Plain QPs only (the elastic
-    /// one's slacks have no curvature).
+    /// `false` if Clarabel has to solve it. In the elastic form the slacks
+    /// have no curvature, so `P` is only semidefinite: the KKT matrix may
+    /// then be singular, which the refinement detects, and a solution that
+    /// passes the checks is still optimal (the QP is convex).
     pub fn solve_on_working_set(&mut self) -> bool {
         self.on_working_set = false;
-        if self.nv != self.n {
-            return false;
-        }
         let Some(working) = self.working.as_mut() else {
             return false;
         };
@@ -495,6 +495,7 @@ impl Qp {
     /// Clarabel form.
     fn unpack(&mut self, x: &[f64], z: &[f64]) {
         self.d.copy_from_slice(&x[..self.n]);
+        self.max_slack = x[self.n..].iter().fold(0.0, |a: f64, v| a.max(*v));
         self.lambda.iter_mut().for_each(|v| *v = 0.0);
         self.z_lower.iter_mut().for_each(|v| *v = 0.0);
         self.z_upper.iter_mut().for_each(|v| *v = 0.0);
@@ -563,11 +564,6 @@ impl Qp {
 
     /// Largest elastic slack of the last solve (0 for the plain form).
     pub fn max_slack(&self) -> f64 {
-        match &self.solver {
-            Some(s) if self.nv > self.n => s.solution.x[self.n..]
-                .iter()
-                .fold(0.0, |a: f64, v| a.max(*v)),
-            _ => 0.0,
-        }
+        self.max_slack
     }
 }

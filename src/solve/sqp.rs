@@ -934,16 +934,17 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
             lam_hat.copy_from_slice(&e.lambda);
             zl_hat.copy_from_slice(&e.z_lower);
             zu_hat.copy_from_slice(&e.z_upper);
-        } else if feasibility_step {
-            d.copy_from_slice(&qp.d);
-            lam_hat.copy_from_slice(&lam);
-            zl_hat.copy_from_slice(&zl);
-            zu_hat.copy_from_slice(&zu);
         } else {
             d.copy_from_slice(&qp.d);
             lam_hat.copy_from_slice(&qp.lambda);
             zl_hat.copy_from_slice(&qp.z_lower);
             zu_hat.copy_from_slice(&qp.z_upper);
+        }
+        if feasibility_step {
+            // The QP had no objective: its multipliers are not the NLP's.
+            lam_hat.copy_from_slice(&lam);
+            zl_hat.copy_from_slice(&zl);
+            zu_hat.copy_from_slice(&zu);
         }
 
         // --- Merit penalty and directional derivative.

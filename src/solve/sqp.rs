@@ -1162,7 +1162,12 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
         info.rho_aug = rho_aug;
         info.alpha = if soc_used { 1.0 } else { alpha };
         info.qp_iterations = qp_iters;
-        info.qp_working_set = !used_elastic && fams[cur].qp.on_working_set;
+        // The QP that gave the step (elastic QPs try their working set too).
+        let fam = &fams[cur];
+        info.qp_working_set = match (used_elastic, fam.eqp.as_ref()) {
+            (true, Some(e)) => e.on_working_set,
+            _ => fam.qp.on_working_set,
+        };
         info.feasibility = feasibility_step;
         info.ls_trials = trials;
         info.soc = soc_used;

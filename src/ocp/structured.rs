@@ -543,6 +543,11 @@ pub struct StructuredNlp {
     /// The point at which `work[..].values` were last computed.
     values_at: Option<Vec<f64>>,
     jac_at: Option<Vec<f64>>,
+    /// The `(x, obj_factor, λ)` at which `work[..].hess` were last
+    /// computed: the optimiser asks for the projected blocks at the point
+    /// of the exact Hessian it just rejected, and the blocks' second
+    /// derivatives are then reused.
+    hess_at: Option<(Vec<f64>, f64, Vec<f64>)>,
     pub stats: EvalStats,
     /// How the local Hessian blocks are made positive semidefinite.
     pub convexify: Convexify,
@@ -751,6 +756,7 @@ impl StructuredNlp {
             work,
             values_at: None,
             jac_at: None,
+            hess_at: None,
             stats: EvalStats::default(),
             convexify: Convexify::default(),
         }
@@ -977,25 +983,32 @@ impl StructuredNlp {
         convexify: Convexify,
     ) {
         let t = std::time::Instant::now();
-        self.fill_inputs(x);
-        for w in &mut self.work {
-            w.weights.iter_mut().for_each(|v| *v = 0.0);
-        }
-        for cp in &self.asm.couplings {
-            let mult = if cp.row == OBJECTIVE {
-                obj_factor
-            } else {
-                lambda[cp.row]
-            };
-            let np = self.asm.blocks[cp.block].n_points;
-            self.work[cp.block].weights[cp.output * np + cp.point] += mult * cp.coeff;
+        let reuse = matches!(&self.hess_at, Some((hx, hf, hl))
+            if hx[..] == x[..] && *hf == obj_factor && hl[..] == lambda[..]);
+        if !reuse {
+            self.hess_at = None;
+            self.fill_inputs(x);
+            for w in &mut self.work {
+                w.weights.iter_mut().for_each(|v| *v = 0.0);
+            }
+            for cp in &self.asm.couplings {
+                let mult = if cp.row == OBJECTIVE {
+                    obj_factor
+                } else {
+                    lambda[cp.row]
+                };
+                let np = self.asm.blocks[cp.block].n_points;
+                self.work[cp.block].weights[cp.output * np + cp.point] += mult * cp.coeff;
+            }
         }
         for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
             let np = b.n_points;
-            let te = std::time::Instant::now();
-            b.eval_hessian(&w.x, &w.weights, &mut w.hess);
-            if b.is_external() {
-                self.stats.time_external += te.elapsed().as_secs_f64();
+            if !reuse {
+                let te = std::time::Instant::now();
+                b.eval_hessian(&w.x, &w.weights, &mut w.hess);
+                if b.is_external() {
+                    self.stats.time_external += te.elapsed().as_secs_f64();
+                }
             }
             if convexify != Convexify::None {
                 w.dense.iter_mut().for_each(|v| *v = 0.0);
@@ -1015,7 +1028,10 @@ impl StructuredNlp {
             let src: Vec<&[f64]> = self.work.iter().map(|w| &w.dense[..]).collect();
             self.hess_dense.apply(&src, vals);
         }
-        self.stats.n_hessians += 1;
+        if !reuse {
+            self.hess_at = Some((x.to_vec(), obj_factor, lambda.to_vec()));
+            self.stats.n_hessians += 1;
+        }
         self.stats.time_hessians += t.elapsed().as_secs_f64();
     }
 }

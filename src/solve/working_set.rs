@@ -45,8 +45,14 @@ const EPS: f64 = 1e-10;
 const DYN_EPS: f64 = 1e-14;
 const DYN_DELTA: f64 = 1e-8;
 /// Refinement steps allowed, and the relative residual to reach (see
-/// [`WorkingSetKkt::solve`]).
-const MAX_REFINE: usize = 10;
+/// [`WorkingSetKkt::solve`]). A nearly dependent working set (a control's
+/// spline coefficients against the same quantity's bounds at several
+/// nodes, on the coupled Explorer study) makes the refinement converge
+/// slowly, by ×3 to ×5 a step, so up to `MAX_REFINE` steps are allowed as
+/// long as each gains at least `MIN_GAIN`; a dependent and inconsistent
+/// working set stalls (×1.2 a step) and is given up at once.
+const MAX_REFINE: usize = 30;
+const MIN_GAIN: f64 = 2.0;
 const REFINE_TOL: f64 = 1e-12;
 /// Relative tolerances of the optimality checks: a row outside `W` may be
 /// violated by `FEAS_TOL·(1 + |b_r|)`, a multiplier on `W` may be
@@ -245,6 +251,7 @@ impl WorkingSetKkt {
         // coupled Explorer study, never passed; componentwise, rows whose
         // terms all vanish never passed.)
         let mut converged = false;
+        let mut last = f64::INFINITY;
         for step in 0..MAX_REFINE {
             let (res, mag) = (&mut self.res, &mut self.mag);
             multiply(
@@ -278,6 +285,11 @@ impl WorkingSetKkt {
                 converged = true;
                 break;
             }
+            let rel = (rx / sx).max(rc / sc);
+            if step > 1 && rel * MIN_GAIN > last {
+                break;
+            }
+            last = rel;
             ldlt.solve_in_place_with_conj(
                 Conj::No,
                 MatMut::from_column_major_slice_mut(res, dim, 1),

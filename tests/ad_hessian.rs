@@ -202,3 +202,42 @@ fn hessian_pattern_of_a_known_function() {
         vec![0.5 * 2.0 + 0.3f64.sin() + 3.0, 3.0 / 2.0 - 1.0]
     );
 }
+
+/// A function of 16 inputs whose Hessian has a hub: input 15 (a phase's
+/// duration, say) multiplies a chain `Σ sin(x_i x_{i+1})`, so it meets
+/// every other input, while the chain meets only its neighbours. Plus a
+/// second output `(Σ x_i)³` over the first 8, a dense 8 × 8 corner: its
+/// block needs more colours than one sweep's 8 lanes.
+fn hub_and_dense_corner() -> Tape {
+    let mut g = Graph::new();
+    let x: Vec<_> = (0..16).map(|i| g.input(i)).collect();
+    let mut chain = g.constant(0.0);
+    for i in 0..14 {
+        let p = g.mul(x[i], x[i + 1]);
+        let s = g.unary(UnOp::Sin, p);
+        chain = g.add(chain, s);
+    }
+    let f0 = g.mul(x[15], chain);
+    let mut sum = g.constant(0.0);
+    for xi in &x[..8] {
+        sum = g.add(sum, *xi);
+    }
+    let f1 = g.powi(sum, 3);
+    Compiled::new(&g, 16, &[f0, f1]).expect("valid tape").tape
+}
+
+#[test]
+fn coloured_sweeps_recover_a_hub_and_a_dense_corner() {
+    // The same references as the random functions: dense hyper-dual
+    // second derivatives (1e-12 relative) and finite differences of the
+    // AD gradient (1e-6 relative), at three random points.
+    let t = hub_and_dense_corner();
+    for seed in 1..=3 {
+        check_function(&t, seed);
+    }
+    // 16 nonlinear inputs in 2 blocks of 8. The colouring needs more than
+    // 8 colours in a block here (4 sweeps), one sweep per pair of blocks 3:
+    // the plan takes the pairs.
+    let sweeps = HessianPlan::new(&t).n_sweeps();
+    assert_eq!(sweeps, 3);
+}

@@ -1,17 +1,27 @@
 //! Exact sparse Hessians of a weighted sum of outputs, `∇²(Σ_j w_j f_j)` (the
 //! Hessian of a Lagrangian), in the lower triangle of the Hessian pattern.
 //!
-//! Method: forward-over-forward with hyper-dual numbers on blocks of seed
-//! directions. The `P` inputs that appear in the Hessian pattern are put in
-//! blocks of `B` (B = P for P <= 6, else 8); for every pair of blocks
-//! `(I, J)`, `I >= J`, holding at least one pattern entry, one tape sweep in
-//! `HyperDualSVec64<B, B>` seeds `eps1` with block `I` and `eps2` with block
-//! `J` and gives every `∂²f_j / ∂x_a ∂x_b` of the pair exactly; the weighted
-//! sum over the outputs is formed right after the sweep. Cost per point: at
-//! most `⌈P/B⌉(⌈P/B⌉ + 1)/2` sweeps, each carrying `1 + 2B + B²` numbers per
-//! operation (for P <= 6 a single sweep with `(P + 1)²` numbers, the cost of
-//! `Dual2SVec64<P>`), plus `nnz × outputs` multiply-adds. Inputs that enter
-//! only linearly cost nothing.
+//! Method: forward-over-forward with hyper-dual numbers, one side seeded
+//! with unit directions and the other with compressed (coloured) ones. The
+//! `P` inputs that appear in the Hessian pattern are put in row blocks of
+//! `B` (B = P for P <= 6, else 8). Every entry of the lower triangle
+//! belongs to the block of one of its ends, its row `a` there, the other
+//! end its column `b`. For a block `I`, the
+//! columns `b` of its entries are coloured so that no two columns of one
+//! colour meet a common row of `I` in the full (symmetric) pattern: a
+//! distance-1 colouring of the columns restricted to the rows of `I`
+//! (Curtis, Powell & Reid 1974; Gebremedhin, Manne & Pothen 2005, §3). One
+//! tape sweep in `HyperDualSVec64<B, B>` seeds `eps1` with the unit
+//! directions of `I` and `eps2` with up to `B` colours (each the sum of its
+//! columns' unit directions); then `eps1eps2[(a, k)]` is `∂²f/∂x_a∂x_b` for
+//! the one column `b` of colour `k` that row `a` meets. Cost per point: one
+//! sweep per block and `B` colours, each carrying `1 + 2B + B²` numbers per
+//! operation, plus `nnz × outputs` multiply-adds. On the Explorer climb
+//! block (37 nonlinear inputs, 221 entries) that is 7 sweeps where one per
+//! pair of blocks (`eps1` on block `I`, `eps2` on block `J`) takes 14. A
+//! nearly dense Hessian needs every column in every block, `⌈P/B⌉²`
+//! sweeps, where the pairs take `⌈P/B⌉(⌈P/B⌉+1)/2`: the plan uses whichever
+//! seeding needs fewer. Inputs that enter only linearly cost nothing.
 
 use super::sparsity::Pattern;
 use super::tape::Tape;
@@ -25,15 +35,18 @@ pub struct HessianPlan {
     block: usize,
     n_inputs: usize,
     n_outputs: usize,
-    /// Position of every input among the nonlinear inputs (`usize::MAX` if none).
-    pos: Vec<usize>,
-    /// Block pairs `(I, J)` with their entries `(entry, lane in I, lane in J)`.
-    pairs: Vec<BlockPair>,
+    sweeps: Vec<Sweep>,
     scratch: Scratch,
 }
 
-/// Block pair `(I, J)` and its entries `(entry, lane in I, lane in J)`.
-type BlockPair = (usize, usize, Vec<(usize, usize, usize)>);
+/// One tape sweep: the `eps1` lane and the `eps2` lane of each seeded input,
+/// and the entries it gives, `(entry, eps1 lane, eps2 lane)`.
+#[derive(Clone, Debug)]
+struct Sweep {
+    seed1: Vec<(usize, usize)>,
+    seed2: Vec<(usize, usize)>,
+    entries: Vec<(usize, usize, usize)>,
+}
 
 struct Ws<const B: usize> {
     xd: Vec<HyperDualSVec64<B, B>>,
@@ -69,40 +82,58 @@ impl HessianPlan {
     pub fn new(tape: &Tape) -> HessianPlan {
         let pattern = tape.hessian_pattern();
         let n = tape.n_inputs();
-        let mut involved = vec![false; n];
+        // The full symmetric pattern by row, and the nonlinear inputs.
+        let mut rows: Vec<Vec<usize>> = vec![Vec::new(); n];
         for (r, c) in pattern.iter() {
-            involved[r] = true;
-            involved[c] = true;
+            rows[r].push(c);
+            if r != c {
+                rows[c].push(r);
+            }
         }
+        // Nonlinear inputs numbered breadth-first from a least-connected
+        // one, neighbours by increasing degree (Cuthill & McKee 1969), so
+        // that a block's rows share columns and need fewer colours (7
+        // sweeps instead of 8 in input order on the Explorer climb block).
         let mut pos = vec![usize::MAX; n];
         let mut p = 0;
-        for i in 0..n {
-            if involved[i] {
-                pos[i] = p;
-                p += 1;
+        let mut order: Vec<usize> = (0..n).filter(|&i| !rows[i].is_empty()).collect();
+        order.sort_by_key(|&i| rows[i].len());
+        let mut queue = std::collections::VecDeque::new();
+        for &start in &order {
+            if pos[start] != usize::MAX {
+                continue;
+            }
+            pos[start] = p;
+            p += 1;
+            queue.push_back(start);
+            while let Some(v) = queue.pop_front() {
+                let mut next: Vec<usize> = rows[v]
+                    .iter()
+                    .copied()
+                    .filter(|&u| pos[u] == usize::MAX)
+                    .collect();
+                next.sort_by_key(|&u| rows[u].len());
+                for u in next {
+                    pos[u] = p;
+                    p += 1;
+                    queue.push_back(u);
+                }
             }
         }
         let block = if p <= 6 { p.max(1) } else { 8 };
-        let nb = p.div_ceil(block);
-        let mut pairs = Vec::new();
-        let mut index = vec![usize::MAX; nb * nb];
-        for (e, (r, c)) in pattern.iter().enumerate() {
-            let (pr, pc) = (pos[r], pos[c]);
-            let (bi, bj) = (pr / block, pc / block);
-            let k = bi * nb + bj;
-            if index[k] == usize::MAX {
-                index[k] = pairs.len();
-                pairs.push((bi, bj, Vec::new()));
-            }
-            pairs[index[k]].2.push((e, pr % block, pc % block));
-        }
+        let coloured = coloured_sweeps(&pattern, &rows, &pos, p, block);
+        let paired = paired_sweeps(&pattern, &pos, block);
+        let sweeps = if paired.len() < coloured.len() {
+            paired
+        } else {
+            coloured
+        };
         HessianPlan {
             pattern,
             block,
             n_inputs: n,
             n_outputs: tape.n_outputs(),
-            pos,
-            pairs,
+            sweeps,
             scratch: Scratch::default(),
         }
     }
@@ -120,7 +151,7 @@ impl HessianPlan {
     }
     /// Tape sweeps per Hessian.
     pub fn n_sweeps(&self) -> usize {
-        self.pairs.len()
+        self.sweeps.len()
     }
 
     /// Hessian of `Σ_j weights[j] f_j(x)` at one point, `vals` in pattern order.
@@ -165,11 +196,117 @@ impl HessianPlan {
             "HessianPlan: wrong values length"
         );
         vals.fill(0.0);
-        if self.pairs.is_empty() {
+        if self.sweeps.is_empty() {
             return;
         }
         by_block!(self.block, sweep(self, tape, n_points, x, weights, vals))
     }
+}
+
+/// One sweep per row block (or per `B` of its colours); see the module
+/// notes.
+fn coloured_sweeps(
+    pattern: &Pattern,
+    rows: &[Vec<usize>],
+    pos: &[usize],
+    p: usize,
+    block: usize,
+) -> Vec<Sweep> {
+    let n = rows.len();
+    // Each entry goes to the block of its end with fewer neighbours, so
+    // that an input coupled to all others (a phase's duration, a design
+    // variable) is a column of many blocks, not a row needing as many
+    // colours as it has neighbours.
+    let mut by_block: Vec<Vec<(usize, usize, usize)>> = vec![Vec::new(); p.div_ceil(block)];
+    for (e, (r, c)) in pattern.iter().enumerate() {
+        let (a, b) = if rows[r].len() <= rows[c].len() {
+            (r, c)
+        } else {
+            (c, r)
+        };
+        by_block[pos[a] / block].push((e, a, b));
+    }
+    let mut sweeps = Vec::new();
+    let mut colour = vec![usize::MAX; n];
+    let mut taken = Vec::new();
+    for (bi, entries) in by_block.iter().enumerate() {
+        if entries.is_empty() {
+            continue;
+        }
+        let in_block = |i: usize| pos[i] != usize::MAX && pos[i] / block == bi;
+        // Greedy colouring of the columns: a column may not share a colour
+        // with a coloured column that meets one of its block rows.
+        let mut cols: Vec<usize> = entries.iter().map(|&(_, _, c)| c).collect();
+        cols.sort_unstable();
+        cols.dedup();
+        let mut n_colours = 0;
+        for &c in &cols {
+            taken.clear();
+            for &a in rows[c].iter().filter(|&&a| in_block(a)) {
+                for &b in &rows[a] {
+                    if b != c && colour[b] != usize::MAX {
+                        taken.push(colour[b]);
+                    }
+                }
+            }
+            let k = (0..).find(|k| !taken.contains(k)).unwrap_or(0);
+            colour[c] = k;
+            n_colours = n_colours.max(k + 1);
+        }
+        let seed1: Vec<(usize, usize)> = (0..n)
+            .filter(|&i| in_block(i))
+            .map(|i| (i, pos[i] % block))
+            .collect();
+        for chunk in 0..n_colours.div_ceil(block) {
+            let in_chunk = |c: usize| colour[c] / block == chunk;
+            sweeps.push(Sweep {
+                seed1: seed1.clone(),
+                seed2: cols
+                    .iter()
+                    .filter(|&&c| in_chunk(c))
+                    .map(|&c| (c, colour[c] % block))
+                    .collect(),
+                entries: entries
+                    .iter()
+                    .filter(|&&(_, _, c)| in_chunk(c))
+                    .map(|&(e, a, c)| (e, pos[a] % block, colour[c] % block))
+                    .collect(),
+            });
+        }
+        for &c in &cols {
+            colour[c] = usize::MAX;
+        }
+    }
+    sweeps
+}
+
+/// One sweep per pair of blocks `(I, J)`, `I >= J`, holding an entry:
+/// `eps1` on the unit directions of `I`, `eps2` on those of `J`. Fewer than
+/// the coloured sweeps when the Hessian is nearly dense (`⌈P/B⌉(⌈P/B⌉+1)/2`
+/// against `⌈P/B⌉²`).
+fn paired_sweeps(pattern: &Pattern, pos: &[usize], block: usize) -> Vec<Sweep> {
+    let lanes = |bi: usize| -> Vec<(usize, usize)> {
+        (0..pos.len())
+            .filter(|&i| pos[i] != usize::MAX && pos[i] / block == bi)
+            .map(|i| (i, pos[i] % block))
+            .collect()
+    };
+    let mut index = std::collections::HashMap::new();
+    let mut sweeps: Vec<Sweep> = Vec::new();
+    for (e, (r, c)) in pattern.iter().enumerate() {
+        let (a, b) = if pos[r] >= pos[c] { (r, c) } else { (c, r) };
+        let key = (pos[a] / block, pos[b] / block);
+        let k = *index.entry(key).or_insert_with(|| {
+            sweeps.push(Sweep {
+                seed1: lanes(key.0),
+                seed2: lanes(key.1),
+                entries: Vec::new(),
+            });
+            sweeps.len() - 1
+        });
+        sweeps[k].entries.push((e, pos[a] % block, pos[b] % block));
+    }
+    sweeps
 }
 
 fn sweep<const B: usize>(
@@ -193,25 +330,26 @@ fn sweep<const B: usize>(
                 &mut ws.xd[..plan.n_inputs * m],
                 &mut ws.yd[..plan.n_outputs * m],
             );
-            for (bi, bj, entries) in &plan.pairs {
-                for i in 0..plan.n_inputs {
-                    let p = plan.pos[i];
-                    let mut seed = zero;
-                    if p != usize::MAX {
-                        if p / B == *bi {
-                            seed = seed.derivative1(p % B);
-                        }
-                        if p / B == *bj {
-                            seed = seed.derivative2(p % B);
-                        }
+            for sw in &plan.sweeps {
+                for (i, xv) in x.chunks_exact(n).enumerate() {
+                    for (d, &v) in xd[i * m..][..m].iter_mut().zip(&xv[k0..][..m]) {
+                        *d = HyperDualSVec64::from_re(v);
                     }
-                    for (d, &xv) in xd[i * m..][..m].iter_mut().zip(&x[i * n + k0..][..m]) {
-                        *d = seed;
-                        d.re = xv;
+                }
+                for &(i, lane) in &sw.seed1 {
+                    let seed = zero.derivative1(lane);
+                    for d in &mut xd[i * m..][..m] {
+                        d.eps1 = seed.eps1;
+                    }
+                }
+                for &(i, lane) in &sw.seed2 {
+                    let seed = zero.derivative2(lane);
+                    for d in &mut xd[i * m..][..m] {
+                        d.eps2 = seed.eps2;
                     }
                 }
                 tape.eval_batch(m, xd, yd, &mut ws.work);
-                for &(e, a, b) in entries {
+                for &(e, a, b) in &sw.entries {
                     let out = &mut vals[e * n + k0..][..m];
                     for j in 0..plan.n_outputs {
                         let ys = &yd[j * m..][..m];

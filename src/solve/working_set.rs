@@ -48,11 +48,13 @@ const DYN_DELTA: f64 = 1e-8;
 /// [`WorkingSetKkt::solve`]). A nearly dependent working set (a control's
 /// spline coefficients against the same quantity's bounds at several
 /// nodes, on the coupled Explorer study) makes the refinement converge
-/// slowly, by ×3 to ×5 a step, so up to `MAX_REFINE` steps are allowed as
-/// long as each gains at least `MIN_GAIN`; a dependent and inconsistent
-/// working set stalls (×1.2 a step) and is given up at once.
+/// slowly, by ×1.5 to ×5 a step and not always monotonically, so up to
+/// `MAX_REFINE` steps are allowed as long as every `GAIN_SPAN` steps gain at
+/// least `MIN_GAIN`; a dependent and inconsistent working set stalls (×1.2
+/// a step) and is given up after `GAIN_SPAN + 1` steps.
 const MAX_REFINE: usize = 30;
-const MIN_GAIN: f64 = 2.0;
+const GAIN_SPAN: usize = 4;
+const MIN_GAIN: f64 = 4.0;
 const REFINE_TOL: f64 = 1e-12;
 /// Relative tolerances of the optimality checks: a row outside `W` may be
 /// violated by `FEAS_TOL·(1 + |b_r|)`, a multiplier on `W` may be
@@ -251,7 +253,8 @@ impl WorkingSetKkt {
         // coupled Explorer study, never passed; componentwise, rows whose
         // terms all vanish never passed.)
         let mut converged = false;
-        let mut last = f64::INFINITY;
+        // The relative residuals of the last `GAIN_SPAN` steps.
+        let mut last = [f64::INFINITY; GAIN_SPAN];
         for step in 0..MAX_REFINE {
             let (res, mag) = (&mut self.res, &mut self.mag);
             multiply(
@@ -286,10 +289,10 @@ impl WorkingSetKkt {
                 break;
             }
             let rel = (rx / sx).max(rc / sc);
-            if step > 1 && rel * MIN_GAIN > last {
+            if step > GAIN_SPAN && rel * MIN_GAIN > last[step % GAIN_SPAN] {
                 break;
             }
-            last = rel;
+            last[step % GAIN_SPAN] = rel;
             ldlt.solve_in_place_with_conj(
                 Conj::No,
                 MatMut::from_column_major_slice_mut(res, dim, 1),
@@ -450,5 +453,35 @@ mod tests {
         let r = k.solve(&p, &a, &[0.0, 0.0], &[1.0, 2.0], 1, &mut w);
         assert_eq!(r, Ok(Outcome::Optimal));
         assert!((k.x[0] - 0.5).abs() < 1e-12 && (k.x[1] - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn nearly_dependent_consistent_rows_are_solved() {
+        // x₀ + x₁ = 1 and x₀ + (1 + δ) x₁ = 1 + δ/2 hold at x = (0.5, 0.5)
+        // only: the solution of min ½‖x‖² on them, by hand. With δ small the
+        // rows are nearly dependent (smallest singular value ≈ δ/2), the
+        // multipliers grow like 1/δ, and the refinement against the static
+        // ε = 1e-10 converges slowly and not monotonically; it must still
+        // reach its tolerance. Tolerance on x: each block's residual is at
+        // most 1e-12 of its largest term (≈ 2 for the rows, ≈ 2/δ for
+        // stationarity), and an error along the nearly dependent direction
+        // moves x by that over δ/2: a few times 1e-12/δ, so 1e-11/δ.
+        for delta in [1e-4, 1.2e-5, 1e-6] {
+            let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
+            let a = CscMatrix::new(
+                2,
+                2,
+                vec![0, 2, 4],
+                vec![0, 1, 0, 1],
+                vec![1.0, 1.0, 1.0, 1.0 + delta],
+            );
+            let mut k = WorkingSetKkt::new(&p, &a).unwrap();
+            let b = [1.0, 1.0 + 0.5 * delta];
+            let r = k.solve(&p, &a, &[0.0, 0.0], &b, 2, &mut [true, true]);
+            assert_eq!(r, Ok(Outcome::Optimal), "delta {delta}");
+            for x in &k.x {
+                assert!((x - 0.5).abs() < 1e-11 / delta, "delta {delta}: {:?}", k.x);
+            }
+        }
     }
 }

@@ -6,9 +6,9 @@
 //! `P` inputs that appear in the Hessian pattern are put in row blocks of
 //! `B` (B = P for P <= 6, else 8). Every entry of the lower triangle
 //! belongs to the block of one of its ends, its row `a` there, the other
-//! end its column `b`. For a block `I`, the
-//! columns `b` of its entries are coloured so that no two columns of one
-//! colour meet a common row of `I` in the full (symmetric) pattern: a
+//! end its column `b`. For a block `I`, the columns `b` of its entries are
+//! coloured so that no two columns of one colour meet a common row of `I`
+//! in the full (symmetric) pattern: a
 //! distance-1 colouring of the columns restricted to the rows of `I`
 //! (Curtis, Powell & Reid 1974; Gebremedhin, Manne & Pothen 2005, §3). One
 //! tape sweep in `HyperDualSVec64<B, B>` seeds `eps1` with the unit

@@ -233,7 +233,7 @@ fn coloured_sweeps(
         if entries.is_empty() {
             continue;
         }
-        let in_block = |i: usize| pos[i] != usize::MAX && pos[i] / block == bi;
+        let in_block = |i: usize| in_block(pos, block, bi, i);
         // Greedy colouring of the columns: a column may not share a colour
         // with a coloured column that meets one of its block rows.
         let mut cols: Vec<usize> = entries.iter().map(|&(_, _, c)| c).collect();
@@ -253,10 +253,7 @@ fn coloured_sweeps(
             colour[c] = k;
             n_colours = n_colours.max(k + 1);
         }
-        let seed1: Vec<(usize, usize)> = (0..n)
-            .filter(|&i| in_block(i))
-            .map(|i| (i, pos[i] % block))
-            .collect();
+        let seed1 = block_lanes(pos, block, bi);
         for chunk in 0..n_colours.div_ceil(block) {
             let in_chunk = |c: usize| colour[c] / block == chunk;
             sweeps.push(Sweep {
@@ -280,17 +277,24 @@ fn coloured_sweeps(
     sweeps
 }
 
+/// Input `i` is a nonlinear input of block `bi`.
+fn in_block(pos: &[usize], block: usize, bi: usize, i: usize) -> bool {
+    pos[i] != usize::MAX && pos[i] / block == bi
+}
+
+/// The inputs of block `bi` with their lanes, `(input, lane)`.
+fn block_lanes(pos: &[usize], block: usize, bi: usize) -> Vec<(usize, usize)> {
+    (0..pos.len())
+        .filter(|&i| in_block(pos, block, bi, i))
+        .map(|i| (i, pos[i] % block))
+        .collect()
+}
+
 /// One sweep per pair of blocks `(I, J)`, `I >= J`, holding an entry:
 /// `eps1` on the unit directions of `I`, `eps2` on those of `J`. Fewer than
 /// the coloured sweeps when the Hessian is nearly dense (`⌈P/B⌉(⌈P/B⌉+1)/2`
 /// against `⌈P/B⌉²`).
 fn paired_sweeps(pattern: &Pattern, pos: &[usize], block: usize) -> Vec<Sweep> {
-    let lanes = |bi: usize| -> Vec<(usize, usize)> {
-        (0..pos.len())
-            .filter(|&i| pos[i] != usize::MAX && pos[i] / block == bi)
-            .map(|i| (i, pos[i] % block))
-            .collect()
-    };
     let mut index = std::collections::HashMap::new();
     let mut sweeps: Vec<Sweep> = Vec::new();
     for (e, (r, c)) in pattern.iter().enumerate() {
@@ -298,8 +302,8 @@ fn paired_sweeps(pattern: &Pattern, pos: &[usize], block: usize) -> Vec<Sweep> {
         let key = (pos[a] / block, pos[b] / block);
         let k = *index.entry(key).or_insert_with(|| {
             sweeps.push(Sweep {
-                seed1: lanes(key.0),
-                seed2: lanes(key.1),
+                seed1: block_lanes(pos, block, key.0),
+                seed2: block_lanes(pos, block, key.1),
                 entries: Vec::new(),
             });
             sweeps.len() - 1

@@ -8,7 +8,8 @@
 //! - a design that cannot be meshed gives NaN and an error naming the model line;
 //! - the fast Jacobian (`FastVlm`) against the num-dual reference (`Vlm` over `DualSVec64`),
 //!   1e-9 relative; the exact Hessian (`SecondOrderVlm`) against central differences of the
-//!   exact Jacobian, 1e-6 relative; timings of both paths printed (`--nocapture`).
+//!   exact Jacobian, 1e-6 relative; timings of both paths printed (`--nocapture`);
+//! - the blocks evaluated on 1 and on 2 threads: bitwise-equal values and derivatives.
 
 use mdl::aero::{Planform, PolarFit, Spacing, Vlm, EXPLORER_CD_PAR};
 use mdl::ir::Model;
@@ -426,4 +427,66 @@ fn x_to_designs(path: &str, ev: &StaticEvaluator, x: &[f64]) -> Vec<f64> {
         d[i] = *v;
     }
     d
+}
+
+/// The blocks (climb collocation and the static VLM block) evaluated on 1 and on 2 threads:
+/// constraint values, Jacobian and Lagrangian Hessian (exact and block-projected) must be
+/// bitwise equal, since each block is computed by the same code whatever thread runs it.
+/// Two calls each: the first runs on the calling thread (no block times yet), the second
+/// is spread over the threads by the first one's block times.
+#[test]
+fn block_threads_do_not_change_derivatives() {
+    let m = load("models/explorer/coupled.mdl");
+    let grid = GridOverride {
+        segments: Some(4),
+        ..GridOverride::default()
+    };
+    let eval = |threads: usize| {
+        let mut tr = transcribe(&m, &grid).expect("transcribe");
+        let nlp = &mut tr.nlp;
+        nlp.set_threads(threads);
+        let (n, mrows) = (nlp.n(), nlp.m());
+        let x0 = nlp.asm.var_init.clone();
+        let lambda: Vec<f64> = (0..mrows).map(|r| 0.1 + 1e-3 * r as f64).collect();
+        let mut out = Vec::new();
+        for k in 0..2 {
+            // A second point, so that no cached evaluation is reused.
+            let x: Vec<f64> = x0.iter().map(|v| v * (1.0 + 1e-3 * k as f64)).collect();
+            let mut c = vec![0.0; mrows];
+            nlp.constraints(&x, &mut c);
+            let mut jac = vec![0.0; nlp.jacobian_structure().0.len()];
+            nlp.jacobian_values(&x, &mut jac);
+            let mut hess = vec![0.0; nlp.hessian_structure().0.len()];
+            nlp.hessian_values(&x, 1.0, &lambda, &mut hess);
+            let mut proj = vec![0.0; nlp.hessian_structure_convexified().unwrap().0.len()];
+            assert!(nlp.hessian_values_convexified(&x, 1.0, &lambda, &mut proj));
+            out.push((c, jac, hess, proj));
+        }
+        assert!(n > 0);
+        out
+    };
+    let (one, two) = (eval(1), eval(2));
+    let same = |what: &str, k: usize, a: &[f64], b: &[f64]| {
+        assert_eq!(a.len(), b.len(), "{what}, point {k}: lengths");
+        let diff = a
+            .iter()
+            .zip(b)
+            .position(|(x, y)| x.to_bits() != y.to_bits());
+        if let Some(i) = diff {
+            panic!(
+                "{what}, point {k}, entry {i}: {} on 1 thread, {} on 2",
+                a[i], b[i]
+            );
+        }
+    };
+    for (k, (a, b)) in one.iter().zip(&two).enumerate() {
+        same("constraints", k, &a.0, &b.0);
+        same("Jacobian", k, &a.1, &b.1);
+        same("Hessian", k, &a.2, &b.2);
+        same("projected Hessian", k, &a.3, &b.3);
+        assert!(
+            a.2.iter().any(|v| *v != 0.0),
+            "a nonzero Hessian, point {k}"
+        );
+    }
 }

@@ -551,6 +551,83 @@ pub struct StructuredNlp {
     pub stats: EvalStats,
     /// How the local Hessian blocks are made positive semidefinite.
     pub convexify: Convexify,
+    /// Threads the blocks are evaluated on (see [`StructuredNlp::set_threads`]).
+    threads: usize,
+    /// Each block's time at the last evaluation of each kind (values,
+    /// Jacobians, Hessians): the thread schedule's weights.
+    block_secs: [Vec<f64>; 3],
+}
+
+/// The kinds of block evaluation, indices of `block_secs`.
+const VALUES: usize = 0;
+const JACOBIANS: usize = 1;
+const HESSIANS: usize = 2;
+
+/// Below this total block time (seconds, at the last evaluation of the same
+/// kind) the blocks run on the calling thread: a thread costs tens of
+/// microseconds to start.
+const PARALLEL_MIN_SECS: f64 = 2e-4;
+
+/// Runs `f` on every block with its work vectors, spread over `threads`
+/// threads when the blocks took long enough last time: largest block first
+/// (by `secs`, its last time) to the least-loaded thread (Graham's LPT rule,
+/// 1969). The blocks are independent, so the results do not depend on the
+/// schedule. Updates `secs` and returns the external blocks' summed time.
+fn for_each_block(
+    blocks: &mut [Block],
+    work: &mut [BlockWork],
+    secs: &mut [f64],
+    threads: usize,
+    f: impl Fn(&mut Block, &mut BlockWork) + Sync,
+) -> f64 {
+    let run = |b: &mut Block, w: &mut BlockWork, s: &mut f64| {
+        let t = std::time::Instant::now();
+        f(b, w);
+        *s = t.elapsed().as_secs_f64();
+    };
+    let nb = blocks.len();
+    let k = threads.min(nb);
+    if k <= 1 || secs.iter().sum::<f64>() < PARALLEL_MIN_SECS {
+        for ((b, w), s) in blocks.iter_mut().zip(work.iter_mut()).zip(secs.iter_mut()) {
+            run(b, w, s);
+        }
+    } else {
+        let mut order: Vec<usize> = (0..nb).collect();
+        order.sort_by(|&i, &j| secs[j].total_cmp(&secs[i]));
+        let mut load = vec![0.0f64; k];
+        let mut bin = vec![0usize; nb];
+        for &i in &order {
+            let t = (0..k)
+                .min_by(|&a, &c| load[a].total_cmp(&load[c]))
+                .unwrap_or(0);
+            bin[i] = t;
+            load[t] += secs[i];
+        }
+        let mut groups: Vec<Vec<_>> = (0..k).map(|_| Vec::new()).collect();
+        for (i, ((b, w), s)) in blocks
+            .iter_mut()
+            .zip(work.iter_mut())
+            .zip(secs.iter_mut())
+            .enumerate()
+        {
+            groups[bin[i]].push((b, w, s));
+        }
+        let run = &run;
+        std::thread::scope(|scope| {
+            let mut groups = groups.into_iter();
+            let own = groups.next().unwrap_or_default();
+            for g in groups {
+                scope.spawn(move || g.into_iter().for_each(|(b, w, s)| run(b, w, s)));
+            }
+            own.into_iter().for_each(|(b, w, s)| run(b, w, s));
+        });
+    }
+    blocks
+        .iter()
+        .zip(secs.iter())
+        .filter(|(b, _)| b.is_external())
+        .map(|(_, s)| s)
+        .sum()
 }
 
 /// Structure-preserving convexification of the Lagrangian Hessian
@@ -741,6 +818,7 @@ impl StructuredNlp {
                 }
             })
             .collect();
+        let n_blocks = asm.blocks.len();
         StructuredNlp {
             asm,
             reduction,
@@ -759,6 +837,8 @@ impl StructuredNlp {
             hess_at: None,
             stats: EvalStats::default(),
             convexify: Convexify::default(),
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            block_secs: std::array::from_fn(|_| vec![0.0; n_blocks]),
         }
     }
 
@@ -781,13 +861,13 @@ impl StructuredNlp {
         }
         let t = std::time::Instant::now();
         self.fill_inputs(x);
-        for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
-            let te = std::time::Instant::now();
-            b.eval_values(&w.x, &mut w.values, &mut w.tape_work);
-            if b.is_external() {
-                self.stats.time_external += te.elapsed().as_secs_f64();
-            }
-        }
+        self.stats.time_external += for_each_block(
+            &mut self.asm.blocks,
+            &mut self.work,
+            &mut self.block_secs[VALUES],
+            self.threads,
+            |b, w| b.eval_values(&w.x, &mut w.values, &mut w.tape_work),
+        );
         self.values_at = Some(x.to_vec());
         self.stats.n_values += 1;
         self.stats.time_values += t.elapsed().as_secs_f64();
@@ -800,17 +880,24 @@ impl StructuredNlp {
         }
         let t = std::time::Instant::now();
         self.fill_inputs(x);
-        for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
-            let te = std::time::Instant::now();
-            b.eval_jacobian(&w.x, &mut w.jac, &mut w.values);
-            if b.is_external() {
-                self.stats.time_external += te.elapsed().as_secs_f64();
-            }
-        }
+        self.stats.time_external += for_each_block(
+            &mut self.asm.blocks,
+            &mut self.work,
+            &mut self.block_secs[JACOBIANS],
+            self.threads,
+            |b, w| b.eval_jacobian(&w.x, &mut w.jac, &mut w.values),
+        );
         self.values_at = Some(x.to_vec());
         self.jac_at = Some(x.to_vec());
         self.stats.n_jacobians += 1;
         self.stats.time_jacobians += t.elapsed().as_secs_f64();
+    }
+
+    /// Sets the number of threads the blocks are evaluated on (at least 1;
+    /// the default is the machine's available parallelism). The results do
+    /// not depend on it.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
     }
 
     /// The first evaluation error of an external block at the last point
@@ -1001,15 +1088,17 @@ impl StructuredNlp {
                 self.work[cp.block].weights[cp.output * np + cp.point] += mult * cp.coeff;
             }
         }
-        for (b, w) in self.asm.blocks.iter_mut().zip(self.work.iter_mut()) {
+        if !reuse {
+            self.stats.time_external += for_each_block(
+                &mut self.asm.blocks,
+                &mut self.work,
+                &mut self.block_secs[HESSIANS],
+                self.threads,
+                |b, w| b.eval_hessian(&w.x, &w.weights, &mut w.hess),
+            );
+        }
+        for (b, w) in self.asm.blocks.iter().zip(self.work.iter_mut()) {
             let np = b.n_points;
-            if !reuse {
-                let te = std::time::Instant::now();
-                b.eval_hessian(&w.x, &w.weights, &mut w.hess);
-                if b.is_external() {
-                    self.stats.time_external += te.elapsed().as_secs_f64();
-                }
-            }
             if convexify != Convexify::None {
                 w.dense.iter_mut().for_each(|v| *v = 0.0);
                 for (e, pos) in w.dense_pos.iter().enumerate() {

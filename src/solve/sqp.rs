@@ -176,13 +176,10 @@ fn invalid(n: usize, m: usize, message: String) -> Solution {
 /// `working_set`, then by Clarabel, rebuilding it once (fresh
 /// equilibration) on failure.
 fn solve_qp(qp: &mut Qp, stats: &mut SolveStats, working_set: bool) -> QpStatus {
-    let t = Instant::now();
-    if working_set && qp.solve_on_working_set() {
-        stats.n_qp += 1;
-        stats.n_qp_working_set += 1;
-        stats.time_qp += t.elapsed().as_secs_f64();
+    if working_set && solve_qp_on_working_set(qp, stats) == QpStatus::Solved {
         return QpStatus::Solved;
     }
+    let t = Instant::now();
     let mut status = qp.solve();
     stats.qp_iterations += qp.iterations;
     stats.n_qp += 1;
@@ -194,6 +191,21 @@ fn solve_qp(qp: &mut Qp, stats: &mut SolveStats, working_set: bool) -> QpStatus 
     }
     stats.time_qp += t.elapsed().as_secs_f64();
     status
+}
+
+/// Solves `qp` on the previous solution's working set only (no Clarabel):
+/// `Failed` if that does not give the QP's solution.
+fn solve_qp_on_working_set(qp: &mut Qp, stats: &mut SolveStats) -> QpStatus {
+    let t = Instant::now();
+    let solved = qp.solve_on_working_set();
+    stats.time_qp += t.elapsed().as_secs_f64();
+    if solved {
+        stats.n_qp += 1;
+        stats.n_qp_working_set += 1;
+        QpStatus::Solved
+    } else {
+        QpStatus::Failed
+    }
 }
 
 /// The active set of `(x, λ, z)` and its polished multipliers.
@@ -463,6 +475,9 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     let mut mu = s.penalty_init;
     let mut mu_saved = mu;
     let mut elastic = false;
+    // Whether the last second-order correction that Clarabel solved was
+    // accepted (see the line search).
+    let mut soc_clarabel_pays = true;
     let mut rho = s.elastic_penalty;
     let mut acceptable_count = 0usize;
     let mut bfgs_restarted = false;
@@ -1028,8 +1043,28 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                     _ => &mut *qp,
                 };
                 active_qp.set_constant(&clin, &x);
-                let st = solve_qp(active_qp, &mut p.stats, s.qp_working_set);
-                qp_iters += active_qp.iterations;
+                // The correction differs from the QP just solved only in
+                // the constants, so that QP's working set usually solves
+                // it. When it does not, Clarabel solves it only while its
+                // corrections pay: after one of them is rejected, the
+                // working set's alone are tried until a Clarabel-solved one
+                // is accepted again (on the coupled Explorer study the early
+                // Clarabel corrections cost 0.6 s of 4.4 and were rejected;
+                // B2 at 60x3 needs them).
+                let mut st = if s.qp_working_set {
+                    solve_qp_on_working_set(active_qp, &mut p.stats)
+                } else {
+                    QpStatus::Failed
+                };
+                let mut by_clarabel = false;
+                if st != QpStatus::Solved && (soc_clarabel_pays || !s.qp_working_set) {
+                    st = solve_qp(active_qp, &mut p.stats, false);
+                    by_clarabel = true;
+                }
+                if by_clarabel {
+                    soc_clarabel_pays &= st == QpStatus::Solved;
+                    qp_iters += active_qp.iterations;
+                }
                 if st == QpStatus::Solved {
                     let mut xs = std::mem::take(&mut x_trial);
                     for i in 0..n {
@@ -1050,6 +1085,9 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                             phis <= phi0 + s.armijo * ddir
                                 || (viol_s <= viol_cap && phis <= phi_ref + s.armijo * ddir)
                         };
+                    if by_clarabel {
+                        soc_clarabel_pays = ok;
+                    }
                     if ok {
                         f_trial = fs;
                         soc_used = true;

@@ -22,6 +22,8 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use super::working_set::{Outcome, Singular, WorkingSetKkt};
 
@@ -116,6 +118,9 @@ pub(crate) struct Qp {
     /// The working-set KKT solver, built on first use (`None` inside if its
     /// symbolic analysis failed).
     kkt: Option<Option<WorkingSetKkt>>,
+    /// Set to stop Clarabel at its next iteration (its termination
+    /// callback reads it): the working set solved the QP first.
+    stop_clarabel: Arc<AtomicBool>,
     /// Step `d`.
     pub d: Vec<f64>,
     /// Constraint multipliers.
@@ -333,6 +338,7 @@ impl Qp {
             max_slack: 0.0,
             working: None,
             kkt: None,
+            stop_clarabel: Arc::new(AtomicBool::new(false)),
             d: vec![0.0; n],
             lambda: vec![0.0; m],
             z_lower: vec![0.0; n],
@@ -396,6 +402,64 @@ impl Qp {
 
     /// Solves the QP with the current data.
     pub fn solve(&mut self) -> QpStatus {
+        self.on_working_set = false;
+        if !self.prepare_clarabel() {
+            return QpStatus::Failed;
+        }
+        if let Some(solver) = self.solver.as_mut() {
+            solver.solve();
+        }
+        self.clarabel_result()
+    }
+
+    /// Solves the QP on the last solution's working set (as
+    /// [`Qp::solve_on_working_set`]) and by Clarabel at the same time, on
+    /// two threads. When the working set gives the solution, Clarabel is
+    /// stopped at its next interior-point iteration (its termination
+    /// callback); otherwise Clarabel's solution is taken. The result is
+    /// the same as trying the working set first and Clarabel after (the
+    /// working set is always waited for, so it does not depend on timing),
+    /// but working-set rounds that fail (a few ms to 0.1 s each QP on the
+    /// coupled Explorer study) cost no wall time.
+    pub fn solve_concurrently(&mut self) -> QpStatus {
+        self.on_working_set = false;
+        if self.working.is_none() {
+            return self.solve();
+        }
+        if !self.prepare_clarabel() {
+            return QpStatus::Failed;
+        }
+        let kkt = self
+            .kkt
+            .get_or_insert_with(|| WorkingSetKkt::new(&self.p, &self.a));
+        let (Some(kkt), Some(working), Some(solver)) =
+            (kkt.as_mut(), self.working.as_mut(), self.solver.as_mut())
+        else {
+            return self.solve();
+        };
+        let (p, a, q, b, n_zero) = (&self.p, &self.a, &self.q, &self.b, self.n_zero);
+        let ws_done = &*self.stop_clarabel;
+        let optimal = std::thread::scope(|scope| {
+            let rounds = scope.spawn(move || {
+                let optimal = working_set_rounds(kkt, p, a, q, b, n_zero, working);
+                ws_done.store(optimal, Ordering::Relaxed);
+                optimal
+            });
+            solver.solve();
+            // A panic in the rounds counts as their failure.
+            rounds.join().unwrap_or(false)
+        });
+        if optimal {
+            self.accept_working_set();
+            QpStatus::Solved
+        } else {
+            self.clarabel_result()
+        }
+    }
+
+    /// Updates Clarabel's data in place, or builds the solver (first solve,
+    /// or an update refused). `false` on a setup error.
+    fn prepare_clarabel(&mut self) -> bool {
         self.rebuilt = false;
         let updated = match self.solver.as_mut() {
             Some(s) => {
@@ -415,18 +479,27 @@ impl Qp {
                 &self.cones,
                 self.settings.clone(),
             ) {
-                Ok(s) => self.solver = Some(s),
+                Ok(mut s) => {
+                    let stop = self.stop_clarabel.clone();
+                    s.set_termination_callback(move |_| stop.load(Ordering::Relaxed));
+                    self.solver = Some(s);
+                }
                 Err(e) => {
                     self.last_status = format!("setup error: {e:?}");
-                    return QpStatus::Failed;
+                    return false;
                 }
             }
             self.rebuilt = true;
         }
+        self.stop_clarabel.store(false, Ordering::Relaxed);
+        true
+    }
+
+    /// The outcome of Clarabel's last solve, its solution unpacked.
+    fn clarabel_result(&mut self) -> QpStatus {
         let Some(solver) = self.solver.as_mut() else {
             return QpStatus::Failed;
         };
-        solver.solve();
         let sol = &solver.solution;
         self.iterations = sol.iterations as usize;
         self.last_status = format!("{:?}", sol.status);
@@ -469,26 +542,24 @@ impl Qp {
         let Some(kkt) = kkt.as_mut() else {
             return false;
         };
-        let mut optimal = false;
-        for _ in 0..WORKING_SET_ROUNDS {
-            match kkt.solve(&self.p, &self.a, &self.q, &self.b, self.n_zero, working) {
-                Ok(Outcome::Optimal) => {
-                    optimal = true;
-                    break;
-                }
-                Ok(Outcome::Flipped(_)) => {}
-                Err(Singular) => break,
-            }
-        }
-        if !optimal {
+        let (p, a, q, b, n_zero) = (&self.p, &self.a, &self.q, &self.b, self.n_zero);
+        if !working_set_rounds(kkt, p, a, q, b, n_zero, working) {
             return false;
         }
+        self.accept_working_set();
+        true
+    }
+
+    /// Takes the working-set solution as the QP's.
+    fn accept_working_set(&mut self) {
+        let Some(Some(kkt)) = self.kkt.as_ref() else {
+            return;
+        };
         let (x, z) = (kkt.x.clone(), kkt.z.clone());
         self.unpack(&x, &z);
         self.iterations = 0;
         self.on_working_set = true;
         self.last_status = "Solved on the working set".to_string();
-        true
     }
 
     /// The step and the multipliers from a solution `(x, z)` of the
@@ -517,6 +588,28 @@ impl Qp {
             }
         }
     }
+}
+
+/// Up to [`WORKING_SET_ROUNDS`] primal-dual active-set rounds from
+/// `working`: `true` when one is optimal (the solution is in `kkt`), `false`
+/// when one is singular or the rounds run out.
+fn working_set_rounds(
+    kkt: &mut WorkingSetKkt,
+    p: &CscMatrix<f64>,
+    a: &CscMatrix<f64>,
+    q: &[f64],
+    b: &[f64],
+    n_zero: usize,
+    working: &mut [bool],
+) -> bool {
+    for _ in 0..WORKING_SET_ROUNDS {
+        match kkt.solve(p, a, q, b, n_zero, working) {
+            Ok(Outcome::Optimal) => return true,
+            Ok(Outcome::Flipped(_)) => {}
+            Err(Singular) => return false,
+        }
+    }
+    false
 }
 
 impl Qp {
@@ -565,5 +658,80 @@ impl Qp {
     /// Largest elastic slack of the last solve (0 for the plain form).
     pub fn max_slack(&self) -> f64 {
         self.max_slack
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `min ½‖d‖² + gᵀd` with `d₀ + d₁ = 1`, `−10 ≤ d₀ ≤ 2` and
+    /// `−10 ≤ d₁ ≤ u₁`.
+    fn qp(u1: f64) -> Qp {
+        let (jr, jc) = (vec![0, 0], vec![0, 1]);
+        let (xl, xu) = (vec![-10.0, -10.0], vec![2.0, u1]);
+        let (gl, gu) = (vec![1.0], vec![1.0]);
+        let data = QpData {
+            n: 2,
+            m: 1,
+            jac_rows: &jr,
+            jac_cols: &jc,
+            xl: &xl,
+            xu: &xu,
+            gl: &gl,
+            gu: &gu,
+        };
+        let mut q = Qp::new(&data.pattern(&[], &[], &[]), false, 50, 1e-10, false, true);
+        q.set_hessian(&[], 1.0);
+        q.set_jacobian(&[1.0, 1.0]);
+        q.set_constant(&[0.0], &[0.0, 0.0]);
+        q
+    }
+
+    /// The concurrent solve gives what the sequential one gives: the
+    /// working set's solution when it is optimal (Clarabel stopped), else
+    /// Clarabel's. Reference: the hand solution (Lagrange) for g = (−1, −3)
+    /// and u₁ = 0.5: the minimiser on the line, d = (−0.5, 1.5), violates
+    /// d₁ ≤ 0.5, so d = (0.5, 0.5); stationarity d + g + λ(1, 1) + z(0, 1)
+    /// = 0 gives λ = 0.5 and z = 2. Tolerance 1e-8 for Clarabel's
+    /// solutions (its tolerance 1e-10 on these unit-sized data), 1e-12 for
+    /// the working set's (refined to 1e-12).
+    #[test]
+    fn concurrent_solve_matches_the_hand_solution() {
+        let mut a = qp(0.5);
+        a.set_gradient(&[-1.0, -3.0], 0.0);
+        assert_eq!(a.solve(), QpStatus::Solved);
+        assert!(
+            (a.d[0] - 0.5).abs() < 1e-8 && (a.d[1] - 0.5).abs() < 1e-8,
+            "{:?}",
+            a.d
+        );
+        // Same QP again: its working set is optimal.
+        assert_eq!(a.solve_concurrently(), QpStatus::Solved);
+        assert!(a.on_working_set);
+        assert!(
+            (a.d[0] - 0.5).abs() < 1e-12 && (a.d[1] - 0.5).abs() < 1e-12,
+            "{:?}",
+            a.d
+        );
+        assert!((a.lambda[0] - 0.5).abs() < 1e-12, "{:?}", a.lambda);
+        assert!((a.z_upper[1] - 2.0).abs() < 1e-12, "{:?}", a.z_upper);
+        // With g = (−3, −1) the bound leaves: d = (1.5, −0.5) on the line;
+        // the working set holding d₁ = 0.5 gives a wrong-sign multiplier,
+        // its flip the solution (either way the hand solution).
+        a.set_gradient(&[-3.0, -1.0], 0.0);
+        assert_eq!(a.solve_concurrently(), QpStatus::Solved);
+        assert!(
+            (a.d[0] - 1.5).abs() < 1e-8 && (a.d[1] + 0.5).abs() < 1e-8,
+            "{:?}",
+            a.d
+        );
+        // With d₁ ≤ −20 below d₁ ≥ −10 the QP is infeasible: the working
+        // set (all rows) fails and Clarabel's status comes through.
+        let mut b = qp(-20.0);
+        b.set_gradient(&[0.0, 0.0], 0.0);
+        b.working = Some(vec![true; b.rows.len()]);
+        assert_eq!(b.solve_concurrently(), QpStatus::Infeasible);
+        assert!(!b.on_working_set);
     }
 }

@@ -174,13 +174,25 @@ fn invalid(n: usize, m: usize, message: String) -> Solution {
 
 /// Solves `qp`: first on the previous solution's working set if
 /// `working_set`, then by Clarabel, rebuilding it once (fresh
-/// equilibration) on failure.
+/// equilibration) on failure. With a second core the working set and
+/// Clarabel run at once ([`Qp::solve_concurrently`]; same result).
 fn solve_qp(qp: &mut Qp, stats: &mut SolveStats, working_set: bool) -> QpStatus {
-    if working_set && solve_qp_on_working_set(qp, stats) == QpStatus::Solved {
+    let concurrently = working_set && parallel();
+    if working_set && !concurrently && solve_qp_on_working_set(qp, stats) == QpStatus::Solved {
         return QpStatus::Solved;
     }
     let t = Instant::now();
-    let mut status = qp.solve();
+    let mut status = if concurrently {
+        qp.solve_concurrently()
+    } else {
+        qp.solve()
+    };
+    if qp.on_working_set {
+        stats.n_qp += 1;
+        stats.n_qp_working_set += 1;
+        stats.time_qp += t.elapsed().as_secs_f64();
+        return status;
+    }
     stats.qp_iterations += qp.iterations;
     stats.n_qp += 1;
     if status == QpStatus::Failed {
@@ -191,6 +203,13 @@ fn solve_qp(qp: &mut Qp, stats: &mut SolveStats, working_set: bool) -> QpStatus 
     }
     stats.time_qp += t.elapsed().as_secs_f64();
     status
+}
+
+/// Whether the machine has a second core for the working-set rounds while
+/// Clarabel runs ([`Qp::solve_concurrently`]).
+fn parallel() -> bool {
+    static PARALLEL: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *PARALLEL.get_or_init(|| std::thread::available_parallelism().is_ok_and(|n| n.get() > 1))
 }
 
 /// Solves `qp` on the previous solution's working set only (no Clarabel):

@@ -550,6 +550,31 @@ impl Qp {
         true
     }
 
+    /// The equality-constrained QP on the last solution's working set as it
+    /// is (no flips, no optimality test; the working set is kept): a
+    /// second-order correction's step ([`WorkingSetKkt::solve_as_is`]).
+    /// `false` if there is no working set or its KKT matrix is singular.
+    pub fn solve_as_is_on_working_set(&mut self) -> bool {
+        self.on_working_set = false;
+        let Some(working) = self.working.as_ref() else {
+            return false;
+        };
+        let kkt = self
+            .kkt
+            .get_or_insert_with(|| WorkingSetKkt::new(&self.p, &self.a));
+        let Some(kkt) = kkt.as_mut() else {
+            return false;
+        };
+        if kkt
+            .solve_as_is(&self.p, &self.a, &self.q, &self.b, working)
+            .is_err()
+        {
+            return false;
+        }
+        self.accept_working_set();
+        true
+    }
+
     /// Takes the working-set solution as the QP's.
     fn accept_working_set(&mut self) {
         let Some(Some(kkt)) = self.kkt.as_ref() else {

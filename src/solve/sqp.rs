@@ -494,9 +494,6 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     let mut mu = s.penalty_init;
     let mut mu_saved = mu;
     let mut elastic = false;
-    // Whether the last second-order correction that Clarabel solved was
-    // accepted (see the line search).
-    let mut soc_clarabel_pays = true;
     let mut rho = s.elastic_penalty;
     let mut acceptable_count = 0usize;
     let mut bfgs_restarted = false;
@@ -1063,27 +1060,25 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                 };
                 active_qp.set_constant(&clin, &x);
                 // The correction differs from the QP just solved only in
-                // the constants, so that QP's working set usually solves
-                // it. When it does not, Clarabel solves it only while its
-                // corrections pay: after one of them is rejected, the
-                // working set's alone are tried until a Clarabel-solved one
-                // is accepted again (on the coupled Explorer study the early
-                // Clarabel corrections cost 0.6 s of 4.4 and were rejected;
-                // B2 at 60x3 needs them).
-                let mut st = if s.qp_working_set {
-                    solve_qp_on_working_set(active_qp, &mut p.stats)
-                } else {
-                    QpStatus::Failed
+                // the constants: it is the equality-constrained QP on that
+                // QP's working set (Nocedal & Wright §18.3), one LDLᵀ, taken
+                // as it is; the line search judges it. (Solving the whole
+                // QP again by Clarabel cost 0.6 s of 4.4 on the coupled
+                // Explorer study.) Without the working-set QPs, or if that
+                // KKT matrix is singular, Clarabel solves the QP.
+                let on_working_set = s.qp_working_set && {
+                    let t = Instant::now();
+                    let ok = active_qp.solve_as_is_on_working_set();
+                    p.stats.time_qp += t.elapsed().as_secs_f64();
+                    ok
                 };
-                let mut by_clarabel = false;
-                if st != QpStatus::Solved && (soc_clarabel_pays || !s.qp_working_set) {
-                    st = solve_qp(active_qp, &mut p.stats, false);
-                    by_clarabel = true;
-                }
-                if by_clarabel {
-                    soc_clarabel_pays &= st == QpStatus::Solved;
+                let st = if on_working_set {
+                    QpStatus::Solved
+                } else {
+                    let st = solve_qp(active_qp, &mut p.stats, false);
                     qp_iters += active_qp.iterations;
-                }
+                    st
+                };
                 if st == QpStatus::Solved {
                     let mut xs = std::mem::take(&mut x_trial);
                     for i in 0..n {
@@ -1104,9 +1099,6 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
                             phis <= phi0 + s.armijo * ddir
                                 || (viol_s <= viol_cap && phis <= phi_ref + s.armijo * ddir)
                         };
-                    if by_clarabel {
-                        soc_clarabel_pays = ok;
-                    }
                     if ok {
                         f_trial = fs;
                         soc_used = true;

@@ -183,22 +183,41 @@ impl WorkingSetKkt {
         })
     }
 
-    /// Solves the QP `min ½dᵀPd + qᵀd, A d + s = b, s ∈ {0}^n_zero × R₊`
-    /// on the working set (`working[r]`; rows below `n_zero` must be in
-    /// it). If optimal, the step and the multipliers (zero outside `W`) are
-    /// in [`WorkingSetKkt::x`] and [`WorkingSetKkt::z`]; otherwise the rows
-    /// that violate optimality change sides in `working`, the update of the
-    /// primal-dual active-set method (Hintermüller, Ito & Kunisch 2003).
+    /// The equality-constrained QP on `working` as it is, without the
+    /// optimality test: the step and the multipliers (zero outside `W`,
+    /// whatever their signs) in [`WorkingSetKkt::x`] and
+    /// [`WorkingSetKkt::z`]. A second-order correction is this QP on the
+    /// working set of the QP it corrects (Nocedal & Wright §18.3): only the
+    /// constants differ.
     #[allow(clippy::too_many_arguments)]
-    pub fn solve(
+    pub fn solve_as_is(
         &mut self,
         p: &CscMatrix<f64>,
         a: &CscMatrix<f64>,
         q: &[f64],
         b: &[f64],
-        n_zero: usize,
-        working: &mut [bool],
-    ) -> Result<Outcome, Singular> {
+        working: &[bool],
+    ) -> Result<(), Singular> {
+        self.solve_equality(p, a, q, b, working)?;
+        let (x, z) = self.sol.split_at(self.nv);
+        self.x.copy_from_slice(x);
+        for (zo, (zi, &w)) in self.z.iter_mut().zip(z.iter().zip(working)) {
+            *zo = if w { *zi } else { 0.0 };
+        }
+        Ok(())
+    }
+
+    /// Factors the KKT matrix of `working` and solves it, refined against
+    /// the ε = 0 system; the solution is left in `sol`. `Singular` if the
+    /// factorisation fails or the refinement does not converge.
+    fn solve_equality(
+        &mut self,
+        p: &CscMatrix<f64>,
+        a: &CscMatrix<f64>,
+        q: &[f64],
+        b: &[f64],
+        working: &[bool],
+    ) -> Result<(), Singular> {
         let nv = self.nv;
         for (v, s) in self.vals.iter_mut().zip(&self.src) {
             *v = match *s {
@@ -303,9 +322,31 @@ impl WorkingSetKkt {
                 *s += r;
             }
         }
-        if !converged {
-            return Err(Singular);
+        if converged {
+            Ok(())
+        } else {
+            Err(Singular)
         }
+    }
+
+    /// Solves the QP `min ½dᵀPd + qᵀd, A d + s = b, s ∈ {0}^n_zero × R₊`
+    /// on the working set (`working[r]`; rows below `n_zero` must be in
+    /// it). If optimal, the step and the multipliers (zero outside `W`) are
+    /// in [`WorkingSetKkt::x`] and [`WorkingSetKkt::z`]; otherwise the rows
+    /// that violate optimality change sides in `working`, the update of the
+    /// primal-dual active-set method (Hintermüller, Ito & Kunisch 2003).
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        p: &CscMatrix<f64>,
+        a: &CscMatrix<f64>,
+        q: &[f64],
+        b: &[f64],
+        n_zero: usize,
+        working: &mut [bool],
+    ) -> Result<Outcome, Singular> {
+        self.solve_equality(p, a, q, b, working)?;
+        let nv = self.nv;
         // Optimality on the rows: feasibility outside W, signs on W.
         let (x, z) = self.sol.split_at(nv);
         let zmin = -DUAL_TOL * q.iter().fold(1.0f64, |m, v| m.max(v.abs()));
@@ -432,6 +473,29 @@ mod tests {
             k.x,
             k.z
         );
+    }
+
+    #[test]
+    fn as_is_keeps_a_non_optimal_working_set() {
+        // The bound at 0.9 held active (the second case above): by hand
+        // x = (0.9, 0.1), multipliers 0.9 (equality) and −0.8 (bound), kept
+        // with its wrong sign, and the working set unchanged. Tolerance
+        // 1e-12 (the refinement's target).
+        let (p, a, q, _) = problem();
+        let mut k = WorkingSetKkt::new(&p, &a).unwrap();
+        let w = [true, true];
+        assert_eq!(k.solve_as_is(&p, &a, &q, &[1.0, 0.9], &w), Ok(()));
+        for (got, want) in k.x.iter().zip([0.9, 0.1]) {
+            assert!((got - want).abs() < 1e-12, "{:?}", k.x);
+        }
+        for (got, want) in k.z.iter().zip([0.9, -0.8]) {
+            assert!((got - want).abs() < 1e-12, "{:?}", k.z);
+        }
+        // Inconsistent rows stay singular (x₀ + x₁ = 1 and = 2).
+        let a2 = CscMatrix::new(2, 2, vec![0, 2, 4], vec![0, 1, 0, 1], vec![1.0; 4]);
+        let mut k2 = WorkingSetKkt::new(&p, &a2).unwrap();
+        let r = k2.solve_as_is(&p, &a2, &[0.0, 0.0], &[1.0, 2.0], &[true, true]);
+        assert_eq!(r, Err(Singular));
     }
 
     #[test]

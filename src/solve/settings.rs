@@ -107,7 +107,10 @@ pub struct SqpSettings {
     /// means the problem is declared `Infeasible`.
     pub elastic_penalty_max: f64,
     /// A QP multiplier larger than this (scaled problem) is taken as a sign
-    /// of nearly inconsistent linearised constraints: elastic mode.
+    /// of nearly inconsistent linearised constraints: elastic mode. (At
+    /// 1e6, a multiplier of 1.3e6 sent the coupled Explorer study into one
+    /// elastic QP, 0.34 s of 3.6, for the same 26 iterations, and B2 on
+    /// Radau 60×3 took 86 iterations instead of 56.)
     pub elastic_lambda_max: f64,
     /// Factor by which the elastic penalty grows.
     pub elastic_penalty_growth: f64,
@@ -235,7 +238,7 @@ impl Default for SqpSettings {
             elastic_penalty: 1e3,
             elastic_penalty_max: 1e8,
             elastic_penalty_growth: 10.0,
-            elastic_lambda_max: 1e6,
+            elastic_lambda_max: 1e7,
             automatic_scaling: true,
             scaling_max_gradient: 100.0,
             scaling_min_value: 1e-8,

@@ -189,7 +189,6 @@ impl WorkingSetKkt {
     /// [`WorkingSetKkt::z`]. A second-order correction is this QP on the
     /// working set of the QP it corrects (Nocedal & Wright §18.3): only the
     /// constants differ.
-    #[allow(clippy::too_many_arguments)]
     pub fn solve_as_is(
         &mut self,
         p: &CscMatrix<f64>,

@@ -422,20 +422,19 @@ impl Qp {
     /// but working-set rounds that fail (a few ms to 0.1 s each QP on the
     /// coupled Explorer study) cost no wall time.
     pub fn solve_concurrently(&mut self) -> QpStatus {
-        self.on_working_set = false;
-        if self.working.is_none() {
+        if !self.has_working_set_kkt() {
             return self.solve();
         }
+        self.on_working_set = false;
         if !self.prepare_clarabel() {
             return QpStatus::Failed;
         }
-        let kkt = self
-            .kkt
-            .get_or_insert_with(|| WorkingSetKkt::new(&self.p, &self.a));
-        let (Some(kkt), Some(working), Some(solver)) =
-            (kkt.as_mut(), self.working.as_mut(), self.solver.as_mut())
-        else {
-            return self.solve();
+        let (Some(Some(kkt)), Some(working), Some(solver)) = (
+            self.kkt.as_mut(),
+            self.working.as_mut(),
+            self.solver.as_mut(),
+        ) else {
+            return QpStatus::Failed;
         };
         let (p, a, q, b, n_zero) = (&self.p, &self.a, &self.q, &self.b, self.n_zero);
         let ws_done = &*self.stop_clarabel;
@@ -533,13 +532,10 @@ impl Qp {
     /// passes the checks is still optimal (the QP is convex).
     pub fn solve_on_working_set(&mut self) -> bool {
         self.on_working_set = false;
-        let Some(working) = self.working.as_mut() else {
+        if !self.has_working_set_kkt() {
             return false;
-        };
-        let kkt = self
-            .kkt
-            .get_or_insert_with(|| WorkingSetKkt::new(&self.p, &self.a));
-        let Some(kkt) = kkt.as_mut() else {
+        }
+        let (Some(Some(kkt)), Some(working)) = (self.kkt.as_mut(), self.working.as_mut()) else {
             return false;
         };
         let (p, a, q, b, n_zero) = (&self.p, &self.a, &self.q, &self.b, self.n_zero);
@@ -556,13 +552,10 @@ impl Qp {
     /// `false` if there is no working set or its KKT matrix is singular.
     pub fn solve_as_is_on_working_set(&mut self) -> bool {
         self.on_working_set = false;
-        let Some(working) = self.working.as_ref() else {
+        if !self.has_working_set_kkt() {
             return false;
-        };
-        let kkt = self
-            .kkt
-            .get_or_insert_with(|| WorkingSetKkt::new(&self.p, &self.a));
-        let Some(kkt) = kkt.as_mut() else {
+        }
+        let (Some(Some(kkt)), Some(working)) = (self.kkt.as_mut(), self.working.as_ref()) else {
             return false;
         };
         if kkt
@@ -573,6 +566,18 @@ impl Qp {
         }
         self.accept_working_set();
         true
+    }
+
+    /// Whether there is a working set (a previous solution) and its KKT
+    /// solver, built here on first use (its symbolic analysis may fail).
+    fn has_working_set_kkt(&mut self) -> bool {
+        if self.working.is_none() {
+            return false;
+        }
+        let (p, a) = (&self.p, &self.a);
+        self.kkt
+            .get_or_insert_with(|| WorkingSetKkt::new(p, a))
+            .is_some()
     }
 
     /// Takes the working-set solution as the QP's.

@@ -218,10 +218,14 @@ fn hs013_degenerate() {
     // exist. What happens: SQP converges linearly along the cusp with a
     // multiplier growing like 1/(1 − x1)²; once it passes
     // `elastic_lambda_max` the elastic QP takes over, and the iterates then
-    // cycle within ~2e-4 of x* without a KKT point (dual infeasibility stays
-    // O(1)) until `max_iter`. Accepted here: MaxIterations, LineSearchFailed
-    // or an acceptable level, a feasible point (violation <= 1e-6), f within
-    // 1e-3 of f* and x within 1e-2 of x*.
+    // cycle within ~1e-3 of x* without a KKT point (dual infeasibility stays
+    // O(1)) until `max_iter`. The cycle's size depends on how each QP shares
+    // the multiplier between the constraint and the bound it is dependent
+    // on: Clarabel's interior solution splits it, the dual active-set
+    // method keeps one of the two rows (f = 0.99960 after 60 iterations with
+    // Clarabel alone, 0.99841 with both). Accepted here: MaxIterations,
+    // LineSearchFailed or an acceptable level, a feasible point (violation
+    // <= 1e-6), f within 2e-3 of f* and x within 1e-2 of x*.
     let mut nlp = sqp_support::dense::<Hs013>();
     let mut settings = SqpSettings {
         max_iter: 60,
@@ -248,7 +252,7 @@ fn hs013_degenerate() {
         sol.status
     );
     assert!(sol.constraint_violation <= 1e-6);
-    assert!((sol.objective - 1.0).abs() <= 1e-3, "f = {}", sol.objective);
+    assert!((sol.objective - 1.0).abs() <= 2e-3, "f = {}", sol.objective);
     assert!(
         (sol.x[0] - 1.0).abs() <= 1e-2 && sol.x[1].abs() <= 1e-2,
         "x = {:?}",

@@ -20,6 +20,7 @@
 
 mod bfgs;
 mod dense;
+mod dual_active_set;
 mod family;
 mod filter;
 mod kkt;

@@ -25,6 +25,7 @@ use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, S
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+use super::dual_active_set;
 use super::working_set::{Outcome, Singular, WorkingSetKkt};
 
 /// Working-set updates tried before Clarabel (each one sparse LDLᵀ).
@@ -138,6 +139,8 @@ pub(crate) struct Qp {
     pub on_working_set: bool,
     /// Clarabel's status of the last solve, for messages.
     pub last_status: String,
+    /// Whether the last working-set attempt gave the QP's solution.
+    pub working_set_solved_last: bool,
 }
 
 fn fixed(lo: f64, hi: f64) -> bool {
@@ -347,6 +350,7 @@ impl Qp {
             rebuilt: false,
             on_working_set: false,
             last_status: String::new(),
+            working_set_solved_last: false,
         }
     }
 
@@ -437,10 +441,11 @@ impl Qp {
             return QpStatus::Failed;
         };
         let (p, a, q, b, n_zero) = (&self.p, &self.a, &self.q, &self.b, self.n_zero);
+        let pd = self.p.n == self.n;
         let ws_done = &*self.stop_clarabel;
         let optimal = std::thread::scope(|scope| {
             let rounds = scope.spawn(move || {
-                let optimal = working_set_rounds(kkt, p, a, q, b, n_zero, working);
+                let optimal = working_set_rounds(kkt, p, a, q, b, n_zero, working, pd);
                 ws_done.store(optimal, Ordering::Relaxed);
                 optimal
             });
@@ -448,6 +453,7 @@ impl Qp {
             // A panic in the rounds counts as their failure.
             rounds.join().unwrap_or(false)
         });
+        self.working_set_solved_last = optimal;
         if optimal {
             self.accept_working_set();
             QpStatus::Solved
@@ -539,7 +545,10 @@ impl Qp {
             return false;
         };
         let (p, a, q, b, n_zero) = (&self.p, &self.a, &self.q, &self.b, self.n_zero);
-        if !working_set_rounds(kkt, p, a, q, b, n_zero, working) {
+        let pd = self.p.n == self.n;
+        let solved = working_set_rounds(kkt, p, a, q, b, n_zero, working, pd);
+        self.working_set_solved_last = solved;
+        if !solved {
             return false;
         }
         self.accept_working_set();
@@ -620,9 +629,14 @@ impl Qp {
     }
 }
 
-/// Up to [`WORKING_SET_ROUNDS`] primal-dual active-set rounds from
-/// `working`: `true` when one is optimal (the solution is in `kkt`), `false`
-/// when one is singular or the rounds run out.
+/// The QP solved from the working set `working`: `true` when that gave
+/// its solution (in `kkt`, the working set in `working`), `false` when
+/// Clarabel has to solve it. With `P` positive definite (no elastic
+/// slacks): one primal-dual round (working_set.rs), then, if rows have to
+/// change sides, the dual active-set method from the same working set
+/// (dual_active_set.rs) on the round's factorisation. In the elastic form
+/// (`P` only semidefinite): up to [`WORKING_SET_ROUNDS`] primal-dual rounds.
+#[allow(clippy::too_many_arguments)]
 fn working_set_rounds(
     kkt: &mut WorkingSetKkt,
     p: &CscMatrix<f64>,
@@ -631,7 +645,18 @@ fn working_set_rounds(
     b: &[f64],
     n_zero: usize,
     working: &mut [bool],
+    positive_definite: bool,
 ) -> bool {
+    if positive_definite {
+        let start = working.to_vec();
+        let factored = match kkt.solve(p, a, q, b, n_zero, working) {
+            Ok(Outcome::Optimal) => return true,
+            Ok(Outcome::Flipped(_)) => true,
+            Err(Singular) => false,
+        };
+        working.copy_from_slice(&start);
+        return dual_active_set::solve(kkt, p, a, q, b, n_zero, working, factored);
+    }
     for _ in 0..WORKING_SET_ROUNDS {
         match kkt.solve(p, a, q, b, n_zero, working) {
             Ok(Outcome::Optimal) => return true,

@@ -177,7 +177,11 @@ fn invalid(n: usize, m: usize, message: String) -> Solution {
 /// equilibration) on failure. With a second core the working set and
 /// Clarabel run at once ([`Qp::solve_concurrently`]; same result).
 fn solve_qp(qp: &mut Qp, stats: &mut SolveStats, working_set: bool) -> QpStatus {
-    let concurrently = working_set && parallel();
+    // Concurrently while the working sets fail; once one has solved its QP
+    // the next is tried on its own first, as Clarabel, stopped only at its
+    // next interior-point iteration (3-6 ms on the coupled Explorer study),
+    // would outlast it.
+    let concurrently = working_set && parallel() && !qp.working_set_solved_last;
     if working_set && !concurrently && solve_qp_on_working_set(qp, stats) == QpStatus::Solved {
         return QpStatus::Solved;
     }

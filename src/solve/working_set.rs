@@ -31,7 +31,8 @@ use clarabel::algebra::CscMatrix;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
+    SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
@@ -62,7 +63,7 @@ const REFINE_TOL: f64 = 1e-12;
 /// stationarity error of that size: relative to ‖z‖∞ instead, 1e-9 let
 /// 3e-5 through on the coupled Explorer study, where ‖z‖∞ ≈ 3e4, and the
 /// SQP stalled at that dual infeasibility).
-const FEAS_TOL: f64 = 1e-9;
+pub(crate) const FEAS_TOL: f64 = 1e-9;
 const DUAL_TOL: f64 = 1e-11;
 
 /// Where a KKT entry's value comes from.
@@ -217,7 +218,25 @@ impl WorkingSetKkt {
         b: &[f64],
         working: &[bool],
     ) -> Result<(), Singular> {
+        self.factor(p, a, working)?;
         let nv = self.nv;
+        for i in 0..nv {
+            self.rhs[i] = -q[i];
+        }
+        for r in 0..self.nrows {
+            self.rhs[nv + r] = if working[r] { b[r] } else { 0.0 };
+        }
+        self.refined_solve(working)
+    }
+
+    /// Numeric LDLᵀ factorisation of the KKT matrix of `working`, into
+    /// the preallocated storage, where it stays until the next one.
+    pub fn factor(
+        &mut self,
+        p: &CscMatrix<f64>,
+        a: &CscMatrix<f64>,
+        working: &[bool],
+    ) -> Result<(), Singular> {
         for (v, s) in self.vals.iter_mut().zip(&self.src) {
             *v = match *s {
                 Src::P(pos) => p.nzval[pos],
@@ -227,13 +246,7 @@ impl WorkingSetKkt {
                 Src::Diag(_) => -1.0,
             };
         }
-        for i in 0..nv {
-            self.rhs[i] = -q[i];
-        }
-        for r in 0..self.nrows {
-            self.rhs[nv + r] = if working[r] { b[r] } else { 0.0 };
-        }
-        let dim = nv + self.nrows;
+        let dim = self.nv + self.nrows;
         let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &self.colptr, None, &self.rowval);
         let mat = SparseColMatRef::new(sym, &self.vals);
         let reg = LdltRegularization {
@@ -241,8 +254,7 @@ impl WorkingSetKkt {
             dynamic_regularization_delta: DYN_DELTA,
             dynamic_regularization_epsilon: DYN_EPS,
         };
-        let ldlt = self
-            .symbolic
+        self.symbolic
             .factorize_numeric_ldlt::<f64>(
                 &mut self.l_values,
                 mat,
@@ -252,7 +264,43 @@ impl WorkingSetKkt {
                 MemStack::new(&mut self.buffer),
                 Default::default(),
             )
-            .map_err(|_| Singular)?;
+            .map(|_| ())
+            .map_err(|_| Singular)
+    }
+
+    /// `v ← K⁻¹ v` by the last factorisation ([`WorkingSetKkt::factor`]),
+    /// without refinement (`v` has length `nv + nrows` and is zero on the
+    /// rows outside the factored working set). The static ε of the
+    /// working rows perturbs the result by O(ε) relative: a search
+    /// direction's accuracy, not a solution's. `Singular` if it is not
+    /// finite.
+    pub fn solve_in_place(&mut self, v: &mut [f64]) -> Result<(), Singular> {
+        let ldlt = LdltRef::new(&self.symbolic, &self.l_values);
+        let dim = v.len();
+        ldlt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(v, dim, 1),
+            Par::Seq,
+            MemStack::new(&mut self.buffer),
+        );
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(Singular)
+        }
+    }
+
+    /// The solution `[x; z]` of the last solve on a working set (as
+    /// [`WorkingSetKkt::solve`] left it, before its optimality test).
+    pub fn last_solution(&self) -> &[f64] {
+        &self.sol
+    }
+
+    /// `sol = K⁻¹ rhs` by the last factorisation, refined against K₀.
+    fn refined_solve(&mut self, working: &[bool]) -> Result<(), Singular> {
+        let nv = self.nv;
+        let dim = nv + self.nrows;
+        let ldlt = LdltRef::new(&self.symbolic, &self.l_values);
         // Solve, then refine against K₀.
         self.sol.copy_from_slice(&self.rhs);
         ldlt.solve_in_place_with_conj(

@@ -46,7 +46,7 @@
 use clarabel::algebra::CscMatrix;
 use nalgebra::{DMatrix, DVector};
 
-use super::working_set::{Outcome, WorkingSetKkt, FEAS_TOL};
+use super::working_set::{Outcome, WorkingSetKkt, DUAL_TOL, FEAS_TOL, REFINE_TOL};
 
 /// Working-set changes allowed (about a K₀ solve each).
 const MAX_CHANGES: usize = 250;
@@ -55,9 +55,12 @@ const MAX_BORDER: usize = 150;
 /// Factorisations tried for a dual-feasible start (rows of the previous
 /// working set with negative multipliers leave after each).
 const START_PASSES: usize = 3;
-/// Verifying solves of a working set found, each followed by more
-/// iterations if it moved a row.
+/// Times the refined solution may send the method on (a row it shows
+/// violated, or a multiplier below the tolerance: the directions are not
+/// refined, so a row at its bound with a zero multiplier can be misjudged).
 const RESTARTS: usize = 3;
+/// Corrections of the final refinement.
+const MAX_REFINE: usize = 10;
 
 /// A border column.
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -124,14 +127,27 @@ impl Bordered {
         }
     }
 
-    /// Turns `u = K₀⁻¹ f` into the bordered system's solution `y` in place
-    /// and returns the border's unknowns `w`; `None` if `S` is singular.
-    fn correct(&self, rows: &[Vec<(usize, f64)>], nv: usize, u: &mut [f64]) -> Option<Vec<f64>> {
+    /// Turns `u = K₀⁻¹ f` into the solution `y` of the bordered system
+    /// with right side `[f; h]` (`h = 0` if `None`) in place and returns
+    /// the border's unknowns `w`; `None` if `S` is singular.
+    fn correct(
+        &self,
+        rows: &[Vec<(usize, f64)>],
+        nv: usize,
+        u: &mut [f64],
+        h: Option<&[f64]>,
+    ) -> Option<Vec<f64>> {
         let k = self.cols.len();
         if k == 0 {
             return Some(Vec::new());
         }
-        let g = DVector::from_iterator(k, self.cols.iter().map(|&c| Self::col_dot(c, rows, nv, u)));
+        let g = DVector::from_iterator(
+            k,
+            self.cols
+                .iter()
+                .enumerate()
+                .map(|(i, &c)| Self::col_dot(c, rows, nv, u) - h.map_or(0.0, |h| h[i])),
+        );
         let s = DMatrix::from_fn(k, k, |i, j| self.s[i][j]);
         let w = s.lu().solve(&g)?;
         if w.iter().any(|v| !v.is_finite()) {
@@ -149,13 +165,11 @@ impl Bordered {
 /// Solves the QP from the working set `working` (rows below `n_zero`
 /// must be in it; `P` positive definite). `factored`: `kkt` holds the
 /// factorisation of `working` and its solution (a primal-dual round on it
-/// just failed). `true` when the working set found passed
-/// [`WorkingSetKkt::solve`]'s optimality test: the solution is then in
+/// just failed). `true` when the working set found passed the optimality
+/// test of [`WorkingSetKkt::solve`] (its tolerances) after its solution
+/// was refined against its own KKT system: the solution is then in
 /// `kkt.x`, `kkt.z` and the working set in `working`. `false` on a
-/// singular matrix, an infeasible QP, or the change limits. If the test
-/// moves a row (the directions are not refined, so a row at its bound
-/// with a multiplier of zero can be misjudged), the method continues from
-/// that working set's own solution, up to [`RESTARTS`] times.
+/// singular matrix, an infeasible QP, or the limits.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve(
     kkt: &mut WorkingSetKkt,
@@ -168,27 +182,31 @@ pub(crate) fn solve(
     factored: bool,
 ) -> bool {
     let rows = rows_of(a);
-    let mut factored = factored;
-    let mut changes = 0;
-    for _ in 0..RESTARTS {
-        let qp = Qp {
-            p,
-            a,
-            q,
-            b,
-            n_zero,
-            rows: &rows,
+    let qp = Qp {
+        p,
+        a,
+        q,
+        b,
+        n_zero,
+        rows: &rows,
+    };
+    // From the given working set, else from the equalities alone.
+    let mut solved = factored;
+    for from_equalities in [false, true] {
+        if from_equalities {
+            if working[n_zero..].iter().all(|w| !w) {
+                return false;
+            }
+            working[n_zero..].iter_mut().for_each(|w| *w = false);
+            solved = false;
+        }
+        if !solved && kkt.solve_as_is(p, a, q, b, working).is_err() {
+            continue;
+        }
+        let Some(mut dual) = Dual::start(kkt, &qp, working) else {
+            continue;
         };
-        if !find_working_set(kkt, &qp, working, factored, &mut changes) {
-            return false;
-        }
-        let found = working.to_vec();
-        match kkt.solve(p, a, q, b, n_zero, working) {
-            Ok(Outcome::Optimal) => return true,
-            Ok(Outcome::Flipped(_)) => working.copy_from_slice(&found),
-            Err(_) => return false,
-        }
-        factored = true;
+        return dual.run(kkt, working);
     }
     false
 }
@@ -203,85 +221,163 @@ struct Qp<'a> {
     rows: &'a [Vec<(usize, f64)>],
 }
 
-/// The dual active-set iterations from `working` (as [`solve`]), the
-/// working set found left in `working`; `false` on failure. `changes`
-/// counts the working-set changes over the restarts.
-fn find_working_set(
-    kkt: &mut WorkingSetKkt,
-    qp: &Qp,
-    working: &mut [bool],
-    factored: bool,
-    changes: &mut usize,
-) -> bool {
-    let Qp {
-        p,
-        a,
-        q,
-        b,
-        n_zero,
-        rows,
-    } = *qp;
-    let (nv, nrows) = (a.n, a.m);
-    let dim = nv + nrows;
+/// The method's state: `x` minimises the QP on `cur` with multipliers `z`
+/// (zero outside `cur`, nonnegative on its inequality rows); `K₀` is the
+/// KKT matrix of `w0`.
+struct Dual<'a> {
+    qp: &'a Qp<'a>,
+    nv: usize,
+    w0: Vec<bool>,
+    cur: Vec<bool>,
+    x: Vec<f64>,
+    z: Vec<f64>,
+    border: Bordered,
+    changes: usize,
+}
 
-    // A dual-feasible start: the given working set without the rows whose
-    // multipliers come out negative, or the equalities alone.
-    let mut w0 = working.to_vec();
-    let mut solved = factored;
-    let mut passes = 0;
-    loop {
-        if !solved && kkt.solve_as_is(p, a, q, b, &w0).is_err() {
-            if w0[n_zero..].iter().all(|w| !w) {
-                return false;
+impl<'a> Dual<'a> {
+    /// The start from the working set `w0` just solved by `kkt`: its rows
+    /// with negative multipliers are released (border columns, the point
+    /// re-solved) until none is left. `None` if that does not settle in
+    /// [`START_PASSES`] passes or a solve fails.
+    fn start(kkt: &mut WorkingSetKkt, qp: &'a Qp<'a>, w0: &[bool]) -> Option<Dual<'a>> {
+        let nv = qp.a.n;
+        let sol0 = kkt.last_solution().to_vec();
+        let mut dual = Dual {
+            qp,
+            nv,
+            w0: w0.to_vec(),
+            cur: w0.to_vec(),
+            x: sol0[..nv].to_vec(),
+            z: sol0[nv..].to_vec(),
+            border: Bordered {
+                cols: Vec::new(),
+                k0_inv_c: Vec::new(),
+                s: Vec::new(),
+            },
+            changes: 0,
+        };
+        for _ in 0..START_PASSES {
+            let negative = dual.negative_rows(0.0);
+            if negative.is_empty() {
+                return Some(dual);
             }
-            w0[n_zero..].iter_mut().for_each(|w| *w = false);
-            continue;
+            for r in negative {
+                if !dual.release(kkt, r) {
+                    return None;
+                }
+            }
+            // The minimiser on the smaller set: the bordered system with
+            // the start's right side, K₀⁻¹ f = sol0.
+            let mut y = sol0.clone();
+            dual.border.correct(qp.rows, nv, &mut y, None)?;
+            dual.x.copy_from_slice(&y[..nv]);
+            for (r, zr) in dual.z.iter_mut().enumerate() {
+                *zr = if dual.cur[r] { y[nv + r] } else { 0.0 };
+            }
         }
-        solved = false;
-        let z = &kkt.last_solution()[nv..];
-        let negative: Vec<usize> = (n_zero..nrows).filter(|&r| w0[r] && z[r] < 0.0).collect();
-        if negative.is_empty() {
-            break;
-        }
-        passes += 1;
-        if passes >= START_PASSES {
-            w0[n_zero..].iter_mut().for_each(|w| *w = false);
-        } else {
-            negative.iter().for_each(|&r| w0[r] = false);
-        }
+        dual.negative_rows(0.0).is_empty().then_some(dual)
     }
-    let sol = kkt.last_solution();
-    let (x0, z0) = sol.split_at(nv);
-    let (mut x, mut z) = (x0.to_vec(), z0.to_vec());
-    let mut cur = w0.clone();
-    let mut border = Bordered {
-        cols: Vec::new(),
-        k0_inv_c: Vec::new(),
-        s: Vec::new(),
-    };
-    let mut u = vec![0.0; dim];
-    let mut dz = vec![0.0; nrows];
 
-    loop {
-        // The most violated row outside W (relative to its right side).
-        let mut add: Option<(usize, f64)> = None;
-        for r in n_zero..nrows {
-            if !cur[r] {
-                let v = (row_dot(&rows[r], &x) - b[r]) / (1.0 + b[r].abs());
-                if v > FEAS_TOL && add.is_none_or(|(_, best)| v > best) {
-                    add = Some((r, v));
+    /// Adds violated rows until none is left, refines, tests; rows that
+    /// the refined solution shows violated or with wrong-sign multipliers
+    /// continue the method (up to [`RESTARTS`] times).
+    fn run(&mut self, kkt: &mut WorkingSetKkt, working: &mut [bool]) -> bool {
+        let qp = self.qp;
+        let zmin = -DUAL_TOL * qp.q.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        for _ in 0..=RESTARTS {
+            while let Some(r) = self.most_violated() {
+                if !self.add_row(kkt, r) {
+                    return false;
+                }
+            }
+            if !self.refine(kkt) {
+                // Refinement too slow on the bordered system: the working
+                // set's own factorisation decides.
+                working.copy_from_slice(&self.cur);
+                return matches!(
+                    kkt.solve(qp.p, qp.a, qp.q, qp.b, qp.n_zero, working),
+                    Ok(Outcome::Optimal)
+                );
+            }
+            let negative = self.negative_rows(zmin);
+            if negative.is_empty() && self.most_violated().is_none() {
+                kkt.x.copy_from_slice(&self.x);
+                for (r, zo) in kkt.z.iter_mut().enumerate() {
+                    *zo = match (self.cur[r], r < qp.n_zero) {
+                        (false, _) => 0.0,
+                        (true, true) => self.z[r],
+                        (true, false) => self.z[r].max(0.0),
+                    };
+                }
+                working.copy_from_slice(&self.cur);
+                return true;
+            }
+            for r in negative {
+                if !self.release(kkt, r) {
+                    return false;
                 }
             }
         }
-        let Some((pr, _)) = add else { break };
+        false
+    }
+
+    /// Inequality rows of the working set with multipliers below `zmin`.
+    fn negative_rows(&self, zmin: f64) -> Vec<usize> {
+        (self.qp.n_zero..self.cur.len())
+            .filter(|&r| self.cur[r] && self.z[r] < zmin)
+            .collect()
+    }
+
+    /// The most violated row outside W (relative to its right side).
+    fn most_violated(&self) -> Option<usize> {
+        let qp = self.qp;
+        let mut best: Option<(usize, f64)> = None;
+        for r in qp.n_zero..self.cur.len() {
+            if !self.cur[r] {
+                let v = (row_dot(&qp.rows[r], &self.x) - qp.b[r]) / (1.0 + qp.b[r].abs());
+                if v > FEAS_TOL && best.is_none_or(|(_, m)| v > m) {
+                    best = Some((r, v));
+                }
+            }
+        }
+        best.map(|(r, _)| r)
+    }
+
+    /// Row `r` leaves W (its multiplier is zero or set to zero).
+    fn release(&mut self, kkt: &mut WorkingSetKkt, r: usize) -> bool {
+        self.cur[r] = false;
+        self.z[r] = 0.0;
+        match self.border.cols.iter().position(|&c| c == Border::Added(r)) {
+            Some(i) => self.border.remove(i),
+            None => {
+                let mut col = vec![0.0; self.nv + self.cur.len()];
+                col[self.nv + r] = 1.0;
+                if kkt.solve_in_place(&mut col).is_err() {
+                    return false;
+                }
+                self.border
+                    .push(Border::Released(r), col, self.qp.rows, self.nv);
+            }
+        }
+        true
+    }
+
+    /// Goldfarb–Idnani steps on the violated row `pr` until it joins W:
+    /// partial steps release the rows whose multipliers reach zero first.
+    /// `false` if the QP is infeasible, a solve fails or a limit is hit.
+    fn add_row(&mut self, kkt: &mut WorkingSetKkt, pr: usize) -> bool {
+        let (qp, nv, nrows) = (self.qp, self.nv, self.cur.len());
+        let mut u = vec![0.0; nv + nrows];
+        let mut dz = vec![0.0; nrows];
         let mut zp = 0.0;
         loop {
-            if *changes >= MAX_CHANGES || border.cols.len() >= MAX_BORDER {
+            if self.changes >= MAX_CHANGES || self.border.cols.len() >= MAX_BORDER {
                 return false;
             }
-            *changes += 1;
+            self.changes += 1;
             u.iter_mut().for_each(|v| *v = 0.0);
-            for &(j, v) in &rows[pr] {
+            for &(j, v) in &qp.rows[pr] {
                 u[j] = -v;
             }
             if kkt.solve_in_place(&mut u).is_err() {
@@ -289,26 +385,26 @@ fn find_working_set(
             }
             // `u` = K₀⁻¹ f, kept for the border column of `p`.
             let k0_inv_f = u.clone();
-            let Some(wb) = border.correct(rows, nv, &mut u) else {
+            let Some(wb) = self.border.correct(qp.rows, nv, &mut u, None) else {
                 return false;
             };
             // The multipliers' direction on W.
             dz.iter_mut().for_each(|v| *v = 0.0);
             for r in 0..nrows {
-                if w0[r] && cur[r] {
+                if self.w0[r] && self.cur[r] {
                     dz[r] = u[nv + r];
                 }
             }
-            for (&c, &wi) in border.cols.iter().zip(&wb) {
+            for (&c, &wi) in self.border.cols.iter().zip(&wb) {
                 if let Border::Added(r) = c {
                     dz[r] = wi;
                 }
             }
             let dx = &u[..nv];
-            let rate = row_dot(&rows[pr], dx);
+            let rate = row_dot(&qp.rows[pr], dx);
             let scale = 1.0 + u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let dependent = dx.iter().all(|v| v.abs() <= 1e-13 * scale) || rate >= 0.0;
-            let viol = row_dot(&rows[pr], &x) - b[pr];
+            let viol = row_dot(&qp.rows[pr], &self.x) - qp.b[pr];
             let t_full = if dependent {
                 f64::INFINITY
             } else {
@@ -316,61 +412,146 @@ fn find_working_set(
             };
             let mut t_part = f64::INFINITY;
             let mut leave = None;
-            for r in n_zero..nrows {
-                if cur[r] && dz[r] < 0.0 {
-                    let t = z[r].max(0.0) / -dz[r];
+            for r in qp.n_zero..nrows {
+                if self.cur[r] && dz[r] < 0.0 {
+                    let t = self.z[r].max(0.0) / -dz[r];
                     if t < t_part {
                         t_part = t;
                         leave = Some(r);
                     }
                 }
             }
-            if !t_full.is_finite() && leave.is_none() {
+            let t = t_full.min(t_part);
+            if !t.is_finite() {
                 // No multiplier can give way: the QP is infeasible.
                 return false;
             }
-            let t = t_full.min(t_part);
-            for (xi, di) in x.iter_mut().zip(dx) {
+            for (xi, di) in self.x.iter_mut().zip(dx) {
                 *xi += t * di;
             }
             for r in 0..nrows {
-                if cur[r] {
-                    z[r] += t * dz[r];
+                if self.cur[r] {
+                    self.z[r] += t * dz[r];
                 }
             }
             zp += t;
             if t_full <= t_part {
-                cur[pr] = true;
-                z[pr] = zp;
-                match border.cols.iter().position(|&c| c == Border::Released(pr)) {
-                    Some(i) => border.remove(i),
+                self.cur[pr] = true;
+                self.z[pr] = zp;
+                match self
+                    .border
+                    .cols
+                    .iter()
+                    .position(|&c| c == Border::Released(pr))
+                {
+                    Some(i) => self.border.remove(i),
                     None => {
                         // K₀⁻¹ [a_p; 0] = −K₀⁻¹ f.
                         let col = k0_inv_f.iter().map(|v| -v).collect();
-                        border.push(Border::Added(pr), col, rows, nv);
+                        self.border.push(Border::Added(pr), col, qp.rows, nv);
                     }
                 }
-                break;
+                return true;
             }
             let Some(k) = leave else { return false };
-            cur[k] = false;
-            z[k] = 0.0;
-            match border.cols.iter().position(|&c| c == Border::Added(k)) {
-                Some(i) => border.remove(i),
-                None => {
-                    let mut col = vec![0.0; dim];
-                    col[nv + k] = 1.0;
-                    if kkt.solve_in_place(&mut col).is_err() {
-                        return false;
-                    }
-                    border.push(Border::Released(k), col, rows, nv);
-                }
+            if !self.release(kkt, k) {
+                return false;
             }
         }
     }
 
-    working.copy_from_slice(&cur);
-    true
+    /// Iterative refinement of `(x, z)` against the KKT system of W itself
+    /// (no ε), with the bordered system as the approximate inverse, to the
+    /// residual test of [`WorkingSetKkt`]'s refinement: each block's
+    /// residual at most [`REFINE_TOL`] of its largest term. `false` if
+    /// [`MAX_REFINE`] corrections do not reach it.
+    fn refine(&mut self, kkt: &mut WorkingSetKkt) -> bool {
+        let (qp, nv, nrows) = (self.qp, self.nv, self.cur.len());
+        let mut f = vec![0.0; nv + nrows];
+        let mut mag = vec![0.0; nv];
+        for _ in 0..=MAX_REFINE {
+            // f = [−q − P x − A_Wᵀ z; b_W − A_W x] and its largest terms.
+            let (fx, fc) = f.split_at_mut(nv);
+            for i in 0..nv {
+                fx[i] = -qp.q[i];
+                mag[i] = qp.q[i].abs();
+            }
+            let p = qp.p;
+            for col in 0..p.n {
+                for pos in p.colptr[col]..p.colptr[col + 1] {
+                    let (row, v) = (p.rowval[pos], p.nzval[pos]);
+                    fx[row] -= v * self.x[col];
+                    mag[row] += (v * self.x[col]).abs();
+                    if row != col {
+                        fx[col] -= v * self.x[row];
+                        mag[col] += (v * self.x[row]).abs();
+                    }
+                }
+            }
+            let (mut rc, mut sc) = (0.0f64, 0.0f64);
+            for r in 0..nrows {
+                fc[r] = 0.0;
+                if !self.cur[r] {
+                    continue;
+                }
+                let mut ax = 0.0;
+                let mut m = qp.b[r].abs();
+                for &(j, v) in &qp.rows[r] {
+                    ax += v * self.x[j];
+                    m += (v * self.x[j]).abs();
+                    fx[j] -= v * self.z[r];
+                    mag[j] += (v * self.z[r]).abs();
+                }
+                fc[r] = qp.b[r] - ax;
+                rc = rc.max(fc[r].abs());
+                sc = sc.max(m);
+            }
+            let rx = fx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let sx = mag.iter().fold(0.0f64, |m, v| m.max(*v));
+            if !(rx.is_finite() && rc.is_finite()) {
+                return false;
+            }
+            if rx <= REFINE_TOL * sx && rc <= REFINE_TOL * sc {
+                return true;
+            }
+            // The border rows' right sides: the added rows' residuals
+            // (their K₀ rows are decoupled), zero for the released ones.
+            let h: Vec<f64> = self
+                .border
+                .cols
+                .iter()
+                .map(|&c| match c {
+                    Border::Added(r) => fc[r],
+                    Border::Released(_) => 0.0,
+                })
+                .collect();
+            for r in 0..nrows {
+                if !(self.w0[r] && self.cur[r]) {
+                    fc[r] = 0.0;
+                }
+            }
+            if kkt.solve_in_place(&mut f).is_err() {
+                return false;
+            }
+            let Some(w) = self.border.correct(qp.rows, nv, &mut f, Some(&h)) else {
+                return false;
+            };
+            for (xi, d) in self.x.iter_mut().zip(&f[..nv]) {
+                *xi += d;
+            }
+            for r in 0..nrows {
+                if self.w0[r] && self.cur[r] {
+                    self.z[r] += f[nv + r];
+                }
+            }
+            for (&c, &wi) in self.border.cols.iter().zip(&w) {
+                if let Border::Added(r) = c {
+                    self.z[r] += wi;
+                }
+            }
+        }
+        false
+    }
 }
 
 #[cfg(test)]

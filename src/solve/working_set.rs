@@ -37,8 +37,13 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
-/// Static regularisation of the working rows' diagonal.
-const EPS: f64 = 1e-10;
+/// Static regularisation of the working rows' diagonal. The refinement's
+/// error shrinks per step by a factor that grows with ε on a nearly
+/// dependent working set: on the coupled Explorer study (20×3), at 1e-10
+/// the dual active-set method's refinement (up to 10 corrections) failed
+/// on 9 of 24 QPs, at 3e-12 to 1e-11 on none, and at 3e-13, where pivots
+/// reach the dynamic regularisation, on 5.
+const EPS: f64 = 1e-11;
 /// Pivots below `DYN_EPS` in magnitude (absolute: the SQP's data are
 /// scaled) or of the wrong sign are replaced by `±DYN_DELTA` with the
 /// expected sign (+ for the variables, − for the rows); the refinement
@@ -56,7 +61,7 @@ const DYN_DELTA: f64 = 1e-8;
 const MAX_REFINE: usize = 30;
 const GAIN_SPAN: usize = 4;
 const MIN_GAIN: f64 = 4.0;
-const REFINE_TOL: f64 = 1e-12;
+pub(crate) const REFINE_TOL: f64 = 1e-12;
 /// Relative tolerances of the optimality checks: a row outside `W` may be
 /// violated by `FEAS_TOL·(1 + |b_r|)`, a multiplier on `W` may be
 /// `−DUAL_TOL·max(1, ‖q‖∞)` (it is then set to zero, which leaves a
@@ -64,7 +69,7 @@ const REFINE_TOL: f64 = 1e-12;
 /// 3e-5 through on the coupled Explorer study, where ‖z‖∞ ≈ 3e4, and the
 /// SQP stalled at that dual infeasibility).
 pub(crate) const FEAS_TOL: f64 = 1e-9;
-const DUAL_TOL: f64 = 1e-11;
+pub(crate) const DUAL_TOL: f64 = 1e-11;
 
 /// Where a KKT entry's value comes from.
 #[derive(Clone, Copy)]

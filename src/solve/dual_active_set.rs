@@ -38,10 +38,13 @@
 //! ```
 //!
 //! Each change costs one solve with `K₀` (two when a row of `W₀` leaves) and
-//! a dense solve with `S` (at most [`MAX_BORDER`] rows). The working set
-//! found is then solved afresh, by its own factorisation, and checked by
-//! the optimality test of [`WorkingSetKkt::solve`], so a solution taken
-//! from here meets the same tolerances as one from the rounds.
+//! a dense solve with `S` (at most [`MAX_BORDER`] rows); the directions are
+//! not refined. The solution on the working set found is then refined
+//! against that working set's own KKT system (the bordered system as the
+//! approximate inverse) and checked with the tolerances of
+//! [`WorkingSetKkt::solve`], so a solution taken from here meets the same
+//! ones as a solution from the rounds; if the refinement does not converge,
+//! the working set's own factorisation decides.
 
 use clarabel::algebra::CscMatrix;
 use nalgebra::{DMatrix, DVector};

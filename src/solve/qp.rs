@@ -28,7 +28,8 @@ use std::sync::Arc;
 use super::dual_active_set;
 use super::working_set::{Outcome, Singular, WorkingSetKkt};
 
-/// Working-set updates tried before Clarabel (each one sparse LDLᵀ).
+/// Primal-dual working-set rounds tried before Clarabel on the elastic QP,
+/// where the dual active-set method does not apply (each one sparse LDLᵀ).
 const WORKING_SET_ROUNDS: usize = 6;
 
 /// The problem side of a QP family (scaled problem): sizes, the Jacobian

@@ -42,8 +42,12 @@ use faer::{Conj, MatMut, Par, Side};
 /// dependent working set: on the coupled Explorer study (20×3), at 1e-10
 /// the dual active-set method's refinement (up to 10 corrections) failed
 /// on 9 of 24 QPs, at 3e-12 to 1e-11 on none, and at 3e-13, where pivots
-/// reach the dynamic regularisation, on 5.
+/// reach the dynamic regularisation, on 5. A smaller ε also makes the
+/// factorisation less accurate: on the brachistochrone (B1) the refinement
+/// stalls at 1e-6 with ε = 1e-11 and converges with 1e-10, so a solve that
+/// fails is tried once more with [`EPS_RETRY`].
 const EPS: f64 = 1e-11;
+const EPS_RETRY: f64 = 1e-10;
 /// Pivots below `DYN_EPS` in magnitude (absolute: the SQP's data are
 /// scaled) or of the wrong sign are replaced by `±DYN_DELTA` with the
 /// expected sign (+ for the variables, − for the rows); the refinement
@@ -115,6 +119,8 @@ pub(crate) struct WorkingSetKkt {
     res: Vec<f64>,
     /// `|K₀||x|` during the refinement, then `A x`.
     mag: Vec<f64>,
+    /// The static ε of the last factorisation.
+    eps: f64,
     /// Step and multipliers of the last successful solve.
     pub x: Vec<f64>,
     pub z: Vec<f64>,
@@ -184,6 +190,7 @@ impl WorkingSetKkt {
             sol: vec![0.0; dim],
             res: vec![0.0; dim],
             mag: vec![0.0; dim],
+            eps: EPS,
             x: vec![0.0; nv],
             z: vec![0.0; nrows],
         })
@@ -223,31 +230,41 @@ impl WorkingSetKkt {
         b: &[f64],
         working: &[bool],
     ) -> Result<(), Singular> {
-        self.factor(p, a, working)?;
-        let nv = self.nv;
-        for i in 0..nv {
-            self.rhs[i] = -q[i];
+        for eps in [EPS, EPS_RETRY] {
+            if self.factor(p, a, working, eps).is_err() {
+                continue;
+            }
+            let nv = self.nv;
+            for i in 0..nv {
+                self.rhs[i] = -q[i];
+            }
+            for r in 0..self.nrows {
+                self.rhs[nv + r] = if working[r] { b[r] } else { 0.0 };
+            }
+            if self.refined_solve(working).is_ok() {
+                return Ok(());
+            }
         }
-        for r in 0..self.nrows {
-            self.rhs[nv + r] = if working[r] { b[r] } else { 0.0 };
-        }
-        self.refined_solve(working)
+        Err(Singular)
     }
 
-    /// Numeric LDLᵀ factorisation of the KKT matrix of `working`, into
-    /// the preallocated storage, where it stays until the next one.
-    pub fn factor(
+    /// Numeric LDLᵀ factorisation of the KKT matrix of `working`, with
+    /// `−eps` on the working rows' diagonal, into the preallocated storage,
+    /// where it stays until the next one.
+    fn factor(
         &mut self,
         p: &CscMatrix<f64>,
         a: &CscMatrix<f64>,
         working: &[bool],
+        eps: f64,
     ) -> Result<(), Singular> {
+        self.eps = eps;
         for (v, s) in self.vals.iter_mut().zip(&self.src) {
             *v = match *s {
                 Src::P(pos) => p.nzval[pos],
                 Src::A(pos, r) if working[r] => a.nzval[pos],
                 Src::A(..) => 0.0,
-                Src::Diag(r) if working[r] => -EPS,
+                Src::Diag(r) if working[r] => -eps,
                 Src::Diag(_) => -1.0,
             };
         }
@@ -333,7 +350,7 @@ impl WorkingSetKkt {
                 &self.rowval,
                 &self.vals,
                 nv,
-                working,
+                (working, self.eps),
                 &self.sol,
                 res,
                 mag,
@@ -435,14 +452,15 @@ impl WorkingSetKkt {
 }
 
 /// `out = K₀ v` and `mag = |K₀| |v|`, with `K₀` the KKT matrix (upper CSC
-/// `colptr`, `rowval`, `vals`) without the static ε of the working rows.
+/// `colptr`, `rowval`, `vals`) without the static ε of the working rows
+/// (`(working, ε)`).
 #[allow(clippy::too_many_arguments)]
 fn multiply(
     colptr: &[usize],
     rowval: &[usize],
     vals: &[f64],
     nv: usize,
-    working: &[bool],
+    (working, eps): (&[bool], f64),
     v: &[f64],
     out: &mut [f64],
     mag: &mut [f64],
@@ -462,7 +480,7 @@ fn multiply(
     }
     for (r, &w) in working.iter().enumerate() {
         if w {
-            let e = EPS * v[nv + r];
+            let e = eps * v[nv + r];
             out[nv + r] += e;
             mag[nv + r] -= e.abs();
         }

@@ -49,14 +49,17 @@
 use clarabel::algebra::CscMatrix;
 use nalgebra::{DMatrix, DVector};
 
-use super::working_set::{Outcome, WorkingSetKkt, DUAL_TOL, FEAS_TOL, REFINE_TOL};
+use super::working_set::{
+    dual_floor, relative_violation, store_solution, Outcome, WorkingSetKkt, FEAS_TOL, REFINE_TOL,
+};
 
 /// Working-set changes allowed (about a K₀ solve each).
 const MAX_CHANGES: usize = 250;
 /// Largest border `C` (rows added to or released from `W₀`).
 const MAX_BORDER: usize = 150;
-/// Factorisations tried for a dual-feasible start (rows of the previous
-/// working set with negative multipliers leave after each).
+/// Passes for a dual-feasible start (after each, the rows of the start
+/// working set with negative multipliers are released and the point is
+/// solved again on the bordered system).
 const START_PASSES: usize = 3;
 /// Times the refined solution may send the method on (a row it shows
 /// violated, or a multiplier below the tolerance: the directions are not
@@ -273,11 +276,11 @@ impl<'a> Dual<'a> {
             // The minimiser on the smaller set: the bordered system with
             // the start's right side, K₀⁻¹ f = sol0.
             let mut y = sol0.clone();
-            dual.border.correct(qp.rows, nv, &mut y, None)?;
+            let w = dual.border.correct(qp.rows, nv, &mut y, None)?;
             dual.x.copy_from_slice(&y[..nv]);
-            for (r, zr) in dual.z.iter_mut().enumerate() {
-                *zr = if dual.cur[r] { y[nv + r] } else { 0.0 };
-            }
+            let mut z = std::mem::take(&mut dual.z);
+            dual.multipliers_on_w(&y, &w, &mut z);
+            dual.z = z;
         }
         dual.negative_rows(0.0).is_empty().then_some(dual)
     }
@@ -287,7 +290,7 @@ impl<'a> Dual<'a> {
     /// continue the method (up to [`RESTARTS`] times).
     fn run(&mut self, kkt: &mut WorkingSetKkt, working: &mut [bool]) -> bool {
         let qp = self.qp;
-        let zmin = -DUAL_TOL * qp.q.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let zmin = dual_floor(qp.q);
         for _ in 0..=RESTARTS {
             while let Some(r) = self.most_violated() {
                 if !self.add_row(kkt, r) {
@@ -305,14 +308,8 @@ impl<'a> Dual<'a> {
             }
             let negative = self.negative_rows(zmin);
             if negative.is_empty() && self.most_violated().is_none() {
-                kkt.x.copy_from_slice(&self.x);
-                for (r, zo) in kkt.z.iter_mut().enumerate() {
-                    *zo = match (self.cur[r], r < qp.n_zero) {
-                        (false, _) => 0.0,
-                        (true, true) => self.z[r],
-                        (true, false) => self.z[r].max(0.0),
-                    };
-                }
+                let out = (&mut kkt.x[..], &mut kkt.z[..]);
+                store_solution(out, &self.x, &self.z, &self.cur, qp.n_zero);
                 working.copy_from_slice(&self.cur);
                 return true;
             }
@@ -323,6 +320,24 @@ impl<'a> Dual<'a> {
             }
         }
         false
+    }
+
+    /// The multipliers on W of the bordered system's solution `(y, w)`:
+    /// `y`'s on the rows of `W₀` still in W, `w`'s on the added rows, zero
+    /// elsewhere.
+    fn multipliers_on_w(&self, y: &[f64], w: &[f64], out: &mut [f64]) {
+        for (r, o) in out.iter_mut().enumerate() {
+            *o = if self.w0[r] && self.cur[r] {
+                y[self.nv + r]
+            } else {
+                0.0
+            };
+        }
+        for (&c, &wi) in self.border.cols.iter().zip(w) {
+            if let Border::Added(r) = c {
+                out[r] = wi;
+            }
+        }
     }
 
     /// Inequality rows of the working set with multipliers below `zmin`.
@@ -338,7 +353,7 @@ impl<'a> Dual<'a> {
         let mut best: Option<(usize, f64)> = None;
         for r in qp.n_zero..self.cur.len() {
             if !self.cur[r] {
-                let v = (row_dot(&qp.rows[r], &self.x) - qp.b[r]) / (1.0 + qp.b[r].abs());
+                let v = relative_violation(row_dot(&qp.rows[r], &self.x), qp.b[r]);
                 if v > FEAS_TOL && best.is_none_or(|(_, m)| v > m) {
                     best = Some((r, v));
                 }
@@ -392,17 +407,7 @@ impl<'a> Dual<'a> {
                 return false;
             };
             // The multipliers' direction on W.
-            dz.iter_mut().for_each(|v| *v = 0.0);
-            for r in 0..nrows {
-                if self.w0[r] && self.cur[r] {
-                    dz[r] = u[nv + r];
-                }
-            }
-            for (&c, &wi) in self.border.cols.iter().zip(&wb) {
-                if let Border::Added(r) = c {
-                    dz[r] = wi;
-                }
-            }
+            self.multipliers_on_w(&u, &wb, &mut dz);
             let dx = &u[..nv];
             let rate = row_dot(&qp.rows[pr], dx);
             let scale = 1.0 + u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -472,6 +477,7 @@ impl<'a> Dual<'a> {
         let (qp, nv, nrows) = (self.qp, self.nv, self.cur.len());
         let mut f = vec![0.0; nv + nrows];
         let mut mag = vec![0.0; nv];
+        let mut dz = vec![0.0; nrows];
         for _ in 0..=MAX_REFINE {
             // f = [−q − P x − A_Wᵀ z; b_W − A_W x] and its largest terms.
             let (fx, fc) = f.split_at_mut(nv);
@@ -542,15 +548,9 @@ impl<'a> Dual<'a> {
             for (xi, d) in self.x.iter_mut().zip(&f[..nv]) {
                 *xi += d;
             }
-            for r in 0..nrows {
-                if self.w0[r] && self.cur[r] {
-                    self.z[r] += f[nv + r];
-                }
-            }
-            for (&c, &wi) in self.border.cols.iter().zip(&w) {
-                if let Border::Added(r) = c {
-                    self.z[r] += wi;
-                }
+            self.multipliers_on_w(&f, &w, &mut dz);
+            for (zi, d) in self.z.iter_mut().zip(&dz) {
+                *zi += d;
             }
         }
         false

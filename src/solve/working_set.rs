@@ -73,7 +73,7 @@ pub(crate) const REFINE_TOL: f64 = 1e-12;
 /// 3e-5 through on the coupled Explorer study, where ‖z‖∞ ≈ 3e4, and the
 /// SQP stalled at that dual infeasibility).
 pub(crate) const FEAS_TOL: f64 = 1e-9;
-pub(crate) const DUAL_TOL: f64 = 1e-11;
+const DUAL_TOL: f64 = 1e-11;
 
 /// Where a KKT entry's value comes from.
 #[derive(Clone, Copy)]
@@ -418,7 +418,7 @@ impl WorkingSetKkt {
         let nv = self.nv;
         // Optimality on the rows: feasibility outside W, signs on W.
         let (x, z) = self.sol.split_at(nv);
-        let zmin = -DUAL_TOL * q.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        let zmin = dual_floor(q);
         let ax = &mut self.mag[..self.nrows];
         ax.iter_mut().for_each(|v| *v = 0.0);
         for col in 0..a.n {
@@ -431,7 +431,7 @@ impl WorkingSetKkt {
             let flip = if working[r] {
                 z[r] < zmin
             } else {
-                b[r] - ax[r] < -FEAS_TOL * (1.0 + b[r].abs())
+                relative_violation(ax[r], b[r]) > FEAS_TOL
             };
             if flip {
                 working[r] = !working[r];
@@ -441,13 +441,42 @@ impl WorkingSetKkt {
         if flipped > 0 {
             return Ok(Outcome::Flipped(flipped));
         }
-        self.x.copy_from_slice(x);
-        for (zo, (zi, &w)) in self.z.iter_mut().zip(z.iter().zip(working.iter())) {
-            *zo = if w { zi.max(0.0) } else { 0.0 };
-        }
-        // Equality rows keep their sign.
-        self.z[..n_zero].copy_from_slice(&z[..n_zero]);
+        store_solution((&mut self.x, &mut self.z), x, z, working, n_zero);
         Ok(Outcome::Optimal)
+    }
+}
+
+/// The smallest multiplier an inequality row of `W` may have in the
+/// optimality test: `−DUAL_TOL·max(1, ‖q‖∞)`.
+pub(crate) fn dual_floor(q: &[f64]) -> f64 {
+    -DUAL_TOL * q.iter().fold(1.0f64, |m, v| m.max(v.abs()))
+}
+
+/// By how much a row's `a_rᵀx` (`ax`) exceeds its side `b`, relative to
+/// `1 + |b|`: a row outside `W` fails the optimality test above
+/// [`FEAS_TOL`].
+pub(crate) fn relative_violation(ax: f64, b: f64) -> f64 {
+    (ax - b) / (1.0 + b.abs())
+}
+
+/// Stores an optimal `(x, z)` on `working` into `(x_out, z_out)`: the
+/// multipliers outside `W` are zero, those of its inequality rows at least
+/// zero (the test allows [`dual_floor`]), the equality rows' keep their
+/// sign.
+pub(crate) fn store_solution(
+    (x_out, z_out): (&mut [f64], &mut [f64]),
+    x: &[f64],
+    z: &[f64],
+    working: &[bool],
+    n_zero: usize,
+) {
+    x_out.copy_from_slice(x);
+    for (r, (zo, (zi, &w))) in z_out.iter_mut().zip(z.iter().zip(working)).enumerate() {
+        *zo = match (w, r < n_zero) {
+            (false, _) => 0.0,
+            (true, true) => *zi,
+            (true, false) => zi.max(0.0),
+        };
     }
 }
 

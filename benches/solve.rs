@@ -15,7 +15,7 @@ use mdl::api::Interpreter;
 use mdl::driver::{solve_model, SolveOptions};
 use mdl::ir::TranscriptionKind;
 use mdl::ocp::transcribe::GridOverride;
-use mdl::solve::{LineSearch, PrintLevel, SqpSettings};
+use mdl::solve::{PrintLevel, SettingValue, SqpSettings};
 use std::time::Duration;
 
 fn options(kind: TranscriptionKind, segments: usize, order: usize) -> SolveOptions {
@@ -34,46 +34,22 @@ fn options(kind: TranscriptionKind, segments: usize, order: usize) -> SolveOptio
     o
 }
 
-/// Applies `name=value,...` to the SQP settings (experiments only; panics
-/// on a typo so that a misspelt run is not mistaken for a measurement).
+/// Applies `name=value,...` to the SQP settings by the settings table
+/// (experiments only; panics on a typo so that a misspelt run is not
+/// mistaken for a measurement).
 fn sqp_override(s: &mut SqpSettings, spec: &str) {
     for item in spec.split(',').filter(|t| !t.trim().is_empty()) {
         let (k, v) = item
             .split_once('=')
             .unwrap_or_else(|| panic!("SOLVE_BENCH_SQP: `{item}` is not name=value"));
-        let (k, v) = (k.trim(), v.trim());
-        let num = || -> f64 { v.parse().unwrap_or_else(|_| panic!("{k}: bad number {v}")) };
-        let flag = || -> bool { v.parse().unwrap_or_else(|_| panic!("{k}: bad bool {v}")) };
-        match k {
-            "line_search" => {
-                s.line_search = match v {
-                    "filter" => LineSearch::Filter,
-                    "merit" => LineSearch::Merit,
-                    _ => panic!("line_search: filter or merit"),
-                }
-            }
-            "full_multiplier_step" => s.full_multiplier_step = flag(),
-            "filter_theta_max" => s.filter_theta_max = num(),
-            "aug_linear_term" => s.aug_linear_term = flag(),
-            "aug_linear_inequalities" => s.aug_linear_inequalities = flag(),
-            "qp_tol" => s.qp_tol = num(),
-            "qp_equilibrate" => s.qp_equilibrate = flag(),
-            "qp_refine" => s.qp_refine = flag(),
-            "qp_max_iter" => s.qp_max_iter = num() as u32,
-            "nonmonotone_memory" => s.nonmonotone_memory = num() as usize,
-            "second_order_correction" => s.second_order_correction = flag(),
-            "convexify_augmented" => s.convexify_augmented = flag(),
-            "tol" => s.tol = num(),
-            "max_iter" => s.max_iter = num() as usize,
-            "print_level" => {
-                s.print_level = match num() as u32 {
-                    0 => PrintLevel::Silent,
-                    1 => PrintLevel::Summary,
-                    _ => PrintLevel::Iterations,
-                }
-            }
-            _ => panic!("SOLVE_BENCH_SQP: unknown setting {k}"),
-        }
+        let v = v.trim();
+        let value = match (v.parse::<f64>(), v) {
+            (Ok(x), _) => SettingValue::Number(x),
+            (_, "true" | "false") => SettingValue::Bool(v == "true"),
+            _ => SettingValue::Text(v.to_string()),
+        };
+        s.set(k.trim(), &value)
+            .unwrap_or_else(|e| panic!("SOLVE_BENCH_SQP: {e}"));
     }
 }
 

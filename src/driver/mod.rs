@@ -9,7 +9,8 @@ use crate::ocp::solution::{histories, seed_from, PhaseHistory};
 use crate::ocp::structured::Convexify;
 use crate::ocp::transcribe::{transcribe, GridOverride, RowKind, TranscribeError, Transcribed};
 use crate::solve::{
-    HessianMode, LineSearch, Nlp, PrintLevel, Solution, Sqp, SqpSettings, Status, WarmStart,
+    reference_markdown, settings_table, Nlp, RangeValue, SettingInfo, SettingType,
+    SettingValue as SolverValue, Solution, Sqp, SqpSettings, Status, WarmStart,
 };
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -30,21 +31,44 @@ pub struct SolveOptions {
     pub init: Vec<SolutionFile>,
 }
 
-/// Settings that belong to the transcription rather than the optimiser.
-#[derive(Clone, Debug)]
-struct TranscriptionSettings {
-    convexify: Convexify,
-    /// Solve the algebraic variables at every node of the starting point
-    /// (`ocp::consistent`), unless it is an exact restart.
-    consistent_algebraics: bool,
+settings_table! {
+    /// Settings that belong to the transcription rather than the optimiser;
+    /// set by name like the optimiser's.
+    pub struct TranscriptionSettings {
+        /// How the collocation blocks of the Hessian are handed to the
+        /// optimiser: `exact` (the optimiser convexifies), `mirror`
+        /// (eigenvalues λ → |λ| per block) or `project` (λ → max(λ, 0)).
+        hessian_blocks: Convexify = Convexify::None, Any;
+        /// Solve the algebraic variables at every node of the starting point
+        /// (`ocp::consistent`), unless it is an exact restart; off keeps the
+        /// algebraic guesses as written.
+        consistent_algebraics: bool = true, Any;
+    }
 }
 
-impl Default for TranscriptionSettings {
-    fn default() -> Self {
-        TranscriptionSettings {
-            convexify: Convexify::default(),
-            consistent_algebraics: true,
+impl SettingType for Convexify {
+    const KIND: &'static str = "`exact`, `mirror` or `project`";
+    fn parse(value: &SolverValue) -> Result<Self, &'static str> {
+        match value {
+            SolverValue::Text(v) if v == "exact" => Ok(Convexify::None),
+            SolverValue::Text(v) if v == "mirror" => Ok(Convexify::Mirror),
+            SolverValue::Text(v) if v == "project" => Ok(Convexify::Project),
+            _ => Err("expected `exact`, `mirror` or `project`"),
         }
+    }
+    fn show(&self) -> String {
+        match self {
+            Convexify::None => "`exact`",
+            Convexify::Mirror => "`mirror`",
+            Convexify::Project => "`project`",
+        }
+        .to_string()
+    }
+}
+
+impl RangeValue for Convexify {
+    fn as_number(&self) -> Option<f64> {
+        None
     }
 }
 
@@ -59,45 +83,31 @@ pub enum DriverError {
     Settings(String),
 }
 
-/// Every key `apply_setting` accepts (for the error message and the test
-/// that each is accepted).
-pub const SETTING_NAMES: &[&str] = &[
-    "tol",
-    "constr_viol_tol",
-    "dual_tol",
-    "compl_tol",
-    "acceptable_tol",
-    "max_iter",
-    "max_time",
-    "hessian",
-    "hessian_blocks",
-    "print_level",
-    "automatic_scaling",
-    "second_order_correction",
-    "line_search",
-    "full_multiplier_step",
-    "convexify_augmented",
-    "aug_linear_term",
-    "aug_linear_inequalities",
-    "least_squares_multipliers",
-    "hessian_fallback_convexified",
-    "aug_fallback_max_rho",
-    "qp_equilibrate",
-    "qp_refine",
-    "qp_working_set",
-    "feasibility_steps",
-    "aug_init",
-    "aug_max",
-    "active_tol",
-    "delta_init",
-    "delta_min",
-    "scaling_max_gradient",
-    "nonmonotone_memory",
-    "filter_theta_max",
-    "shift_below_violation",
-    "consistent_algebraics",
-    "polish_multipliers",
-];
+/// Every setting a model file or the command line may name: the optimiser's
+/// then the transcription's, in table order.
+pub fn setting_names() -> Vec<&'static str> {
+    SqpSettings::TABLE
+        .iter()
+        .chain(TranscriptionSettings::TABLE)
+        .map(|r| r.name)
+        .collect()
+}
+
+/// The reference of every setting (the table in docs/language.md, which a
+/// test keeps equal to this).
+pub fn settings_reference() -> String {
+    let (sqp, tr) = (SqpSettings::default(), TranscriptionSettings::default());
+    let rows: Vec<SettingInfo> = SqpSettings::TABLE
+        .iter()
+        .chain(TranscriptionSettings::TABLE)
+        .copied()
+        .collect();
+    reference_markdown(&rows, |name| {
+        sqp.shown(name)
+            .or_else(|| tr.shown(name))
+            .unwrap_or_default()
+    })
+}
 
 /// Applies `name = value` settings (from a model file or the command line).
 fn apply_setting(
@@ -106,95 +116,26 @@ fn apply_setting(
     name: &str,
     value: &SettingValue,
 ) -> Result<(), DriverError> {
-    let err = |m: &str| DriverError::Setting {
-        name: name.to_string(),
-        message: m.to_string(),
+    let value = match value {
+        SettingValue::Number(v) => SolverValue::Number(*v),
+        SettingValue::Text(v) => SolverValue::Text(v.clone()),
+        SettingValue::Bool(v) => SolverValue::Bool(*v),
     };
-    let num = || match value {
-        SettingValue::Number(v) => Ok(*v),
-        _ => Err(err("expected a number")),
+    let known = |table: &[SettingInfo]| table.iter().any(|r| r.name == name);
+    let result = if known(SqpSettings::TABLE) {
+        s.set(name, &value)
+    } else if known(TranscriptionSettings::TABLE) {
+        t.set(name, &value)
+    } else {
+        return Err(DriverError::Setting {
+            name: name.to_string(),
+            message: format!("unknown setting; known: {}", setting_names().join(", ")),
+        });
     };
-    let count = || -> Result<usize, DriverError> {
-        let v = num()?;
-        if v >= 0.0 && v.fract() == 0.0 {
-            Ok(v as usize)
-        } else {
-            Err(err("expected a whole number"))
-        }
-    };
-    let flag = || match value {
-        SettingValue::Bool(b) => Ok(*b),
-        _ => Err(err("expected true or false")),
-    };
-    match name {
-        "tol" => s.tol = num()?,
-        "constr_viol_tol" => s.constr_viol_tol = num()?,
-        "dual_tol" => s.dual_tol = num()?,
-        "compl_tol" => s.compl_tol = num()?,
-        "acceptable_tol" => s.acceptable_tol = num()?,
-        "max_iter" => s.max_iter = count()?,
-        "max_time" => s.max_time = num()?,
-        "hessian" => {
-            s.hessian = match value {
-                SettingValue::Text(t) if t == "exact" => HessianMode::Exact,
-                SettingValue::Text(t) if t == "bfgs" => HessianMode::Bfgs,
-                _ => return Err(err("expected `exact` or `bfgs`")),
-            }
-        }
-        "print_level" => {
-            s.print_level = match count()? {
-                0 => PrintLevel::Silent,
-                1 => PrintLevel::Summary,
-                _ => PrintLevel::Iterations,
-            }
-        }
-        "automatic_scaling" => s.automatic_scaling = flag()?,
-        "hessian_blocks" => {
-            t.convexify = match value {
-                SettingValue::Text(v) if v == "exact" => Convexify::None,
-                SettingValue::Text(v) if v == "mirror" => Convexify::Mirror,
-                SettingValue::Text(v) if v == "project" => Convexify::Project,
-                _ => return Err(err("expected `exact`, `mirror` or `project`")),
-            }
-        }
-        "second_order_correction" => s.second_order_correction = flag()?,
-        "line_search" => {
-            s.line_search = match value {
-                SettingValue::Text(v) if v == "filter" => LineSearch::Filter,
-                SettingValue::Text(v) if v == "merit" => LineSearch::Merit,
-                _ => return Err(err("expected `filter` or `merit`")),
-            }
-        }
-        "full_multiplier_step" => s.full_multiplier_step = flag()?,
-        "convexify_augmented" => s.convexify_augmented = flag()?,
-        "aug_linear_term" => s.aug_linear_term = flag()?,
-        "aug_linear_inequalities" => s.aug_linear_inequalities = flag()?,
-        "least_squares_multipliers" => s.least_squares_multipliers = flag()?,
-        "hessian_fallback_convexified" => s.hessian_fallback_convexified = flag()?,
-        "qp_equilibrate" => s.qp_equilibrate = flag()?,
-        "qp_refine" => s.qp_refine = flag()?,
-        "qp_working_set" => s.qp_working_set = flag()?,
-        "feasibility_steps" => s.feasibility_steps = flag()?,
-        "aug_fallback_max_rho" => s.aug_fallback_max_rho = flag()?,
-        "aug_init" => s.aug_init = num()?,
-        "aug_max" => s.aug_max = num()?,
-        "active_tol" => s.active_tol = num()?,
-        "delta_init" => s.delta_init = num()?,
-        "delta_min" => s.delta_min = num()?,
-        "scaling_max_gradient" => s.scaling_max_gradient = num()?,
-        "nonmonotone_memory" => s.nonmonotone_memory = count()?,
-        "filter_theta_max" => s.filter_theta_max = num()?,
-        "shift_below_violation" => s.shift_below_violation = num()?,
-        "consistent_algebraics" => t.consistent_algebraics = flag()?,
-        "polish_multipliers" => s.polish_multipliers = flag()?,
-        _ => {
-            return Err(err(&format!(
-                "unknown setting; known: {}",
-                SETTING_NAMES.join(", ")
-            )))
-        }
-    }
-    Ok(())
+    result.map_err(|e| DriverError::Setting {
+        name: e.name,
+        message: e.message,
+    })
 }
 
 /// One constraint of the model as reported in `solution.json`.
@@ -304,7 +245,7 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
     }
     let mut sqp = Sqp::new(settings).map_err(|e| DriverError::Settings(e.to_string()))?;
     let mut tr = transcribe(model, &opts.grid)?;
-    tr.nlp.convexify = tset.convexify;
+    tr.nlp.convexify = tset.hessian_blocks;
     // Starting point: the transcription's guess, or an earlier solution.
     let mut x_full = tr.nlp.reduction.expand(&tr.nlp.asm.var_init);
     let mut warm = WarmStart::default();
@@ -529,7 +470,7 @@ fn summarise(
 
 #[cfg(test)]
 mod tests {
-    use super::{apply_setting, TranscriptionSettings, SETTING_NAMES};
+    use super::{apply_setting, setting_names, TranscriptionSettings};
     use crate::ir::SettingValue;
     use crate::solve::SqpSettings;
 
@@ -544,7 +485,7 @@ mod tests {
             SettingValue::Text("exact".into()),
             SettingValue::Text("filter".into()),
         ];
-        for name in SETTING_NAMES {
+        for name in setting_names() {
             let ok = values.iter().any(|v| {
                 apply_setting(
                     &mut SqpSettings::default(),
@@ -563,8 +504,67 @@ mod tests {
             &SettingValue::Number(1.0),
         )
         .expect_err("unknown key");
-        for name in SETTING_NAMES {
+        for name in setting_names() {
             assert!(e.to_string().contains(name));
         }
+    }
+
+    /// A value of the wrong kind is refused with what was expected, for
+    /// every setting (the kinds are the table's).
+    #[test]
+    fn a_value_of_the_wrong_kind_says_what_was_expected() {
+        let e = apply_setting(
+            &mut SqpSettings::default(),
+            &mut TranscriptionSettings::default(),
+            "tol",
+            &SettingValue::Bool(true),
+        )
+        .expect_err("a flag for a number");
+        assert_eq!(e.to_string(), "solver setting `tol`: expected a number");
+        let e = apply_setting(
+            &mut SqpSettings::default(),
+            &mut TranscriptionSettings::default(),
+            "hessian_blocks",
+            &SettingValue::Text("diagonal".into()),
+        )
+        .expect_err("an unknown word");
+        assert_eq!(
+            e.to_string(),
+            "solver setting `hessian_blocks`: expected `exact`, `mirror` or `project`"
+        );
+        let e = apply_setting(
+            &mut SqpSettings::default(),
+            &mut TranscriptionSettings::default(),
+            "max_iter",
+            &SettingValue::Number(2.5),
+        )
+        .expect_err("a fraction for a count");
+        assert_eq!(
+            e.to_string(),
+            "solver setting `max_iter`: expected a whole number"
+        );
+    }
+
+    /// docs/language.md's settings reference is the generated one, so it
+    /// cannot drift from the table. `MDL_UPDATE_DOCS=1 cargo test` rewrites
+    /// it.
+    #[test]
+    fn the_settings_reference_in_the_docs_is_current() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/language.md");
+        let text = std::fs::read_to_string(path).expect("docs/language.md");
+        let (begin, end) = ("<!-- settings:begin -->\n", "<!-- settings:end -->");
+        let a = text.find(begin).expect("settings:begin marker") + begin.len();
+        let b = text.find(end).expect("settings:end marker");
+        let want = super::settings_reference();
+        if std::env::var_os("MDL_UPDATE_DOCS").is_some() {
+            let new = format!("{}{want}{}", &text[..a], &text[b..]);
+            std::fs::write(path, new).expect("write docs/language.md");
+            return;
+        }
+        assert_eq!(
+            &text[a..b],
+            want,
+            "run `MDL_UPDATE_DOCS=1 cargo test` to regenerate"
+        );
     }
 }

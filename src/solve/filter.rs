@@ -113,13 +113,10 @@ impl Filter {
     /// Acceptance of the trial `(theta_t, f_t)` reached with step length
     /// `alpha` from `(theta, f)`, where `gd = gᵀd` and `eta` is the Armijo
     /// constant.
-    #[allow(clippy::too_many_arguments)]
     pub fn test(
         &self,
-        theta: f64,
-        f: f64,
-        theta_t: f64,
-        f_t: f64,
+        (theta, f): (f64, f64),
+        (theta_t, f_t): (f64, f64),
         alpha: f64,
         gd: f64,
         eta: f64,
@@ -175,16 +172,22 @@ mod tests {
         let fl = Filter::new(1.0, 1e4);
         // θ = 0 ≤ θ_min and gd < 0: switching holds, Armijo decides.
         // f + ηαgd = 1 − 1e-4 · 1 · 1.
-        assert_eq!(fl.test(0.0, 1.0, 0.0, 0.9, 1.0, -1.0, 1e-4), Verdict::FType);
         assert_eq!(
-            fl.test(0.0, 1.0, 0.0, 0.99995, 1.0, -1.0, 1e-4),
+            fl.test((0.0, 1.0), (0.0, 0.9), 1.0, -1.0, 1e-4),
+            Verdict::FType
+        );
+        assert_eq!(
+            fl.test((0.0, 1.0), (0.0, 0.99995), 1.0, -1.0, 1e-4),
             Verdict::Reject
         );
         // θ = 0.5 > θ_min = 1e-4: h-type; θ decreases enough.
-        assert_eq!(fl.test(0.5, 1.0, 0.4, 1.5, 1.0, -1.0, 1e-4), Verdict::HType);
+        assert_eq!(
+            fl.test((0.5, 1.0), (0.4, 1.5), 1.0, -1.0, 1e-4),
+            Verdict::HType
+        );
         // Neither θ nor f improves.
         assert_eq!(
-            fl.test(0.5, 1.0, 0.5, 1.0, 1.0, -1.0, 1e-4),
+            fl.test((0.5, 1.0), (0.5, 1.0), 1.0, -1.0, 1e-4),
             Verdict::Reject
         );
     }

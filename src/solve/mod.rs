@@ -20,9 +20,9 @@
 
 mod bfgs;
 mod dense;
-mod dual_active_set;
 mod family;
 mod filter;
+mod iterate;
 mod kkt;
 mod log;
 mod multipliers;
@@ -35,11 +35,14 @@ mod settings;
 mod solution;
 mod sqp;
 mod vecops;
-mod working_set;
 
 pub use dense::{DenseNlp, HessianFn, ScalarFn, VectorFn};
 pub use log::{header as log_header, IterationInfo};
 pub use nlp::Nlp;
-pub use settings::{HessianMode, LineSearch, PrintLevel, SettingsError, SqpSettings};
+pub(crate) use settings::settings_table;
+pub use settings::{
+    reference_markdown, HessianMode, LineSearch, PrintLevel, Range, RangeValue, SetError,
+    SettingInfo, SettingType, SettingValue, SettingsError, SqpSettings,
+};
 pub use solution::{Solution, SolveStats, Status};
 pub use sqp::{Sqp, WarmStart};

@@ -22,21 +22,14 @@
 //! The system is the KKT system of the equality-constrained QP
 //! `min ½‖w‖² + ∇fᵀw s.t. J_E w = 0`, solved with the same QP machinery.
 
+use super::iterate::{Bounds, Iterate};
 use super::qp::{Qp, QpData, QpStatus};
 
-/// `λ₀` (scaled problem), or `None` if the QP fails or `‖λ₀‖∞ > cap`.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn least_squares_multipliers(
-    n: usize,
-    jac_rows: &[usize],
-    jac_cols: &[usize],
-    jac: &[f64],
-    g: &[f64],
-    gl: &[f64],
-    gu: &[f64],
-    x: &[f64],
-    cap: f64,
-) -> Option<Vec<f64>> {
+/// `λ₀` (scaled problem) at the iterate `it`, or `None` if the QP fails or
+/// `‖λ₀‖∞ > cap`.
+pub(crate) fn least_squares_multipliers(b: &Bounds, it: &Iterate, cap: f64) -> Option<Vec<f64>> {
+    let (n, gl, gu) = (b.xl.len(), &b.gl, &b.gu);
+    let (jac_rows, jac_cols, jac, g, x) = (&b.jr[..], &b.jc[..], &it.jac[..], &it.g[..], &it.x[..]);
     let m = gl.len();
     let inf = vec![f64::INFINITY; n];
     let ninf = vec![f64::NEG_INFINITY; n];
@@ -79,6 +72,29 @@ pub(crate) fn least_squares_multipliers(
 #[cfg(test)]
 mod tests {
     use super::least_squares_multipliers;
+    use crate::solve::iterate::{Bounds, Iterate};
+
+    fn problem(x: [f64; 2]) -> (Bounds, Iterate) {
+        let b = Bounds {
+            xl: vec![f64::NEG_INFINITY; 2],
+            xu: vec![f64::INFINITY; 2],
+            gl: vec![0.0, 0.0],
+            gu: vec![0.0, f64::INFINITY],
+            jr: vec![0, 0, 1],
+            jc: vec![0, 1, 0],
+        };
+        let it = Iterate {
+            x: x.to_vec(),
+            f: 0.0,
+            g: vec![1.0, 2.0],
+            c: vec![0.0; 2],
+            jac: vec![1.0, 1.0, 1.0],
+            lam: vec![0.0; 2],
+            zl: vec![0.0; 2],
+            zu: vec![0.0; 2],
+        };
+        (b, it)
+    }
 
     /// One equality `x0 + x1 = 0` (J = [1, 1]) and ∇f = (1, 2): the
     /// least-squares λ minimises (1+λ)² + (2+λ)², so λ = −1.5 (analytic);
@@ -86,18 +102,12 @@ mod tests {
     /// (QP tolerance 1e-8).
     #[test]
     fn matches_the_analytic_least_squares_multiplier() {
-        let (rows, cols) = (vec![0, 0, 1], vec![0, 1, 0]);
-        let jac = [1.0, 1.0, 1.0];
-        let g = [1.0, 2.0];
-        let (gl, gu) = ([0.0, 0.0], [0.0, f64::INFINITY]);
-        let lam = least_squares_multipliers(2, &rows, &cols, &jac, &g, &gl, &gu, &[0.3, 0.1], 1e3)
-            .expect("estimate");
+        let (b, it) = problem([0.3, 0.1]);
+        let lam = least_squares_multipliers(&b, &it, 1e3).expect("estimate");
         assert!((lam[0] + 1.5).abs() <= 1e-6, "λ = {lam:?}");
         assert_eq!(lam[1], 0.0);
         // Above the cap the estimate is discarded.
-        assert!(
-            least_squares_multipliers(2, &rows, &cols, &jac, &g, &gl, &gu, &[0.0; 2], 1.0)
-                .is_none()
-        );
+        let (b, it) = problem([0.0; 2]);
+        assert!(least_squares_multipliers(&b, &it, 1.0).is_none());
     }
 }

@@ -36,6 +36,7 @@
 //! analysis (AMD ordering, elimination tree, supernodes) is done once by
 //! faer; each trial is a numeric refactorisation into preallocated storage.
 
+use super::iterate::{Bounds, Iterate};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
@@ -415,30 +416,26 @@ impl Augmentation {
     }
 
     /// Adds `scale · (J_Aᵀ r + E_Bᵀ r_B)` to `out`: the gradient at `d = 0`
-    /// of `½‖r + J_A d‖² + ½‖r_B + E_B d‖²`, over the rows that
-    /// [`Augmentation::assemble`] includes. `r` (per constraint) and `r_B`
-    /// (per variable) are the residuals from the targets.
-    #[allow(clippy::too_many_arguments)]
+    /// of `½‖r + J_A d‖² + ½‖r_B + E_B d‖²`, over the rows of `active` that
+    /// [`Augmentation::assemble`] includes. `active.target` (per
+    /// constraint) and `active.bound_target` (per variable) hold the
+    /// residuals `r` and `r_B` from the targets.
     pub fn add_linear_term(
         &self,
-        jac_rows: &[usize],
-        jac_cols: &[usize],
+        (jac_rows, jac_cols): (&[usize], &[usize]),
         jac: &[f64],
-        active_rows: &[bool],
-        r: &[f64],
-        active_bounds: &[bool],
-        r_bounds: &[f64],
+        active: &Prediction,
         scale: f64,
         out: &mut [f64],
     ) {
         for (k, (&j, &i)) in jac_rows.iter().zip(jac_cols).enumerate() {
-            if active_rows[j] && self.row_start[j + 1] > self.row_start[j] {
-                out[i] += scale * jac[k] * r[j];
+            if active.rows[j] && self.row_start[j + 1] > self.row_start[j] {
+                out[i] += scale * jac[k] * active.target[j];
             }
         }
-        for (i, &act) in active_bounds.iter().enumerate() {
+        for (i, &act) in active.bounds.iter().enumerate() {
             if act {
-                out[i] += scale * r_bounds[i];
+                out[i] += scale * active.bound_target[i];
             }
         }
     }
@@ -463,6 +460,84 @@ impl Augmentation {
             }
         }
         any
+    }
+}
+
+/// The predicted active set of the augmented-Lagrangian convexification:
+/// which rows and bounds, and their targeted sides.
+pub(crate) struct Prediction {
+    pub rows: Vec<bool>,
+    pub target: Vec<f64>,
+    pub bounds: Vec<bool>,
+    pub bound_target: Vec<f64>,
+}
+
+impl Prediction {
+    /// Nothing predicted, for `m` rows and `n` variables.
+    pub fn new(m: usize, n: usize) -> Prediction {
+        Prediction {
+            rows: vec![false; m],
+            target: vec![0.0; m],
+            bounds: vec![false; n],
+            bound_target: vec![0.0; n],
+        }
+    }
+
+    /// Predicts the active set at the iterate: equalities, inequalities
+    /// whose multiplier exceeds `tol` or that are violated (target: that
+    /// side), and bounds likewise.
+    pub fn predict(&mut self, b: &Bounds, it: &Iterate, tol: f64) {
+        let (c, gl, gu, lam) = (&it.c, &b.gl, &b.gu, &it.lam);
+        let (rows, target) = (&mut self.rows, &mut self.target);
+        for j in 0..c.len() {
+            rows[j] = true;
+            if gl[j] == gu[j] {
+                target[j] = gl[j];
+            } else if lam[j] > tol || c[j] > gu[j] {
+                target[j] = gu[j];
+            } else if lam[j] < -tol || c[j] < gl[j] {
+                target[j] = gl[j];
+            } else {
+                rows[j] = false;
+            }
+            if rows[j] && !target[j].is_finite() {
+                rows[j] = false;
+            }
+        }
+        let (x, xl, xu, zl, zu) = (&it.x, &b.xl, &b.xu, &it.zl, &it.zu);
+        let (bounds, bound_target) = (&mut self.bounds, &mut self.bound_target);
+        for i in 0..x.len() {
+            bounds[i] = true;
+            if zl[i] > tol && xl[i].is_finite() {
+                bound_target[i] = xl[i];
+            } else if zu[i] > tol && xu[i].is_finite() {
+                bound_target[i] = xu[i];
+            } else {
+                bounds[i] = false;
+            }
+        }
+    }
+
+    /// Turns the targets into the residuals of the linear term
+    /// ([`Augmentation::add_linear_term`]): `c − t` on the equalities (and,
+    /// with `all`, on the inequalities) and `x − t` on the bounds with
+    /// `all`; zero elsewhere.
+    pub fn residuals_from_targets(&mut self, b: &Bounds, it: &Iterate, all: bool) {
+        for j in 0..self.target.len() {
+            let eq = b.gl[j] == b.gu[j];
+            self.target[j] = if eq || all {
+                it.c[j] - self.target[j]
+            } else {
+                0.0
+            };
+        }
+        for i in 0..self.bound_target.len() {
+            self.bound_target[i] = if all {
+                it.x[i] - self.bound_target[i]
+            } else {
+                0.0
+            };
+        }
     }
 }
 

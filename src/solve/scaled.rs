@@ -210,7 +210,6 @@ impl<'a> Scaled<'a> {
     /// IPOPT's gradient-based scaling from an unscaled-function gradient `g`
     /// and Jacobian `jac` taken (with `s_f = 1`, `s_c = 1`) at the start;
     /// rescales `f`, `g`, `c`, `jac` in place to the new scaling.
-    #[allow(clippy::too_many_arguments)]
     pub fn set_function_scaling(
         &mut self,
         g_max: f64,

@@ -1,272 +1,569 @@
-//! [`SqpSettings`]: documented public fields with a `Default` and a
-//! `validate()`, in the manner of Clarabel's `DefaultSettings`.
+//! The optimiser's settings as one table: each setting's name, type,
+//! default, allowed range and meaning are written once, in
+//! [`settings_table!`], which generates the documented `pub` fields of
+//! [`SqpSettings`] (in the manner of Clarabel's `DefaultSettings`), its
+//! `Default`, the per-field part of `validate()`, the by-name setter used
+//! by model files and the command line, and the reference table of
+//! `docs/language.md` ([`reference_markdown`]).
 
 use thiserror::Error;
 
-/// How the Hessian of the Lagrangian in the QP subproblem is obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum HessianMode {
-    /// Exact Hessian from [`crate::solve::Nlp::hessian_values`], shifted to
-    /// `H + δI` with the smallest `δ` (from a geometric search) that makes a
-    /// sparse Cholesky factorisation succeed.
-    Exact,
-    /// Dense damped BFGS approximation (Powell's damping, Nocedal & Wright
-    /// Procedure 18.2). Dense `n × n`: meant for small problems.
-    Bfgs,
+/// A setting's value as written in a model file (`solver { … }`) or on the
+/// command line (`--solver NAME=VALUE`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SettingValue {
+    Number(f64),
+    Text(String),
+    Bool(bool),
 }
 
-/// How trial steps are accepted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum LineSearch {
-    /// Filter line search (Wächter & Biegler 2006) with second-order
-    /// correction; falls back to the ℓ1 merit search for a step it cannot
-    /// accept and for elastic steps.
-    Filter,
-    /// Backtracking on the (nonmonotone) ℓ1 exact-penalty merit function.
-    Merit,
+/// A setting that cannot be set by name: unknown, or a value of the wrong
+/// kind. `message` is what a person reads after the name.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("solver setting `{name}`: {message}")]
+pub struct SetError {
+    pub name: String,
+    pub message: String,
 }
 
-/// How much the optimiser prints.
+/// A type a setting can have: how it is parsed from a [`SettingValue`],
+/// written back, and described in the reference.
+pub trait SettingType: Sized {
+    /// What the reference says the value is ("number", "`exact` or `bfgs`").
+    const KIND: &'static str;
+    /// The value, or what was expected.
+    fn parse(value: &SettingValue) -> Result<Self, &'static str>;
+    /// The value as a person writes it in a model file.
+    fn show(&self) -> String;
+}
+
+impl SettingType for f64 {
+    const KIND: &'static str = "number";
+    fn parse(value: &SettingValue) -> Result<Self, &'static str> {
+        match value {
+            SettingValue::Number(v) => Ok(*v),
+            _ => Err("expected a number"),
+        }
+    }
+    fn show(&self) -> String {
+        show_number(*self)
+    }
+}
+
+/// A whole number from a setting value.
+fn whole(value: &SettingValue) -> Result<f64, &'static str> {
+    let v = f64::parse(value)?;
+    if v >= 0.0 && v.fract() == 0.0 {
+        Ok(v)
+    } else {
+        Err("expected a whole number")
+    }
+}
+
+impl SettingType for usize {
+    const KIND: &'static str = "whole number";
+    fn parse(value: &SettingValue) -> Result<Self, &'static str> {
+        whole(value).map(|v| v as usize)
+    }
+    fn show(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl SettingType for u32 {
+    const KIND: &'static str = "whole number";
+    fn parse(value: &SettingValue) -> Result<Self, &'static str> {
+        whole(value).map(|v| v as u32)
+    }
+    fn show(&self) -> String {
+        self.to_string()
+    }
+}
+
+impl SettingType for bool {
+    const KIND: &'static str = "`true` or `false`";
+    fn parse(value: &SettingValue) -> Result<Self, &'static str> {
+        match value {
+            SettingValue::Bool(b) => Ok(*b),
+            _ => Err("expected true or false"),
+        }
+    }
+    fn show(&self) -> String {
+        self.to_string()
+    }
+}
+
+/// A number as a person writes it: `200`, `0.5`, `1e-8`, `inf`.
+fn show_number(v: f64) -> String {
+    if v.is_infinite() {
+        if v > 0.0 { "inf" } else { "-inf" }.to_string()
+    } else if v == 0.0 || (v.fract() == 0.0 && v.abs() < 1e6) || (v.abs() >= 0.1 && v.abs() < 1e6) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Declares a settings enum whose values are written as words, with its
+/// [`SettingType`] (the words are the only accepted spellings).
+macro_rules! word_setting {
+    (
+        $(#[$meta:meta])*
+        pub enum $name:ident {
+            $( $(#[doc = $doc:literal])* $variant:ident = $word:literal, )+
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum $name {
+            $( $(#[doc = $doc])* $variant, )+
+        }
+
+        impl SettingType for $name {
+            const KIND: &'static str = word_setting!(@kind $($word),+);
+            fn parse(value: &SettingValue) -> Result<Self, &'static str> {
+                match value {
+                    $( SettingValue::Text(t) if t == $word => Ok($name::$variant), )+
+                    _ => Err(concat!("expected ", word_setting!(@kind $($word),+))),
+                }
+            }
+            fn show(&self) -> String {
+                match self {
+                    $( $name::$variant => concat!("`", $word, "`").to_string(), )+
+                }
+            }
+        }
+    };
+    (@kind $a:literal, $b:literal) => { concat!("`", $a, "` or `", $b, "`") };
+    (@kind $a:literal, $b:literal, $c:literal) => {
+        concat!("`", $a, "`, `", $b, "` or `", $c, "`")
+    };
+}
+
+/// What a setting must satisfy on its own (checks between settings are in
+/// `validate()`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// Any value of its type.
+    Any,
+    /// `> 0`.
+    Positive,
+    /// `>= 0`.
+    NonNegative,
+    /// In `(0, 1)`.
+    OpenUnit,
+    /// `> 1`.
+    AboveOne,
+    /// `>= 1`.
+    AtLeastOne,
+}
+
+impl Range {
+    /// Whether `v` is allowed (NaN never is).
+    pub fn admits(self, v: f64) -> bool {
+        match self {
+            Range::Any => !v.is_nan(),
+            Range::Positive => v > 0.0,
+            Range::NonNegative => v >= 0.0,
+            Range::OpenUnit => v > 0.0 && v < 1.0,
+            Range::AboveOne => v > 1.0,
+            Range::AtLeastOne => v >= 1.0,
+        }
+    }
+
+    /// The requirement as `validate()` reports it.
+    pub fn reason(self) -> &'static str {
+        match self {
+            Range::Any => "must be a number",
+            Range::Positive => "must be > 0",
+            Range::NonNegative => "must be >= 0",
+            Range::OpenUnit => "must be in (0, 1)",
+            Range::AboveOne => "must be > 1",
+            Range::AtLeastOne => "must be >= 1",
+        }
+    }
+
+    /// The requirement as the reference shows it.
+    fn shown(self) -> &'static str {
+        match self {
+            Range::Any => "",
+            Range::Positive => "> 0",
+            Range::NonNegative => ">= 0",
+            Range::OpenUnit => "in (0, 1)",
+            Range::AboveOne => "> 1",
+            Range::AtLeastOne => ">= 1",
+        }
+    }
+}
+
+/// A number a range can be checked on (settings that are words or flags
+/// have none).
+pub trait RangeValue {
+    fn as_number(&self) -> Option<f64>;
+}
+
+impl RangeValue for f64 {
+    fn as_number(&self) -> Option<f64> {
+        Some(*self)
+    }
+}
+impl RangeValue for usize {
+    fn as_number(&self) -> Option<f64> {
+        Some(*self as f64)
+    }
+}
+impl RangeValue for u32 {
+    fn as_number(&self) -> Option<f64> {
+        Some(f64::from(*self))
+    }
+}
+impl RangeValue for bool {
+    fn as_number(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// One row of a settings table.
+#[derive(Debug, Clone, Copy)]
+pub struct SettingInfo {
+    /// The name in model files and on the command line.
+    pub name: &'static str,
+    /// What the value is.
+    pub kind: &'static str,
+    /// The allowed range.
+    pub range: Range,
+    /// The field's documentation.
+    pub doc: &'static str,
+}
+
+/// Declares a settings struct from one table: every field's doc, type,
+/// default and [`Range`]. Generates the struct with its documented `pub`
+/// fields, `Default`, `TABLE` (the rows, in order), `set` (by name),
+/// `shown` (a field's value as written in a model file) and
+/// `check_ranges` (the per-field part of validation).
+macro_rules! settings_table {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $(
+                $(#[doc = $doc:literal])*
+                $field:ident : $ty:ty = $default:expr, $range:ident;
+            )+
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone)]
+        pub struct $name {
+            $( $(#[doc = $doc])* pub $field: $ty, )+
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                $name { $( $field: $default, )+ }
+            }
+        }
+
+        impl $name {
+            /// Every setting, in declaration order.
+            pub const TABLE: &'static [$crate::solve::SettingInfo] = &[
+                $( $crate::solve::SettingInfo {
+                    name: stringify!($field),
+                    kind: <$ty as $crate::solve::SettingType>::KIND,
+                    range: $crate::solve::Range::$range,
+                    doc: concat!($($doc, "\n"),*),
+                }, )+
+            ];
+
+            /// Sets the setting `name` from `value` (the range is checked by
+            /// `validate`, the kind here).
+            pub fn set(
+                &mut self,
+                name: &str,
+                value: &$crate::solve::SettingValue,
+            ) -> Result<(), $crate::solve::SetError> {
+                let err = |message: String| $crate::solve::SetError {
+                    name: name.to_string(),
+                    message,
+                };
+                match name {
+                    $( stringify!($field) => {
+                        self.$field = <$ty as $crate::solve::SettingType>::parse(value)
+                            .map_err(|m| err(m.to_string()))?;
+                        Ok(())
+                    } )+
+                    _ => Err(err("unknown setting".to_string())),
+                }
+            }
+
+            /// The value of `name` as written in a model file.
+            pub fn shown(&self, name: &str) -> Option<String> {
+                match name {
+                    $( stringify!($field) => {
+                        Some($crate::solve::SettingType::show(&self.$field))
+                    } )+
+                    _ => None,
+                }
+            }
+
+            /// The first field outside its [`Range`], with its value.
+            #[allow(unused_imports)]
+            pub fn check_ranges(&self) -> Option<(&'static str, f64, $crate::solve::Range)> {
+                use $crate::solve::{Range, RangeValue};
+                $(
+                    if let Some(v) = RangeValue::as_number(&self.$field) {
+                        if !Range::$range.admits(v) {
+                            return Some((stringify!($field), v, Range::$range));
+                        }
+                    }
+                )+
+                None
+            }
+        }
+    };
+}
+pub(crate) use settings_table;
+
+/// The reference of `rows` as a Markdown table (name, kind, default,
+/// range, meaning), `default` giving each row's default as written.
+pub fn reference_markdown(rows: &[SettingInfo], default: impl Fn(&str) -> String) -> String {
+    let mut out =
+        String::from("| setting | value | default | range | meaning |\n|---|---|---|---|---|\n");
+    for r in rows {
+        let doc = r
+            .doc
+            .split("\n")
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join(" ");
+        out.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} |\n",
+            r.name,
+            r.kind,
+            default(r.name),
+            r.range.shown(),
+            doc.replace('|', "\\|")
+        ));
+    }
+    out
+}
+
+word_setting! {
+    /// How the Hessian of the Lagrangian in the QP subproblem is obtained.
+    pub enum HessianMode {
+        /// Exact Hessian from [`crate::solve::Nlp::hessian_values`],
+        /// convexified where it is not positive definite on the QP's null
+        /// space (see `regularise.rs`).
+        Exact = "exact",
+        /// Dense damped BFGS approximation (Powell's damping, Nocedal &
+        /// Wright Procedure 18.2). Dense `n × n`: meant for small problems.
+        Bfgs = "bfgs",
+    }
+}
+
+word_setting! {
+    /// How trial steps are accepted.
+    pub enum LineSearch {
+        /// Filter line search (Wächter & Biegler 2006) with second-order
+        /// correction; falls back to the ℓ1 merit search for a step it
+        /// cannot accept and for elastic steps.
+        Filter = "filter",
+        /// Backtracking on the (nonmonotone) ℓ1 exact-penalty merit function.
+        Merit = "merit",
+    }
+}
+
+/// How much the optimiser prints: written `0`, `1` or `2`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum PrintLevel {
-    /// Nothing.
+    /// Nothing (`0`).
     Silent,
-    /// A one-line summary at the end.
+    /// A one-line summary at the end (`1`).
     Summary,
-    /// One line per iteration, IPOPT style.
+    /// One line per iteration, IPOPT style (`2`; any larger number too).
     Iterations,
 }
 
-/// Settings of the SQP method. Defaults follow IPOPT where the quantity is
-/// the same (tolerances, scaling, regularisation growth).
-#[derive(Debug, Clone)]
-pub struct SqpSettings {
-    /// Tolerance on the scaled KKT error (max of scaled dual infeasibility,
-    /// primal infeasibility and complementarity).
-    pub tol: f64,
-    /// Absolute tolerance on the unscaled constraint violation (incl. bounds).
-    pub constr_viol_tol: f64,
-    /// Absolute tolerance on the unscaled dual infeasibility.
-    pub dual_tol: f64,
-    /// Absolute tolerance on the unscaled complementarity.
-    pub compl_tol: f64,
-    /// "Acceptable" scaled KKT tolerance.
-    pub acceptable_tol: f64,
-    /// Consecutive acceptable iterations after which the solve stops with
-    /// `SolvedToAcceptableLevel`.
-    pub acceptable_iter: usize,
-    /// Maximum number of SQP iterations.
-    pub max_iter: usize,
-    /// Wall-clock limit in seconds.
-    pub max_time: f64,
-    /// Exact Hessian or damped BFGS.
-    pub hessian: HessianMode,
-    /// What to print.
-    pub print_level: PrintLevel,
-    /// Filter or ℓ1-merit line search. Filter (with the two settings
-    /// below) measured on B2 Radau 15×3: 96 → 17 iterations; merit alone
-    /// with them: see the bench (`SOLVE_BENCH_SQP=line_search=merit`).
-    pub line_search: LineSearch,
-    /// The filter's upper bound on the constraint violation is
-    /// `filter_theta_max · max(1, θ₀)` (W&B 2006: 1e4). Default 10: with
-    /// 1e4 the coupled Explorer study (8 segments, linear guess) accepted a
-    /// first step from θ = 2.4 to 113 and then stayed in elastic mode;
-    /// B1, B2, studies 1 and 2 are the same with 1, 10 or 1e4. The coupled
-    /// model sets 1 in its `solver` block (Solved in 73 iterations; 1.2:
-    /// 155; 1.5: 168; 10: not in 200); 1 as the default fails HS106
-    /// (`tests/sqp_hs.rs`, NumericalError), which needs the room.
-    pub filter_theta_max: f64,
-    /// After an accepted step take the QP multipliers as they are
-    /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of `λ ← λ + α(λ̂ − λ)`:
-    /// short steps no longer leave the Hessian with stale multipliers
-    /// (B2 Radau 15×3 with the filter: 43 → 30 iterations; B1 Radau 20×3
-    /// to 160×3 do not converge in 200 iterations without it).
-    pub full_multiplier_step: bool,
-    /// Armijo constant η of the sufficient-decrease test.
-    pub armijo: f64,
-    /// Backtracking factor applied to the step length after a rejection.
-    pub backtrack: f64,
-    /// Smallest step length before the line search is declared failed.
-    pub min_step: f64,
-    /// Number of past merit values the Armijo test may compare against
-    /// (nonmonotone line search, Grippo et al. 1986); 0 = monotone. Used by
-    /// the merit line search (also the filter's fallback).
-    /// Default 8 (was 4): B2 min time to climb 118 → 96 iterations, B2
-    /// Gauss–Lobatto 85 → 74; 0 does not converge on B2.
-    pub nonmonotone_memory: usize,
-    /// Try a second-order correction when the full step is rejected.
-    pub second_order_correction: bool,
-    /// Fraction ρ in the penalty rule μ ≥ (gᵀd + ½dᵀHd)/((1−ρ)‖c‖₁).
-    pub penalty_rho: f64,
-    /// Initial ℓ1 merit penalty μ.
-    pub penalty_init: f64,
-    /// Initial elastic penalty on constraint violations when the linearised
-    /// constraints are inconsistent.
-    pub elastic_penalty: f64,
-    /// Largest elastic penalty; reaching it at an infeasible stationary point
-    /// means the problem is declared `Infeasible`.
-    pub elastic_penalty_max: f64,
-    /// A QP multiplier larger than this (scaled problem) is taken as a sign
-    /// of nearly inconsistent linearised constraints: elastic mode. (At
-    /// 1e6, a multiplier of 1.3e6 sent the coupled Explorer study into one
-    /// elastic QP, 0.34 s of 3.6, for the same 26 iterations, and B2 on
-    /// Radau 60×3 took 86 iterations instead of 56.)
-    pub elastic_lambda_max: f64,
-    /// Factor by which the elastic penalty grows.
-    pub elastic_penalty_growth: f64,
-    /// Gradient-based scaling of objective and constraints (IPOPT's
-    /// `gradient-based` scaling).
-    pub automatic_scaling: bool,
-    /// Target maximal gradient entry for automatic scaling (IPOPT: 100).
-    pub scaling_max_gradient: f64,
-    /// Smallest scale factor automatic scaling may choose.
-    pub scaling_min_value: f64,
-    /// First trial Hessian shift δ (IPOPT `first_hessian_perturbation`).
-    pub delta_init: f64,
-    /// Smallest δ tried (IPOPT `min_hessian_perturbation`).
-    pub delta_min: f64,
-    /// Largest δ before giving up (IPOPT `max_hessian_perturbation`).
-    pub delta_max: f64,
-    /// Growth factor of δ after a failed factorisation (IPOPT: 8).
-    pub delta_growth: f64,
-    /// Convexify with the augmented-Lagrangian term `ρ J_AᵀJ_A` over the
-    /// predicted active set before falling back to a shift `δI`.
-    pub convexify_augmented: bool,
-    /// Use `½ρ‖c_A − t_A + J_A d‖²` (targets `t` the active sides) rather
-    /// than `½ρ‖J_A d‖²`, so that the QP multipliers are not shifted by
-    /// `ρ (c_A − t_A)`. B2 Radau 15×3: 30 → 17 iterations, Gauss–Lobatto
-    /// 12×3 75 → 27, Radau 60×3 61 (acceptable level) → 23 (Solved); B1
-    /// Radau 40×3 to 160×3 take more (17–25 → 28–54).
-    pub aug_linear_term: bool,
-    /// Include inequalities and bounds in that linear term (else equalities
-    /// only). Off: a predicted-active inequality that the QP leaves inactive
-    /// makes `d = 0` a fixed point away from KKT points (B1 Radau 40×3
-    /// stalled at inf_du 3e-6).
-    pub aug_linear_inequalities: bool,
-    /// When no ρ up to `aug_max` convexifies the Hessian, always use the
-    /// δ–ρ shift (`regularise.rs` step 3b), at any constraint violation
-    /// (see `shift_below_violation`). Off: from the linear initial guess
-    /// of Explorer study 1 its first step (δ = 1) took tf from 1000 to
-    /// 369 s and the violation from 1.3 to 747, and the SQP never left
-    /// elastic mode.
-    pub aug_fallback_max_rho: bool,
-    /// Below this unscaled constraint violation, a Hessian that the
-    /// augmentation cannot convexify gets the δ–ρ shift of
-    /// `regularise.rs` (step 3b, IPOPT-like) instead of
-    /// `hessian_fallback_convexified`'s block projection; above it, the
-    /// projection, whose extra curvature keeps the early steps short.
-    /// The projection adds curvature where the exact Hessian has none (on
-    /// the Explorer climb ~1e4 on the duration, whose exact entry is ≈ 0),
-    /// so that near a solution each step cut tf by only ~0.2 s. With it
-    /// (and the δ bisection of `regularise.rs`): study 1 159 → 10
-    /// iterations (9.6 → 0.27 s), wing fixed 137 → 11, study 2 107 → 35;
-    /// B1 unchanged (12), B2 Radau 15×3 17 → 25 (0 disables it).
-    pub shift_below_violation: f64,
-    /// First trial ρ of the augmented-Lagrangian convexification.
-    pub aug_init: f64,
-    /// Largest ρ before falling back to `δI`.
-    pub aug_max: f64,
-    /// Growth factor of ρ.
-    pub aug_growth: f64,
-    /// Constraints with more Jacobian entries than this are left out of
-    /// `J_AᵀJ_A` (their outer product would be dense).
-    pub aug_max_row_nnz: usize,
-    /// Multiplier magnitude above which an inequality or bound is predicted
-    /// active (scaled problem).
-    pub active_tol: f64,
-    /// Maximum interior-point iterations per QP.
-    pub qp_max_iter: u32,
-    /// QP feasibility and gap tolerance.
-    pub qp_tol: f64,
-    /// Start from least-squares constraint multipliers when none are given
-    /// (IPOPT's initialisation, see `multipliers.rs`).
-    pub least_squares_multipliers: bool,
-    /// Largest accepted least-squares multiplier (IPOPT
-    /// `constr_mult_init_max`); beyond it `λ₀ = 0`.
-    pub multiplier_init_max: f64,
-    /// When the exact Hessian cannot be convexified by the augmented
-    /// Lagrangian, use the problem's `hessian_values_convexified` (if any)
-    /// before a shift `δI`.
-    pub hessian_fallback_convexified: bool,
-    /// Near a solution (KKT error ≤ 100 × `acceptable_tol`, feasible),
-    /// replace the multipliers by the exact least-squares ones on the
-    /// active set (`polish.rs`) when that lowers the KKT error.
-    pub polish_multipliers: bool,
-    /// Clarabel's iterative refinement of the plain QP's KKT solves (the
-    /// elastic QP always refines). Off by default:
-    /// on the collocation QPs (n ≈ 100–1000) it costs ~40 % of the QP time
-    /// and changed neither the SQP iterates' convergence nor the answers
-    /// (B1, B2 measured); the SQP itself corrects inexact steps.
-    pub qp_refine: bool,
-    /// Clarabel's Ruiz equilibration of the QP data (computed on the first
-    /// QP and kept). Off was no faster on B2 and stalled Radau 60×3.
-    pub qp_equilibrate: bool,
-    /// Before Clarabel, try each QP on the rows active at the previous
-    /// QP's solution, by one sparse LDLᵀ of its KKT matrix
-    /// (`working_set.rs`); Clarabel solves it when that is not optimal.
-    pub qp_working_set: bool,
-    /// When only the constraint violation is above `tol` (scaled dual and
-    /// complementarity errors below it), take the step of the QP without
-    /// the objective's gradient and keep the multipliers: a projection onto
-    /// the linearised constraints.
-    pub feasibility_steps: bool,
+impl SettingType for PrintLevel {
+    const KIND: &'static str = "`0`, `1` or `2`";
+    fn parse(value: &SettingValue) -> Result<Self, &'static str> {
+        Ok(match usize::parse(value)? {
+            0 => PrintLevel::Silent,
+            1 => PrintLevel::Summary,
+            _ => PrintLevel::Iterations,
+        })
+    }
+    fn show(&self) -> String {
+        match self {
+            PrintLevel::Silent => "0",
+            PrintLevel::Summary => "1",
+            PrintLevel::Iterations => "2",
+        }
+        .to_string()
+    }
 }
 
-impl Default for SqpSettings {
-    fn default() -> Self {
-        SqpSettings {
-            tol: 1e-8,
-            constr_viol_tol: 1e-8,
-            dual_tol: 1.0,
-            compl_tol: 1e-4,
-            acceptable_tol: 1e-6,
-            acceptable_iter: 15,
-            max_iter: 200,
-            max_time: f64::INFINITY,
-            hessian: HessianMode::Exact,
-            print_level: PrintLevel::Silent,
-            line_search: LineSearch::Filter,
-            filter_theta_max: 10.0,
-            full_multiplier_step: true,
-            armijo: 1e-4,
-            backtrack: 0.5,
-            min_step: 1e-12,
-            nonmonotone_memory: 8,
-            second_order_correction: true,
-            penalty_rho: 0.5,
-            penalty_init: 1.0,
-            elastic_penalty: 1e3,
-            elastic_penalty_max: 1e8,
-            elastic_penalty_growth: 10.0,
-            elastic_lambda_max: 1e7,
-            automatic_scaling: true,
-            scaling_max_gradient: 100.0,
-            scaling_min_value: 1e-8,
-            delta_init: 1e-4,
-            delta_min: 1e-20,
-            delta_max: 1e40,
-            delta_growth: 8.0,
-            convexify_augmented: true,
-            aug_linear_term: true,
-            aug_linear_inequalities: false,
-            aug_fallback_max_rho: false,
-            shift_below_violation: 0.1,
-            aug_init: 1.0,
-            aug_max: 1e6,
-            aug_growth: 10.0,
-            aug_max_row_nnz: 200,
-            active_tol: 1e-6,
-            qp_max_iter: 200,
-            qp_tol: 1e-10,
-            least_squares_multipliers: true,
-            multiplier_init_max: 1e4,
-            hessian_fallback_convexified: true,
-            qp_refine: false,
-            polish_multipliers: true,
-            qp_equilibrate: true,
-            qp_working_set: true,
-            feasibility_steps: true,
-        }
+macro_rules! no_range {
+    ($($t:ty),+) => { $( impl RangeValue for $t { fn as_number(&self) -> Option<f64> { None } } )+ };
+}
+no_range!(HessianMode, LineSearch, PrintLevel);
+
+settings_table! {
+    /// Settings of the SQP method. Defaults follow IPOPT where the quantity
+    /// is the same (tolerances, scaling, regularisation growth).
+    pub struct SqpSettings {
+        /// Tolerance on the scaled KKT error (max of scaled dual
+        /// infeasibility, primal infeasibility and complementarity).
+        tol: f64 = 1e-8, Positive;
+        /// Absolute tolerance on the unscaled constraint violation (incl.
+        /// bounds).
+        constr_viol_tol: f64 = 1e-8, Positive;
+        /// Absolute tolerance on the unscaled dual infeasibility.
+        dual_tol: f64 = 1.0, Positive;
+        /// Absolute tolerance on the unscaled complementarity.
+        compl_tol: f64 = 1e-4, Positive;
+        /// "Acceptable" scaled KKT tolerance.
+        acceptable_tol: f64 = 1e-6, Positive;
+        /// Consecutive acceptable iterations after which the solve stops
+        /// with `SolvedToAcceptableLevel`.
+        acceptable_iter: usize = 15, AtLeastOne;
+        /// Maximum number of SQP iterations.
+        max_iter: usize = 200, Any;
+        /// Wall-clock limit in seconds.
+        max_time: f64 = f64::INFINITY, Positive;
+        /// Exact Hessian or damped BFGS.
+        hessian: HessianMode = HessianMode::Exact, Any;
+        /// What to print: 0 nothing, 1 a summary, 2 every iteration.
+        print_level: PrintLevel = PrintLevel::Silent, Any;
+        /// Filter or ℓ1-merit line search.
+        line_search: LineSearch = LineSearch::Filter, Any;
+        /// The filter's upper bound on the constraint violation is
+        /// `filter_theta_max · max(1, θ₀)` (Wächter & Biegler use 1e4). A
+        /// large bound lets a first step from a poor guess trade much
+        /// violation for objective; a model whose first steps do so can set
+        /// 1 in its `solver` block (coupled.mdl does).
+        filter_theta_max: f64 = 10.0, Positive;
+        /// After an accepted step take the QP multipliers as they are
+        /// (`λ ← λ̂`, as SNOPT and filterSQP do) instead of
+        /// `λ ← λ + α(λ̂ − λ)`, so that short steps do not leave the Hessian
+        /// with stale multipliers.
+        full_multiplier_step: bool = true, Any;
+        /// Armijo constant η of the sufficient-decrease test.
+        armijo: f64 = 1e-4, OpenUnit;
+        /// Backtracking factor applied to the step length after a rejection.
+        backtrack: f64 = 0.5, OpenUnit;
+        /// Smallest step length before the line search is declared failed.
+        min_step: f64 = 1e-12, OpenUnit;
+        /// Number of past merit values the Armijo test may compare against
+        /// (nonmonotone line search, Grippo et al. 1986); 0 = monotone. Used
+        /// by the merit line search (also the filter's fallback).
+        nonmonotone_memory: usize = 8, Any;
+        /// Try a second-order correction when the full step is rejected.
+        second_order_correction: bool = true, Any;
+        /// Fraction ρ in the penalty rule μ ≥ (gᵀd + ½dᵀHd)/((1−ρ)‖c‖₁).
+        penalty_rho: f64 = 0.5, OpenUnit;
+        /// Initial ℓ1 merit penalty μ.
+        penalty_init: f64 = 1.0, Positive;
+        /// Initial elastic penalty on constraint violations when the
+        /// linearised constraints are inconsistent.
+        elastic_penalty: f64 = 1e3, Positive;
+        /// Largest elastic penalty; reaching it at an infeasible stationary
+        /// point means the problem is declared `Infeasible`.
+        elastic_penalty_max: f64 = 1e8, Any;
+        /// A QP multiplier larger than this (scaled problem) is taken as a
+        /// sign of nearly inconsistent linearised constraints: elastic mode.
+        elastic_lambda_max: f64 = 1e7, Positive;
+        /// Factor by which the elastic penalty grows.
+        elastic_penalty_growth: f64 = 10.0, AboveOne;
+        /// Gradient-based scaling of objective and constraints (IPOPT's
+        /// `gradient-based` scaling).
+        automatic_scaling: bool = true, Any;
+        /// Target maximal gradient entry for automatic scaling (IPOPT: 100).
+        scaling_max_gradient: f64 = 100.0, Positive;
+        /// Smallest scale factor automatic scaling may choose.
+        scaling_min_value: f64 = 1e-8, OpenUnit;
+        /// First trial Hessian shift δ (IPOPT `first_hessian_perturbation`).
+        delta_init: f64 = 1e-4, Positive;
+        /// Smallest δ tried (IPOPT `min_hessian_perturbation`).
+        delta_min: f64 = 1e-20, Positive;
+        /// Largest δ before giving up (IPOPT `max_hessian_perturbation`).
+        delta_max: f64 = 1e40, Any;
+        /// Growth factor of δ after a failed factorisation (IPOPT: 8).
+        delta_growth: f64 = 8.0, AboveOne;
+        /// Convexify with the augmented-Lagrangian term `ρ J_AᵀJ_A` over the
+        /// predicted active set before falling back to a shift `δI`.
+        convexify_augmented: bool = true, Any;
+        /// Use `½ρ‖c_A − t_A + J_A d‖²` (targets `t` the active sides)
+        /// rather than `½ρ‖J_A d‖²`, so that the QP multipliers are not
+        /// shifted by `ρ (c_A − t_A)`.
+        aug_linear_term: bool = true, Any;
+        /// Include inequalities and bounds in that linear term (else
+        /// equalities only). Off because a predicted-active inequality that
+        /// the QP leaves inactive would make `d = 0` a fixed point away from
+        /// KKT points.
+        aug_linear_inequalities: bool = false, Any;
+        /// When no ρ up to `aug_max` convexifies the Hessian, always use the
+        /// δ–ρ shift (`regularise.rs` step 3b), at any constraint violation
+        /// (see `shift_below_violation`). Off because far from feasibility a
+        /// shifted first step can be long enough to leave the region where
+        /// the linearisation is consistent.
+        aug_fallback_max_rho: bool = false, Any;
+        /// Below this unscaled constraint violation, a Hessian that the
+        /// augmentation cannot convexify gets the δ–ρ shift of
+        /// `regularise.rs` (step 3b, IPOPT-like) instead of
+        /// `hessian_fallback_convexified`'s block projection; above it, the
+        /// projection, whose extra curvature keeps the early steps short.
+        /// Near a solution the projection would add curvature where the
+        /// exact Hessian has none and slow convergence (0 disables the
+        /// shift).
+        shift_below_violation: f64 = 0.1, NonNegative;
+        /// First trial ρ of the augmented-Lagrangian convexification.
+        aug_init: f64 = 1.0, Positive;
+        /// Largest ρ before falling back to `δI`.
+        aug_max: f64 = 1e6, Any;
+        /// Growth factor of ρ.
+        aug_growth: f64 = 10.0, AboveOne;
+        /// Constraints with more Jacobian entries than this are left out of
+        /// `J_AᵀJ_A` (their outer product would be dense).
+        aug_max_row_nnz: usize = 200, Any;
+        /// Multiplier magnitude above which an inequality or bound is
+        /// predicted active (scaled problem).
+        active_tol: f64 = 1e-6, Positive;
+        /// Maximum interior-point iterations per QP.
+        qp_max_iter: u32 = 200, AtLeastOne;
+        /// QP feasibility and gap tolerance.
+        qp_tol: f64 = 1e-10, OpenUnit;
+        /// Start from least-squares constraint multipliers when none are
+        /// given (IPOPT's initialisation, see `multipliers.rs`).
+        least_squares_multipliers: bool = true, Any;
+        /// Largest accepted least-squares multiplier (IPOPT
+        /// `constr_mult_init_max`); beyond it `λ₀ = 0`.
+        multiplier_init_max: f64 = 1e4, Positive;
+        /// When the exact Hessian cannot be convexified by the augmented
+        /// Lagrangian, use the problem's `hessian_values_convexified` (if
+        /// any) before a shift `δI`.
+        hessian_fallback_convexified: bool = true, Any;
+        /// Clarabel's iterative refinement of the plain QP's KKT solves (the
+        /// elastic QP always refines). Off by default: the SQP corrects
+        /// inexact steps itself, and refinement is a large part of the QP
+        /// time on collocation QPs.
+        qp_refine: bool = false, Any;
+        /// Near a solution (KKT error ≤ 100 × `acceptable_tol`, feasible),
+        /// replace the multipliers by the exact least-squares ones on the
+        /// active set (`polish.rs`) when that lowers the KKT error.
+        polish_multipliers: bool = true, Any;
+        /// Clarabel's Ruiz equilibration of the QP data (computed on the
+        /// first QP and kept).
+        qp_equilibrate: bool = true, Any;
+        /// Before Clarabel, try each QP on the rows active at the previous
+        /// QP's solution, by one sparse LDLᵀ of its KKT matrix
+        /// (`working_set.rs`); Clarabel solves it when that is not optimal.
+        qp_working_set: bool = true, Any;
+        /// When only the constraint violation is above `tol` (scaled dual
+        /// and complementarity errors below it), take the step of the QP
+        /// without the objective's gradient and keep the multipliers: a
+        /// projection onto the linearised constraints.
+        feasibility_steps: bool = true, Any;
     }
 }
 
@@ -285,118 +582,50 @@ pub enum SettingsError {
     },
 }
 
-fn positive(name: &'static str, value: f64) -> Result<(), SettingsError> {
-    if value > 0.0 && !value.is_nan() {
-        Ok(())
-    } else {
-        Err(SettingsError::Invalid {
-            name,
-            value,
-            reason: "must be > 0",
-        })
-    }
-}
-
-fn open_unit(name: &'static str, value: f64) -> Result<(), SettingsError> {
-    if value > 0.0 && value < 1.0 {
-        Ok(())
-    } else {
-        Err(SettingsError::Invalid {
-            name,
-            value,
-            reason: "must be in (0, 1)",
-        })
-    }
-}
-
 impl SqpSettings {
-    /// Checks every field; [`crate::solve::Sqp::new`] calls it again.
+    /// Checks every field against its range, then the settings that bound
+    /// each other; [`crate::solve::Sqp::new`] calls it again.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        positive("tol", self.tol)?;
-        positive("constr_viol_tol", self.constr_viol_tol)?;
-        positive("dual_tol", self.dual_tol)?;
-        positive("compl_tol", self.compl_tol)?;
-        positive("acceptable_tol", self.acceptable_tol)?;
-        positive("max_time", self.max_time)?;
-        open_unit("armijo", self.armijo)?;
-        open_unit("backtrack", self.backtrack)?;
-        open_unit("min_step", self.min_step)?;
-        open_unit("penalty_rho", self.penalty_rho)?;
-        positive("penalty_init", self.penalty_init)?;
-        positive("filter_theta_max", self.filter_theta_max)?;
-        positive("elastic_penalty", self.elastic_penalty)?;
-        positive("elastic_lambda_max", self.elastic_lambda_max)?;
-        if !(self.elastic_penalty_max >= self.elastic_penalty) {
+        if let Some((name, value, range)) = self.check_ranges() {
             return Err(SettingsError::Invalid {
-                name: "elastic_penalty_max",
-                value: self.elastic_penalty_max,
-                reason: "must be >= elastic_penalty",
+                name,
+                value,
+                reason: range.reason(),
             });
         }
-        if !(self.elastic_penalty_growth > 1.0) {
-            return Err(SettingsError::Invalid {
-                name: "elastic_penalty_growth",
-                value: self.elastic_penalty_growth,
-                reason: "must be > 1",
-            });
+        let pairs = [
+            (
+                "elastic_penalty_max",
+                self.elastic_penalty_max,
+                self.elastic_penalty_max >= self.elastic_penalty,
+                "must be >= elastic_penalty",
+            ),
+            (
+                "delta_max",
+                self.delta_max,
+                self.delta_max > self.delta_init && self.delta_init >= self.delta_min,
+                "need delta_min <= delta_init < delta_max",
+            ),
+            (
+                "aug_max",
+                self.aug_max,
+                self.aug_max >= self.aug_init,
+                "must be >= aug_init",
+            ),
+        ];
+        match pairs.into_iter().find(|p| !p.2) {
+            Some((name, value, _, reason)) => Err(SettingsError::Invalid {
+                name,
+                value,
+                reason,
+            }),
+            None => Ok(()),
         }
-        positive("scaling_max_gradient", self.scaling_max_gradient)?;
-        open_unit("scaling_min_value", self.scaling_min_value)?;
-        positive("delta_init", self.delta_init)?;
-        positive("delta_min", self.delta_min)?;
-        if !(self.delta_max > self.delta_init && self.delta_init >= self.delta_min) {
-            return Err(SettingsError::Invalid {
-                name: "delta_max",
-                value: self.delta_max,
-                reason: "need delta_min <= delta_init < delta_max",
-            });
-        }
-        if !(self.delta_growth > 1.0) {
-            return Err(SettingsError::Invalid {
-                name: "delta_growth",
-                value: self.delta_growth,
-                reason: "must be > 1",
-            });
-        }
-        if self.qp_max_iter == 0 {
-            return Err(SettingsError::Invalid {
-                name: "qp_max_iter",
-                value: 0.0,
-                reason: "must be >= 1",
-            });
-        }
-        open_unit("qp_tol", self.qp_tol)?;
-        positive("multiplier_init_max", self.multiplier_init_max)?;
-        positive("aug_init", self.aug_init)?;
-        positive("active_tol", self.active_tol)?;
-        if !(self.shift_below_violation >= 0.0) {
-            return Err(SettingsError::Invalid {
-                name: "shift_below_violation",
-                value: self.shift_below_violation,
-                reason: "must be >= 0",
-            });
-        }
-        if !(self.aug_max >= self.aug_init) {
-            return Err(SettingsError::Invalid {
-                name: "aug_max",
-                value: self.aug_max,
-                reason: "must be >= aug_init",
-            });
-        }
-        if !(self.aug_growth > 1.0) {
-            return Err(SettingsError::Invalid {
-                name: "aug_growth",
-                value: self.aug_growth,
-                reason: "must be > 1",
-            });
-        }
-        if self.acceptable_iter == 0 {
-            return Err(SettingsError::Invalid {
-                name: "acceptable_iter",
-                value: 0.0,
-                reason: "must be >= 1",
-            });
-        }
-        Ok(())
+    }
+
+    /// The reference table of every setting (for `docs/language.md`).
+    pub fn reference() -> String {
+        let d = SqpSettings::default();
+        reference_markdown(SqpSettings::TABLE, |name| d.shown(name).unwrap_or_default())
     }
 }

@@ -46,7 +46,8 @@
 //! ones as a solution from the rounds; if the refinement does not converge,
 //! the working set's own factorisation decides.
 
-use clarabel::algebra::CscMatrix;
+use super::csc::Csc;
+use super::QpRef;
 use nalgebra::{DMatrix, DVector};
 
 use super::working_set::{
@@ -85,7 +86,7 @@ struct Bordered {
 }
 
 /// Rows of `A` as `(column, value)` lists.
-fn rows_of(a: &CscMatrix<f64>) -> Vec<Vec<(usize, f64)>> {
+fn rows_of(a: &Csc) -> Vec<Vec<(usize, f64)>> {
     let mut rows = vec![Vec::new(); a.m];
     for col in 0..a.n {
         for pos in a.colptr[col]..a.colptr[col + 1] {
@@ -176,17 +177,13 @@ impl Bordered {
 /// was refined against its own KKT system: the solution is then in
 /// `kkt.x`, `kkt.z` and the working set in `working`. `false` on a
 /// singular matrix, an infeasible QP, or the limits.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn solve(
     kkt: &mut WorkingSetKkt,
-    p: &CscMatrix<f64>,
-    a: &CscMatrix<f64>,
-    q: &[f64],
-    b: &[f64],
-    n_zero: usize,
+    data: QpRef,
     working: &mut [bool],
     factored: bool,
 ) -> bool {
+    let (p, a, q, b, n_zero) = (data.p, data.a, data.q, data.b, data.n_zero);
     let rows = rows_of(a);
     let qp = Qp {
         p,
@@ -206,7 +203,7 @@ pub(crate) fn solve(
             working[n_zero..].iter_mut().for_each(|w| *w = false);
             solved = false;
         }
-        if !solved && kkt.solve_as_is(p, a, q, b, working).is_err() {
+        if !solved && kkt.solve_as_is(data, working).is_err() {
             continue;
         }
         let Some(mut dual) = Dual::start(kkt, &qp, working) else {
@@ -219,8 +216,8 @@ pub(crate) fn solve(
 
 /// The QP's data, with `A` by rows.
 struct Qp<'a> {
-    p: &'a CscMatrix<f64>,
-    a: &'a CscMatrix<f64>,
+    p: &'a Csc,
+    a: &'a Csc,
     q: &'a [f64],
     b: &'a [f64],
     n_zero: usize,
@@ -302,7 +299,7 @@ impl<'a> Dual<'a> {
                 // set's own factorisation decides.
                 working.copy_from_slice(&self.cur);
                 return matches!(
-                    kkt.solve(qp.p, qp.a, qp.q, qp.b, qp.n_zero, working),
+                    kkt.solve(QpRef::new(qp.p, qp.a, qp.q, qp.b, qp.n_zero), working),
                     Ok(Outcome::Optimal)
                 );
             }
@@ -567,9 +564,9 @@ mod tests {
     /// `z₂ = 2 − 0.7 = 1.3` and `z₁ = 0.5 + z₂ = 1.8`, both positive, and
     /// the first row holds (0.7 ≤ 1): the solution (the QP is strictly
     /// convex, so it is unique).
-    fn problem(b0: f64) -> (CscMatrix<f64>, CscMatrix<f64>, Vec<f64>, Vec<f64>) {
-        let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
-        let a = CscMatrix::new(
+    fn problem(b0: f64) -> (Csc, Csc, Vec<f64>, Vec<f64>) {
+        let p = Csc::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
+        let a = Csc::new(
             3,
             2,
             vec![0, 2, 4],
@@ -600,7 +597,7 @@ mod tests {
         let (p, a, q, b) = problem(1.0);
         let mut k = WorkingSetKkt::new(&p, &a).unwrap();
         let mut w = [true, false, false];
-        assert!(solve(&mut k, &p, &a, &q, &b, 0, &mut w, false));
+        assert!(solve(&mut k, QpRef::new(&p, &a, &q, &b, 0), &mut w, false));
         assert_hand_solution(&k, &w);
     }
 
@@ -611,7 +608,7 @@ mod tests {
         let (p, a, q, b) = problem(1.0);
         let mut k = WorkingSetKkt::new(&p, &a).unwrap();
         let mut w = [true, true, true];
-        assert!(solve(&mut k, &p, &a, &q, &b, 0, &mut w, false));
+        assert!(solve(&mut k, QpRef::new(&p, &a, &q, &b, 0), &mut w, false));
         assert_hand_solution(&k, &w);
     }
 
@@ -621,19 +618,11 @@ mod tests {
         // the second is the more violated (2/3 against 1/2, relative) and
         // joins; the first is then dependent on it, and its multiplier
         // would have to fall: no row can give way, so the QP is refused.
-        let p = CscMatrix::new(1, 1, vec![0, 1], vec![0], vec![1.0]);
-        let a = CscMatrix::new(2, 1, vec![0, 2], vec![0, 1], vec![1.0, -1.0]);
+        let p = Csc::new(1, 1, vec![0, 1], vec![0], vec![1.0]);
+        let a = Csc::new(2, 1, vec![0, 2], vec![0, 1], vec![1.0, -1.0]);
         let mut k = WorkingSetKkt::new(&p, &a).unwrap();
         let mut w = [false, false];
-        assert!(!solve(
-            &mut k,
-            &p,
-            &a,
-            &[0.0],
-            &[-1.0, -2.0],
-            0,
-            &mut w,
-            false
-        ));
+        let qp = QpRef::new(&p, &a, &[0.0], &[-1.0, -2.0], 0);
+        assert!(!solve(&mut k, qp, &mut w, false));
     }
 }

@@ -27,7 +27,9 @@
 //! stably in any symmetric order (Vanderbei 1995); iterative refinement
 //! against the ε = 0 system removes the perturbation.
 
-use clarabel::algebra::CscMatrix;
+use super::csc::Csc;
+use super::dual_active_set;
+use super::{ConicQp, QpRef, QpSolver, QpStatus};
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::sparse::linalg::cholesky::{
@@ -129,7 +131,7 @@ pub(crate) struct WorkingSetKkt {
 impl WorkingSetKkt {
     /// Symbolic analysis of the KKT pattern of `P` (upper triangle, `nv`
     /// columns) and `A` (`nrows` × `nv`). `None` if faer rejects it.
-    pub fn new(p: &CscMatrix<f64>, a: &CscMatrix<f64>) -> Option<WorkingSetKkt> {
+    pub fn new(p: &Csc, a: &Csc) -> Option<WorkingSetKkt> {
         let (nv, nrows) = (p.n, a.m);
         let dim = nv + nrows;
         // A's entries by row, each row's sorted by column.
@@ -202,15 +204,8 @@ impl WorkingSetKkt {
     /// [`WorkingSetKkt::z`]. A second-order correction is this QP on the
     /// working set of the QP it corrects (Nocedal & Wright §18.3): only the
     /// constants differ.
-    pub fn solve_as_is(
-        &mut self,
-        p: &CscMatrix<f64>,
-        a: &CscMatrix<f64>,
-        q: &[f64],
-        b: &[f64],
-        working: &[bool],
-    ) -> Result<(), Singular> {
-        self.solve_equality(p, a, q, b, working)?;
+    pub fn solve_as_is(&mut self, qp: QpRef, working: &[bool]) -> Result<(), Singular> {
+        self.solve_equality(qp, working)?;
         let (x, z) = self.sol.split_at(self.nv);
         self.x.copy_from_slice(x);
         for (zo, (zi, &w)) in self.z.iter_mut().zip(z.iter().zip(working)) {
@@ -222,14 +217,8 @@ impl WorkingSetKkt {
     /// Factors the KKT matrix of `working` and solves it, refined against
     /// the ε = 0 system; the solution is left in `sol`. `Singular` if the
     /// factorisation fails or the refinement does not converge.
-    fn solve_equality(
-        &mut self,
-        p: &CscMatrix<f64>,
-        a: &CscMatrix<f64>,
-        q: &[f64],
-        b: &[f64],
-        working: &[bool],
-    ) -> Result<(), Singular> {
+    fn solve_equality(&mut self, qp: QpRef, working: &[bool]) -> Result<(), Singular> {
+        let (p, a, q, b) = (qp.p, qp.a, qp.q, qp.b);
         for eps in [EPS, EPS_RETRY] {
             if self.factor(p, a, working, eps).is_err() {
                 continue;
@@ -251,13 +240,7 @@ impl WorkingSetKkt {
     /// Numeric LDLᵀ factorisation of the KKT matrix of `working`, with
     /// `−eps` on the working rows' diagonal, into the preallocated storage,
     /// where it stays until the next one.
-    fn factor(
-        &mut self,
-        p: &CscMatrix<f64>,
-        a: &CscMatrix<f64>,
-        working: &[bool],
-        eps: f64,
-    ) -> Result<(), Singular> {
+    fn factor(&mut self, p: &Csc, a: &Csc, working: &[bool], eps: f64) -> Result<(), Singular> {
         self.eps = eps;
         for (v, s) in self.vals.iter_mut().zip(&self.src) {
             *v = match *s {
@@ -346,9 +329,7 @@ impl WorkingSetKkt {
         for step in 0..MAX_REFINE {
             let (res, mag) = (&mut self.res, &mut self.mag);
             multiply(
-                &self.colptr,
-                &self.rowval,
-                &self.vals,
+                (&self.colptr, &self.rowval, &self.vals),
                 nv,
                 (working, self.eps),
                 &self.sol,
@@ -404,17 +385,9 @@ impl WorkingSetKkt {
     /// in [`WorkingSetKkt::x`] and [`WorkingSetKkt::z`]; otherwise the rows
     /// that violate optimality change sides in `working`, the update of the
     /// primal-dual active-set method (Hintermüller, Ito & Kunisch 2003).
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
-        &mut self,
-        p: &CscMatrix<f64>,
-        a: &CscMatrix<f64>,
-        q: &[f64],
-        b: &[f64],
-        n_zero: usize,
-        working: &mut [bool],
-    ) -> Result<Outcome, Singular> {
-        self.solve_equality(p, a, q, b, working)?;
+    pub fn solve(&mut self, qp: QpRef, working: &mut [bool]) -> Result<Outcome, Singular> {
+        self.solve_equality(qp, working)?;
+        let (a, q, b, n_zero) = (qp.a, qp.q, qp.b, qp.n_zero);
         let nv = self.nv;
         // Optimality on the rows: feasibility outside W, signs on W.
         let (x, z) = self.sol.split_at(nv);
@@ -483,11 +456,8 @@ pub(crate) fn store_solution(
 /// `out = K₀ v` and `mag = |K₀| |v|`, with `K₀` the KKT matrix (upper CSC
 /// `colptr`, `rowval`, `vals`) without the static ε of the working rows
 /// (`(working, ε)`).
-#[allow(clippy::too_many_arguments)]
 fn multiply(
-    colptr: &[usize],
-    rowval: &[usize],
-    vals: &[f64],
+    (colptr, rowval, vals): (&[usize], &[usize], &[f64]),
     nv: usize,
     (working, eps): (&[bool], f64),
     v: &[f64],
@@ -516,6 +486,110 @@ fn multiply(
     }
 }
 
+/// Primal-dual working-set rounds tried before Clarabel on the elastic QP,
+/// where the dual active-set method does not apply (each one sparse LDLᵀ).
+const WORKING_SET_ROUNDS: usize = 6;
+
+/// The working-set method on the QPs of one pattern: the rows active at the
+/// previous solution and the KKT solver of the pattern.
+pub(crate) struct WorkingSetQp {
+    /// Rows active at the last solution: the next solve's working set.
+    pub working: Option<Vec<bool>>,
+    /// The KKT solver, built on first use (`None` inside if its symbolic
+    /// analysis failed).
+    kkt: Option<Option<WorkingSetKkt>>,
+}
+
+impl WorkingSetQp {
+    pub fn new() -> WorkingSetQp {
+        WorkingSetQp {
+            working: None,
+            kkt: None,
+        }
+    }
+
+    /// Whether there is a working set (a previous solution) and the KKT
+    /// solver, built here on first use (its symbolic analysis may fail).
+    pub fn ready(&mut self, qp: &ConicQp) -> bool {
+        if self.working.is_none() {
+            return false;
+        }
+        self.kkt
+            .get_or_insert_with(|| WorkingSetKkt::new(&qp.p, &qp.a))
+            .is_some()
+    }
+
+    /// Whether the KKT solver has been built.
+    pub fn has_kkt(&self) -> bool {
+        matches!(self.kkt, Some(Some(_)))
+    }
+
+    /// The equality-constrained QP on the working set as it is (no flips,
+    /// no optimality test; the working set is kept): a second-order
+    /// correction's step ([`WorkingSetKkt::solve_as_is`]). `false` if there
+    /// is no working set or its KKT matrix is singular.
+    pub fn solve_as_is(&mut self, qp: &ConicQp) -> bool {
+        if !self.ready(qp) {
+            return false;
+        }
+        let (Some(Some(kkt)), Some(working)) = (self.kkt.as_mut(), self.working.as_ref()) else {
+            return false;
+        };
+        kkt.solve_as_is(qp.data(), working).is_ok()
+    }
+}
+
+impl QpSolver for WorkingSetQp {
+    /// The QP solved from the working set: `Solved` when that gave its
+    /// solution (the working set updated), `Failed` when another method has
+    /// to solve it. With `P` positive definite (no elastic slacks): one
+    /// primal-dual round, then, if rows have to change sides, the dual
+    /// active-set method from the same working set (dual_active_set.rs) on
+    /// the round's factorisation. In the elastic form (`P` only
+    /// semidefinite): up to [`WORKING_SET_ROUNDS`] primal-dual rounds.
+    fn solve(&mut self, qp: &ConicQp) -> QpStatus {
+        if !self.ready(qp) {
+            return QpStatus::Failed;
+        }
+        let (Some(Some(kkt)), Some(working)) = (self.kkt.as_mut(), self.working.as_mut()) else {
+            return QpStatus::Failed;
+        };
+        let data = qp.data();
+        let solved = if qp.positive_definite() {
+            let start = working.to_vec();
+            match kkt.solve(data, working) {
+                Ok(Outcome::Optimal) => true,
+                outcome => {
+                    let factored = matches!(outcome, Ok(Outcome::Flipped(_)));
+                    working.copy_from_slice(&start);
+                    dual_active_set::solve(kkt, data, working, factored)
+                }
+            }
+        } else {
+            (0..WORKING_SET_ROUNDS)
+                .map(|_| kkt.solve(data, working))
+                .find(|o| !matches!(o, Ok(Outcome::Flipped(_))))
+                .is_some_and(|o| matches!(o, Ok(Outcome::Optimal)))
+        };
+        if solved {
+            QpStatus::Solved
+        } else {
+            QpStatus::Failed
+        }
+    }
+
+    fn solution(&self) -> (&[f64], &[f64]) {
+        match self.kkt.as_ref() {
+            Some(Some(k)) => (&k.x, &k.z),
+            _ => (&[], &[]),
+        }
+    }
+
+    fn iterations(&self) -> usize {
+        0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -525,10 +599,10 @@ mod tests {
     /// with the bound active, x = (0.2, 0.8); the equality's multiplier
     /// from the second stationarity row is `1 − x₁ = 0.2`, and the bound's
     /// from the first, `1 − x₀ − 0.2 = 0.6`.
-    fn problem() -> (CscMatrix<f64>, CscMatrix<f64>, Vec<f64>, Vec<f64>) {
-        let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
+    fn problem() -> (Csc, Csc, Vec<f64>, Vec<f64>) {
+        let p = Csc::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
         // Rows: 0: x₀ + x₁ = 1; 1: x₀ + s = 0.2.
-        let a = CscMatrix::new(2, 2, vec![0, 2, 3], vec![0, 1, 0], vec![1.0, 1.0, 1.0]);
+        let a = Csc::new(2, 2, vec![0, 2, 3], vec![0, 1, 0], vec![1.0, 1.0, 1.0]);
         (p, a, vec![-1.0, -1.0], vec![1.0, 0.2])
     }
 
@@ -538,7 +612,10 @@ mod tests {
         let (p, a, q, b) = problem();
         let mut k = WorkingSetKkt::new(&p, &a).unwrap();
         let mut w = [true, true];
-        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Optimal));
+        assert_eq!(
+            k.solve(QpRef::new(&p, &a, &q, &b, 1), &mut w),
+            Ok(Outcome::Optimal)
+        );
         for (got, want) in k.x.iter().zip([0.2, 0.8]) {
             assert!((got - want).abs() < 1e-12, "{:?}", k.x);
         }
@@ -554,18 +631,30 @@ mod tests {
         // Without the bound the minimiser x = (0.5, 0.5) violates it: it
         // joins, and the next solve is the hand solution.
         let mut w = [true, false];
-        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Flipped(1)));
+        assert_eq!(
+            k.solve(QpRef::new(&p, &a, &q, &b, 1), &mut w),
+            Ok(Outcome::Flipped(1))
+        );
         assert_eq!(w, [true, true]);
-        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Optimal));
+        assert_eq!(
+            k.solve(QpRef::new(&p, &a, &q, &b, 1), &mut w),
+            Ok(Outcome::Optimal)
+        );
         assert!((k.x[0] - 0.2).abs() < 1e-12);
         // With the bound at 0.9 instead, holding it active gives x = (0.9,
         // 0.1), equality multiplier 0.9 and bound multiplier
         // 1 − 0.9 − 0.9 = −0.8 < 0: it leaves, and the hand solution
         // (0.5, 0.5) follows with a zero bound multiplier.
         let b = vec![1.0, 0.9];
-        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Flipped(1)));
+        assert_eq!(
+            k.solve(QpRef::new(&p, &a, &q, &b, 1), &mut w),
+            Ok(Outcome::Flipped(1))
+        );
         assert_eq!(w, [true, false]);
-        assert_eq!(k.solve(&p, &a, &q, &b, 1, &mut w), Ok(Outcome::Optimal));
+        assert_eq!(
+            k.solve(QpRef::new(&p, &a, &q, &b, 1), &mut w),
+            Ok(Outcome::Optimal)
+        );
         assert!(
             (k.x[0] - 0.5).abs() < 1e-12 && k.z[1] == 0.0,
             "{:?} {:?}",
@@ -583,7 +672,10 @@ mod tests {
         let (p, a, q, _) = problem();
         let mut k = WorkingSetKkt::new(&p, &a).unwrap();
         let w = [true, true];
-        assert_eq!(k.solve_as_is(&p, &a, &q, &[1.0, 0.9], &w), Ok(()));
+        assert_eq!(
+            k.solve_as_is(QpRef::new(&p, &a, &q, &[1.0, 0.9], 0), &w),
+            Ok(())
+        );
         for (got, want) in k.x.iter().zip([0.9, 0.1]) {
             assert!((got - want).abs() < 1e-12, "{:?}", k.x);
         }
@@ -591,29 +683,38 @@ mod tests {
             assert!((got - want).abs() < 1e-12, "{:?}", k.z);
         }
         // Inconsistent rows stay singular (x₀ + x₁ = 1 and = 2).
-        let a2 = CscMatrix::new(2, 2, vec![0, 2, 4], vec![0, 1, 0, 1], vec![1.0; 4]);
+        let a2 = Csc::new(2, 2, vec![0, 2, 4], vec![0, 1, 0, 1], vec![1.0; 4]);
         let mut k2 = WorkingSetKkt::new(&p, &a2).unwrap();
-        let r = k2.solve_as_is(&p, &a2, &[0.0, 0.0], &[1.0, 2.0], &[true, true]);
+        let r = k2.solve_as_is(
+            QpRef::new(&p, &a2, &[0.0, 0.0], &[1.0, 2.0], 0),
+            &[true, true],
+        );
         assert_eq!(r, Err(Singular));
     }
 
     #[test]
     fn dependent_working_rows_are_singular() {
         // x₀ + x₁ = 1 and x₀ + x₁ = 2: no solution.
-        let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
-        let a = CscMatrix::new(2, 2, vec![0, 2, 4], vec![0, 1, 0, 1], vec![1.0; 4]);
+        let p = Csc::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
+        let a = Csc::new(2, 2, vec![0, 2, 4], vec![0, 1, 0, 1], vec![1.0; 4]);
         let mut k = WorkingSetKkt::new(&p, &a).unwrap();
-        let r = k.solve(&p, &a, &[0.0, 0.0], &[1.0, 2.0], 2, &mut [true, true]);
+        let r = k.solve(
+            QpRef::new(&p, &a, &[0.0, 0.0], &[1.0, 2.0], 2),
+            &mut [true, true],
+        );
         assert_eq!(r, Err(Singular));
         // So is a non-finite solution (a NaN in q) ...
-        let r = k.solve(&p, &a, &[f64::NAN, 0.0], &[1.0, 2.0], 1, &mut [true, false]);
+        let r = k.solve(
+            QpRef::new(&p, &a, &[f64::NAN, 0.0], &[1.0, 2.0], 1),
+            &mut [true, false],
+        );
         assert_eq!(r, Err(Singular));
         // ... and the same solver serves the next QP (its work vectors
         // survive the early returns): with the second row an inequality
         // x₀ + x₁ ≤ 2 left out, min ½‖x‖² on x₀ + x₁ = 1 is (0.5, 0.5) by
         // symmetry.
         let mut w = [true, false];
-        let r = k.solve(&p, &a, &[0.0, 0.0], &[1.0, 2.0], 1, &mut w);
+        let r = k.solve(QpRef::new(&p, &a, &[0.0, 0.0], &[1.0, 2.0], 1), &mut w);
         assert_eq!(r, Ok(Outcome::Optimal));
         assert!((k.x[0] - 0.5).abs() < 1e-12 && (k.x[1] - 0.5).abs() < 1e-12);
     }
@@ -630,8 +731,8 @@ mod tests {
         // stationarity), and an error along the nearly dependent direction
         // moves x by that over δ/2: a few times 1e-12/δ, so 1e-11/δ.
         for delta in [1e-4, 1.2e-5, 1e-6] {
-            let p = CscMatrix::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
-            let a = CscMatrix::new(
+            let p = Csc::new(2, 2, vec![0, 1, 2], vec![0, 1], vec![1.0, 1.0]);
+            let a = Csc::new(
                 2,
                 2,
                 vec![0, 2, 4],
@@ -640,7 +741,7 @@ mod tests {
             );
             let mut k = WorkingSetKkt::new(&p, &a).unwrap();
             let b = [1.0, 1.0 + 0.5 * delta];
-            let r = k.solve(&p, &a, &[0.0, 0.0], &b, 2, &mut [true, true]);
+            let r = k.solve(QpRef::new(&p, &a, &[0.0, 0.0], &b, 2), &mut [true, true]);
             assert_eq!(r, Ok(Outcome::Optimal), "delta {delta}");
             for x in &k.x {
                 assert!((x - 0.5).abs() < 1e-11 / delta, "delta {delta}: {:?}", k.x);

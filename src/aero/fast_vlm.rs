@@ -31,33 +31,10 @@
 //! (tested in `tests/aero_fast.rs`), and the derivative work per matrix entry is one local
 //! gradient whatever `n` is.
 //!
-//! Measured (`benches/vlm.rs`, criterion, `--warm-up-time 1 --measurement-time 2`, 2 cores
-//! shared with other agents, `/proc/loadavg` 4.1 → 3.6 during the run), one analysis of the
-//! Explorer baseline with the 10 shape derivatives against the `f64` analysis
-//! ([`super::vlm::Vlm`], unchanged): 20×2: f64 0.0886 ms (0.0876–0.0897), here 0.257 ms
-//! (0.250–0.266): 2.9× (2.8–3.0×); `Vlm<DualSVec64<10>>` 1.45 ms (16×). 80×4: f64 5.51 ms
-//! (5.46–5.56), here 11.2 ms (11.13–11.28): 2.0×; dual path 92.6 ms (17×). The issue's
-//! target (≤ 3×) is met on both, at 20×2 with no margin. Before this change, same command,
-//! load 3.8 → 3.5: 20×2 0.0987 / 0.351 ms (3.6×), 80×4 5.93 / 18.8 ms (3.2×); an earlier
-//! run gave 4.0–4.2× and 3.5–3.8×.
-//!
-//! What changed, each measured with `Instant` (best of 5, 20×2 / 80×4): the gradient sweep
-//! on 2 lanes in structure-of-arrays passes 0.25 / 11.4 → 0.12 / 6.6 ms (2-lane code whose
-//! buffers were reached through `self` was not packed by the compiler and ran no faster
-//! than scalar); one pass with independent accumulators for the row's own sums → 0.11 /
-//! 6.1 ms; 4 lanes with AVX2 dispatch → 0.08 / 4.7 ms (4 lanes on SSE2 alone: 0.10 / 5.5);
-//! dropping the y coordinates of the leg points from the sweep and the matrix product:
-//! a few per cent (the matrix product is 0.8 → 0.55 ms at 80×4). The Trefftz drag in
-//! `f64` with its hand gradient: the outputs 0.036 / 0.46 → 0.012 / 0.09 ms. The lattice
-//! from the split corners: dual lattice + split 0.040 / 0.31 → 0.020 / 0.18 ms. Building
-//! `n_p` dual numbers for the outputs instead of `6 n_p`: ≈ 0.01 ms at 20×2.
-//!
-//! Where the time goes now (`Instant`, 20×2 / 80×4): the `f64` value sweep 0.055 / 3.45 ms
-//! and LU 0.014 / 1.7–2.1 ms (both shared with the `f64` analysis), gradient sweep 0.08 /
-//! 4.7 ms, the rest of the real solve (the matrix products, the two solves, buffers)
-//! ≈ 0.035 / 1.3 ms, split lattice 0.020 / 0.18 ms, the dual mesh (built by the caller)
-//! 0.017 / 0.07 ms, outputs 0.011 / 0.08 ms. The `f64` value sweep is scalar: written on
-//! lanes the same way it would be faster, and the ratio worse.
+//! Cost: the `f64` value sweep (scalar) and the LU are those of the `f64` analysis; on top
+//! of them come the gradient sweep of step 3, the matrix products and the multi-column
+//! solve of step 4, and the `O(N)` geometry and outputs. The figures (`cargo bench --bench
+//! vlm`) are in docs/benchmarks.md.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};

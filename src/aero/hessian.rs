@@ -27,12 +27,9 @@
 //!
 //! Exact up to rounding; checked against central differences of the exact gradient in
 //! `tests/aero_hessian.rs` (agreement 1e-10 relative) and, for the static block, in
-//! `tests/static_blocks.rs` (1e-6). Time (2 shared cores), with num-dual's `DualSVec64<K>`
-//! in the sweep → with [`super::tangent::Tan`]: [`vlm_hessians`] 20×2 with 10 variables
-//! 8.5 → 5.5 ms, 6×3 3.1 → 2.4 ms; [`SecondOrderVlm`] on 20×2 with `K = 16` (the
-//! `wing_drag_min` block): `analyse` 20 → 10 ms (the sweep was 18 ms of the 20), mesh
-//! 0.4 ms, `new` 2.2 ms. The sweep still runs the kernel gradients in `K`-direction
-//! arithmetic for all `N²` entries (about 2.5 µs per kernel pair at `K = 16`).
+//! `tests/static_blocks.rs` (1e-6). The sweep runs the kernel gradients in `K`-direction
+//! tangent arithmetic ([`super::tangent::Tan`]) for all `N²` entries, which dominates the
+//! cost.
 
 use nalgebra::SMatrix;
 use num_dual::{Dual2SVec64, Dual64};

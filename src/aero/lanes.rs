@@ -562,7 +562,7 @@ mod tests {
         }
     }
 
-    /// The scalar row of `super::super::fast_vlm` before the lanes: per leg point the
+    /// The row of `super::super::fast_vlm` written with the scalar kernels: per leg point the
     /// weighted `∂/∂a` of every kernel, and the row's own `∂/∂x`, `∂/∂n`.
     #[allow(clippy::type_complexity)]
     fn scalar_row(

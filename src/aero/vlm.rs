@@ -15,11 +15,10 @@
 //! analysis at another angle of attack costs one solve.
 //!
 //! Cost: assembling the `N × N` influence matrix (`N` panels on the half wing) dominates.
-//! With `D = DualSVec64<10>` every Biot–Savart operation carries ten directions: measured on
-//! the Explorer baseline (`benches/vlm.rs`, one run, 2 shared cores) an analysis with the
-//! ten shape derivatives costs about 17× the `f64` analysis. For derivatives use
-//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`: 2.9× the `f64`
-//! analysis at 20×2, 2.0× at 80×4).
+//! With `D = DualSVec64<10>` every Biot–Savart operation carries ten directions, so the
+//! derivatives cost many times the `f64` analysis. For derivatives use
+//! [`super::fast_vlm::FastVlm`] (same results, all `O(N²)` work in `f64`; figures in
+//! docs/benchmarks.md).
 
 use num_dual::DualNum;
 

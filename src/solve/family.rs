@@ -7,8 +7,8 @@
 //! problem's structure-preserving convexification fills a wider pattern
 //! ([`super::Nlp::hessian_structure_convexified`]), a second one built on
 //! first use for the iterations that need it: the fill of a convexified
-//! block is paid for only where it is used (the coupled Explorer study's
-//! exact Hessian has 9 195 non-zeros, its dense-block pattern 47 076).
+//! block (several times the exact pattern's entries) is paid for only where
+//! it is used.
 
 use super::qp::{Qp, QpData};
 use super::regularise::{Augmentation, DeltaParams, Regulariser};

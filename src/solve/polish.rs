@@ -3,9 +3,8 @@
 //!
 //! The QP multipliers carry the interior-point solver's accuracy: Clarabel's
 //! static regularisation (1e-8) on a Hessian that holds `ρ J_AᵀJ_A` with
-//! ρ ≈ 1e4 leaves dual residuals of ~1e-6 that the SQP removes only
-//! linearly, ~10 % per iteration (coupled Explorer study, 8 × 3: 100
-//! iterations at ‖d‖ < 1e-9 ending at the acceptable level). With the active
+//! a large ρ leaves dual residuals that the SQP removes only linearly, a
+//! small fraction per iteration. With the active
 //! set fixed, the multipliers of a KKT point solve a linear least-squares
 //! problem; solving it by a sparse QR (faer) gives them to round-off, as
 //! active-set codes obtain them from their working-set factorisation (SNOPT,
@@ -70,9 +69,8 @@ pub(crate) fn polish_multipliers(
 
 /// Rounds of [`polish_multipliers`]: each drops the rows and bounds whose
 /// multiplier came out with the wrong sign (weakly active ones, whose true
-/// multiplier is ~0: on the coupled Explorer study 8 × 3 the pump flows'
-/// upper bounds with z ≈ 1e-5, which the interior-point QP cannot resolve
-/// under `ρ J_AᵀJ_A`) and solves again, as an active-set method leaves its
+/// multiplier is ~0, which the interior-point QP cannot resolve under
+/// `ρ J_AᵀJ_A`) and solves again, as an active-set method leaves its
 /// working set (Nocedal & Wright, Algorithm 16.3).
 const MAX_DROP_ROUNDS: usize = 4;
 

@@ -22,11 +22,10 @@
 //!    b. IPOPT's inertia correction transposed to a convex QP: the smallest
 //!       δ of the sequence for which *some* ρ ≤ ρ_max makes
 //!       `H + ρ J_AᵀJ_A + δI` positive definite, with the smallest such ρ.
-//!       δ then corrects only the reduced Hessian (δ ≈ 1–30 on the
-//!       Explorer climb, as IPOPT's would), and ρ stays as small as the
-//!       problem allows: testing δ at ρ_max directly needed δ ≈ 1e2–6e2
-//!       there, because a Cholesky of `H + 1e6 JᵀJ` fails on round-off,
-//!       and a QP with ρ = 1e6 stalled Clarabel at `AlmostSolved`.
+//!       δ then corrects only the reduced Hessian, as IPOPT's would, and ρ
+//!       stays as small as the problem allows: at ρ_max a Cholesky of
+//!       `H + ρ JᵀJ` fails on round-off (so δ would have to grow), and a QP
+//!       with so large a ρ is badly conditioned for the QP solver.
 //!
 //! The δ sequence is IPOPT's inertia-correction heuristic (Wächter & Biegler
 //! 2006, §3.1, Algorithm IC), with "Cholesky succeeds" in place of "the KKT
@@ -197,12 +196,11 @@ impl Regulariser {
         // matrix) counts as a failure. The round-off of pivot k is that of
         // the cancellation a_kk − Σ_j l_kj² (Higham, "Accuracy and Stability
         // of Numerical Algorithms", 2nd ed., §10.1), so the test is relative
-        // to that column's own diagonal: d_k >= PIVOT_TOL · a_kk. (Relative
-        // to max |diag| instead, on the coupled Explorer study where
-        // ρ J_AᵀJ_A puts 3e9 on the diagonal, the pivots 8e-6 of the pump
-        // flows' nearly flat directions failed, and the shift δ ≈ 3e-3 that
-        // made them pass turned each step along them into a gradient step
-        // of length |∇L|/δ: 170 iterations of creeping.)
+        // to that column's own diagonal: d_k >= PIVOT_TOL · a_kk. A test
+        // relative to max |diag| would fail the small pivots of nearly flat
+        // directions whenever ρ J_AᵀJ_A puts large entries elsewhere on the
+        // diagonal, and the shift δ that made them pass would turn each
+        // step along them into a gradient step of length |∇L|/δ.
         ok && (0..self.n).all(|k| {
             let l = self.l_values[self.l_col_ptr[k]];
             l * l >= PIVOT_TOL * self.vals[self.diag[self.perm_fwd[k]]]

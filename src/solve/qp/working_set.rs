@@ -4,8 +4,7 @@
 //! Near a solution the active set of successive SQP subproblems settles
 //! (Robinson 1974), and active-set SQP codes solve each QP in a few
 //! iterations from the previous working set (SNOPT: Gill, Murray & Saunders
-//! 2005), where an interior-point QP solver starts afresh every time
-//! (about 22 Clarabel iterations per QP on the coupled Explorer study). Here
+//! 2005), where an interior-point QP solver starts afresh every time. Here
 //! the rows active at the previous QP's solution are the working set `W`,
 //! and the equality-constrained QP in Clarabel's form
 //!
@@ -41,13 +40,10 @@ use faer::{Conj, MatMut, Par, Side};
 
 /// Static regularisation of the working rows' diagonal. The refinement's
 /// error shrinks per step by a factor that grows with ε on a nearly
-/// dependent working set: on the coupled Explorer study (20×3), at 1e-10
-/// the dual active-set method's refinement (up to 10 corrections) failed
-/// on 9 of 24 QPs, at 3e-12 to 1e-11 on none, and at 3e-13, where pivots
-/// reach the dynamic regularisation, on 5. A smaller ε also makes the
-/// factorisation less accurate: on the brachistochrone (B1) the refinement
-/// stalls at 1e-6 with ε = 1e-11 and converges with 1e-10, so a solve that
-/// fails is tried once more with [`EPS_RETRY`].
+/// dependent working set, so ε is small; too small an ε brings the pivots
+/// to the dynamic regularisation and makes the factorisation less
+/// accurate, so a solve whose refinement fails is tried once more with
+/// the larger [`EPS_RETRY`].
 const EPS: f64 = 1e-11;
 const EPS_RETRY: f64 = 1e-10;
 /// Pivots below `DYN_EPS` in magnitude (absolute: the SQP's data are
@@ -59,11 +55,10 @@ const DYN_DELTA: f64 = 1e-8;
 /// Refinement steps allowed, and the relative residual to reach (see
 /// [`WorkingSetKkt::solve`]). A nearly dependent working set (a control's
 /// spline coefficients against the same quantity's bounds at several
-/// nodes, on the coupled Explorer study) makes the refinement converge
-/// slowly, by ×1.5 to ×5 a step and not always monotonically, so up to
-/// `MAX_REFINE` steps are allowed as long as every `GAIN_SPAN` steps gain at
-/// least `MIN_GAIN`; a dependent and inconsistent working set stalls (×1.2
-/// a step) and is given up after `GAIN_SPAN + 1` steps.
+/// nodes) makes the refinement converge slowly and not always
+/// monotonically, so up to `MAX_REFINE` steps are allowed as long as every
+/// `GAIN_SPAN` steps gain at least `MIN_GAIN`; a dependent and inconsistent
+/// working set gains less and is given up after `GAIN_SPAN + 1` steps.
 const MAX_REFINE: usize = 30;
 const GAIN_SPAN: usize = 4;
 const MIN_GAIN: f64 = 4.0;
@@ -71,9 +66,8 @@ pub(crate) const REFINE_TOL: f64 = 1e-12;
 /// Relative tolerances of the optimality checks: a row outside `W` may be
 /// violated by `FEAS_TOL·(1 + |b_r|)`, a multiplier on `W` may be
 /// `−DUAL_TOL·max(1, ‖q‖∞)` (it is then set to zero, which leaves a
-/// stationarity error of that size: relative to ‖z‖∞ instead, 1e-9 let
-/// 3e-5 through on the coupled Explorer study, where ‖z‖∞ ≈ 3e4, and the
-/// SQP stalled at that dual infeasibility).
+/// stationarity error of that size; a floor relative to ‖z‖∞ would let
+/// large stationarity errors through when the multipliers are large).
 pub(crate) const FEAS_TOL: f64 = 1e-9;
 const DUAL_TOL: f64 = 1e-11;
 
@@ -317,12 +311,11 @@ impl WorkingSetKkt {
         // Converged when each block's residual (stationarity rows,
         // constraint rows) is at round-off level against that block's
         // largest term, max_i (|K₀||x| + |rhs|)_i, as Clarabel's
-        // residuals are relative to their largest terms. (One scale
-        // for both blocks let a large `b` excuse stationarity residuals of
-        // 1e-7 and stalled the SQP's end game at inf_du 3e-9; against
-        // ‖q‖∞ alone the round-off of P's ρ·J_AᵀJ_A entries, ~3e9 on the
-        // coupled Explorer study, never passed; componentwise, rows whose
-        // terms all vanish never passed.)
+        // residuals are relative to their largest terms. (One scale for
+        // both blocks would let a large `b` excuse stationarity residuals;
+        // a scale of ‖q‖∞ alone is below the round-off of large entries of
+        // P such as ρ·J_AᵀJ_A; a componentwise test fails rows whose terms
+        // all vanish.)
         let mut converged = false;
         // The relative residuals of the last `GAIN_SPAN` steps.
         let mut last = [f64::INFINITY; GAIN_SPAN];

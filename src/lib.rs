@@ -7,13 +7,15 @@
 //! The pipeline, one module per stage (imports flow one way):
 //! `syntax` (pest → AST) → `semantic` (names, units, lowering) → `ir` (the
 //! checked model) → `ad` (expression DAG, tape, sparse Jacobians and Hessians)
-//! → `ocp` (collocation) → `solve` (SQP with clarabel QPs) → `sim`, `report`.
-//! `driver` ties the stages together; `api` is the embedding interface and
-//! `cli` the `mdl` command.
+//! → `ocp` (collocation) → `solve` (SQP with clarabel QPs) → `sim`,
+//! `results` (the solution file as data) → `report` (plots, markdown).
+//! `driver` ties the stages together; `app` holds the commands that `api`
+//! (the embedding interface) and `cli` (the `mdl` command) share.
 
 pub mod ad;
 pub mod aero;
 pub mod api;
+pub mod app;
 pub mod cli;
 pub mod diagnostics;
 pub mod driver;
@@ -22,6 +24,7 @@ pub mod ir;
 pub mod ocp;
 pub mod ptms;
 pub mod report;
+pub mod results;
 pub mod semantic;
 pub mod sim;
 pub mod solve;

@@ -33,7 +33,11 @@ fn check(kind: TranscriptionKind, segments: usize, reference: f64, acceptable: b
             out.file.status
         );
     } else {
-        assert_eq!(out.file.status, "Solved", "{kind:?} {segments}x3");
+        assert_eq!(
+            out.file.status,
+            mdl::solve::Status::Solved,
+            "{kind:?} {segments}x3"
+        );
     }
     let tf = out.file.phases[0].tf;
     let rel = (tf - reference).abs() / reference;

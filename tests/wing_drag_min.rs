@@ -56,7 +56,7 @@ fn wing_drag_min_solves_to_near_elliptic_loading() {
         t.elapsed().as_secs_f64(),
         f.objective
     );
-    assert_eq!(f.status, "Solved");
+    assert_eq!(f.status, mdl::solve::Status::Solved);
     let st = |k: &str| {
         *f.statics
             .get(k)

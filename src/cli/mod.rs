@@ -1,9 +1,10 @@
-//! The `mdl` command line (clap). Each subcommand loads a model through the
-//! library, calls one library function and prints its result; diagnostics are
-//! rendered with the source line and a caret.
+//! The `mdl` command line (clap). Each subcommand parses its arguments,
+//! calls one function of the application layer (`crate::app`) and prints
+//! its result; diagnostics are rendered with the source line and a caret.
 
+use crate::app::{self, AppError};
 use crate::diagnostics::render::render;
-use crate::driver::{self, SolveOptions};
+use crate::driver::SolveOptions;
 use crate::ir::{SettingValue, TranscriptionKind};
 use crate::ocp::transcribe::GridOverride;
 use crate::semantic::{self, Loaded};
@@ -168,6 +169,26 @@ macro_rules! out {
     }};
 }
 
+/// Why a command failed: a malformed argument, or an error of the command
+/// itself.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error(transparent)]
+    App(#[from] AppError),
+    #[error("--results `{0}`: expected NAME=DIR")]
+    ResultsArgument(String),
+    #[error("`{0}`: expected NAME=VALUE")]
+    Assignment(String),
+    #[error("--set {0}: expected a number")]
+    SetNotANumber(String),
+}
+
+impl From<crate::results::ReadError> for CliError {
+    fn from(e: crate::results::ReadError) -> Self {
+        CliError::App(e.into())
+    }
+}
+
 /// Runs the command line; returns the process exit code.
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
@@ -180,64 +201,88 @@ pub fn main() -> i32 {
     let color = cli.color.unwrap_or_else(|| std::io::stderr().is_terminal());
     match run(cli.command, color) {
         Ok(code) => code,
-        Err(msg) => {
-            eprintln!("error: {msg}");
+        Err(e) => {
+            if let CliError::App(a) = &e {
+                if let Some(d) = a.diagnostics() {
+                    eprint!("{}", d.render(color));
+                }
+            }
+            eprintln!("error: {e}");
             1
         }
     }
 }
 
-fn load(file: &Path, color: bool) -> Result<Loaded, String> {
+/// Prints a loaded model's warnings.
+fn print_warnings(l: &Loaded, color: bool) {
+    if !l.warnings.is_empty() {
+        eprint!("{}", render(&l.sources, &l.warnings, color));
+    }
+}
+
+fn load_with(file: &Path, opts: &semantic::LoadOptions, color: bool) -> Result<Loaded, AppError> {
+    let l = app::load_model(file, opts)?;
+    print_warnings(&l, color);
+    Ok(l)
+}
+
+fn load(file: &Path, color: bool) -> Result<Loaded, AppError> {
     load_with(file, &semantic::LoadOptions::default(), color)
 }
 
-fn load_with(file: &Path, opts: &semantic::LoadOptions, color: bool) -> Result<Loaded, String> {
-    match semantic::load_file_with(file, opts) {
-        Ok(l) => {
-            if !l.warnings.is_empty() {
-                eprint!("{}", render(&l.sources, &l.warnings, color));
-            }
-            Ok(l)
-        }
-        Err(f) => {
-            eprint!("{}", render(&f.sources, &f.diagnostics, color));
-            let n = f.diagnostics.iter().filter(|d| d.is_error()).count();
-            Err(format!(
-                "{} has {n} error{}",
-                file.display(),
-                if n == 1 { "" } else { "s" }
-            ))
-        }
+/// Prints the summary of a solve and the files it wrote.
+fn print_written(w: &app::Written) {
+    out!("{}", app::solve_summary(&w.file));
+    for p in &w.paths {
+        out!("wrote {}\n", p.display());
     }
-}
-
-/// Solves, writes `out/` and prints the summary; the solution and whether it succeeded.
-fn solve_and_write(
-    model: &crate::ir::Model,
-    opts: &SolveOptions,
-    out: &Path,
-) -> Result<(driver::SolutionFile, bool), String> {
-    let outcome = driver::solve_model(model, opts).map_err(|e| e.to_string())?;
-    let written = crate::report::write_results(out, &outcome.file)
-        .map_err(|e| format!("cannot write results to {}: {e}", out.display()))?;
-    out!("{}", crate::api::solve_summary(&outcome.file));
-    for w in written {
-        out!("wrote {}\n", w.display());
-    }
-    Ok((outcome.file, outcome.solution.status.is_success()))
 }
 
 /// `--results NAME=DIR` arguments as load options.
-fn results_options(results: &[String]) -> Result<semantic::LoadOptions, String> {
+fn results_options(results: &[String]) -> Result<semantic::LoadOptions, CliError> {
     let mut lo = semantic::LoadOptions::default();
     for r in results {
         let (name, dir) = r
             .split_once('=')
-            .ok_or_else(|| format!("--results `{r}`: expected NAME=DIR"))?;
+            .ok_or_else(|| CliError::ResultsArgument(r.clone()))?;
         lo.results
             .insert(name.trim().to_string(), PathBuf::from(dir.trim()));
     }
     Ok(lo)
+}
+
+fn print_level(quiet: bool) -> crate::solve::PrintLevel {
+    if quiet {
+        crate::solve::PrintLevel::Silent
+    } else {
+        crate::solve::PrintLevel::Iterations
+    }
+}
+
+/// Prints the progress of `mdl run`.
+struct RunProgress {
+    color: bool,
+}
+
+impl app::Progress for RunProgress {
+    fn study(&mut self, index: usize, count: usize, study: &semantic::Study) {
+        out!(
+            "== study {}/{}: {} ({})\n",
+            index + 1,
+            count,
+            study.name,
+            study.model.display()
+        );
+    }
+    fn loaded(&mut self, loaded: &Loaded) {
+        print_warnings(loaded, self.color);
+    }
+    fn solved(&mut self, written: &app::Written) {
+        print_written(written);
+    }
+    fn summary(&mut self, path: &Path) {
+        out!("wrote {}\n", path.display());
+    }
 }
 
 /// `mdl run`: each study of the sequence in order; stops at the first that
@@ -249,76 +294,34 @@ fn run_sequence(
     segments: Option<usize>,
     quiet: bool,
     color: bool,
-) -> Result<i32, String> {
-    let seq = semantic::load_sequence(file).map_err(|f| {
-        eprint!("{}", render(&f.sources, &f.diagnostics, color));
-        format!("{} is not a valid sequence file", file.display())
-    })?;
+) -> Result<i32, CliError> {
+    let seq = app::load_sequence(file)?;
     let mut overrides = vec![];
     for s in solver {
         overrides.push(parse_assignment(s)?);
     }
-    let mut done = vec![];
-    for (k, st) in seq.studies.iter().enumerate() {
-        out!(
-            "== study {}/{}: {} ({})\n",
-            k + 1,
-            seq.studies.len(),
-            st.name,
-            st.model.display()
+    let opts = app::RunOptions {
+        out: out.to_path_buf(),
+        overrides,
+        segments,
+        print_level: print_level(quiet),
+    };
+    let outcome = app::run_sequence(&seq, &opts, &mut RunProgress { color })?;
+    if let Some(name) = outcome.failed {
+        eprintln!(
+            "error: study `{}` did not solve; the sequence stops here (results so far are in {})",
+            name,
+            out.display()
         );
-        let mut lo = semantic::LoadOptions::default();
-        for (r, earlier) in &st.bindings {
-            lo.results.insert(r.clone(), out.join(earlier));
-        }
-        let l = load_with(&st.model, &lo, color)?;
-        let mut opts = SolveOptions {
-            grid: GridOverride {
-                segments,
-                ..GridOverride::default()
-            },
-            overrides: overrides.clone(),
-            ..SolveOptions::default()
-        };
-        opts.settings.print_level = if quiet {
-            crate::solve::PrintLevel::Silent
-        } else {
-            crate::solve::PrintLevel::Iterations
-        };
-        let (file, ok) = solve_and_write(&l.model, &opts, &out.join(&st.name))?;
-        done.push((st.name.clone(), file));
-        write_summary(&seq.name, &done, out)?;
-        if !ok {
-            eprintln!(
-                "error: study `{}` did not solve; the sequence stops here (results so far are in {})",
-                st.name,
-                out.display()
-            );
-            return Ok(3);
-        }
+        return Ok(3);
     }
     Ok(0)
 }
 
-/// `OUT/summary.md` (+ `comparison.svg`) of the studies run so far.
-fn write_summary(
-    name: &str,
-    done: &[(String, driver::SolutionFile)],
-    out: &Path,
-) -> Result<(), String> {
-    let title = if name.is_empty() { "sequence" } else { name };
-    let err = |e: std::io::Error| format!("cannot write the summary to {}: {e}", out.display());
-    let (md, _) = crate::report::markdown::sequence_summary(title, done, out).map_err(err)?;
-    let p = out.join("summary.md");
-    crate::report::write_atomic(&p, md.as_bytes()).map_err(err)?;
-    out!("wrote {}\n", p.display());
-    Ok(())
-}
-
-fn parse_assignment(s: &str) -> Result<(String, SettingValue), String> {
+fn parse_assignment(s: &str) -> Result<(String, SettingValue), CliError> {
     let (name, value) = s
         .split_once('=')
-        .ok_or_else(|| format!("`{s}`: expected NAME=VALUE"))?;
+        .ok_or_else(|| CliError::Assignment(s.to_string()))?;
     let value = value.trim();
     let v = if let Ok(x) = value.parse::<f64>() {
         SettingValue::Number(x)
@@ -330,11 +333,49 @@ fn parse_assignment(s: &str) -> Result<(String, SettingValue), String> {
     Ok((name.trim().to_string(), v))
 }
 
-fn run(cmd: Command, color: bool) -> Result<i32, String> {
+/// The arguments of `mdl solve`.
+struct SolveArgs {
+    file: PathBuf,
+    out: PathBuf,
+    grid: GridOverride,
+    init: Vec<PathBuf>,
+    set: Vec<String>,
+    solver: Vec<String>,
+    quiet: bool,
+    results: Vec<String>,
+}
+
+/// `mdl solve`: exit code 0 when solved, 3 when the solver did not succeed.
+fn solve_command(a: SolveArgs, color: bool) -> Result<i32, CliError> {
+    let mut l = load_with(&a.file, &results_options(&a.results)?, color)?;
+    for s in &a.set {
+        let (name, v) = parse_assignment(s)?;
+        let SettingValue::Number(x) = v else {
+            return Err(CliError::SetNotANumber(name));
+        };
+        app::set_param(&mut l.model, &name, x)?;
+    }
+    let mut opts = SolveOptions {
+        grid: a.grid,
+        ..SolveOptions::default()
+    };
+    opts.settings.print_level = print_level(a.quiet);
+    for s in &a.solver {
+        opts.overrides.push(parse_assignment(s)?);
+    }
+    for p in &a.init {
+        opts.init.push(crate::results::read_solution(p)?);
+    }
+    let w = app::solve_and_write(&l.model, &opts, &a.out)?;
+    print_written(&w);
+    Ok(if w.success { 0 } else { 3 })
+}
+
+fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
     match cmd {
         Command::Check { file } => {
             let l = load(&file, color)?;
-            out!("{}", crate::api::summary(&l.model));
+            out!("{}", app::summary(&l.model));
             Ok(0)
         }
         Command::Derivs {
@@ -345,8 +386,7 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             all,
         } => {
             let l = load(&file, color)?;
-            let report = crate::api::check_derivatives(&l.model, tol, points, seed)
-                .map_err(|e| e.to_string())?;
+            let report = app::check_derivatives(&l.model, tol, points, seed)?;
             out!("{}", report.render(all));
             Ok(if report.all_agree() { 0 } else { 1 })
         }
@@ -362,38 +402,25 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             quiet,
             results,
         } => {
-            let mut l = load_with(&file, &results_options(&results)?, color)?;
-            for s in &set {
-                let (name, v) = parse_assignment(s)?;
-                let SettingValue::Number(x) = v else {
-                    return Err(format!("--set {name}: expected a number"));
-                };
-                crate::api::set_param(&mut l.model, &name, x)?;
-            }
-            let mut opts = SolveOptions {
-                grid: GridOverride {
-                    kind: transcription.map(|t| match t {
-                        TranscriptionArg::Radau => TranscriptionKind::Radau,
-                        TranscriptionArg::GaussLobatto => TranscriptionKind::GaussLobatto,
-                    }),
-                    segments,
-                    order,
-                },
-                ..SolveOptions::default()
+            let grid = GridOverride {
+                kind: transcription.map(|t| match t {
+                    TranscriptionArg::Radau => TranscriptionKind::Radau,
+                    TranscriptionArg::GaussLobatto => TranscriptionKind::GaussLobatto,
+                }),
+                segments,
+                order,
             };
-            opts.settings.print_level = if quiet {
-                crate::solve::PrintLevel::Silent
-            } else {
-                crate::solve::PrintLevel::Iterations
+            let args = SolveArgs {
+                file,
+                out,
+                grid,
+                init,
+                set,
+                solver,
+                quiet,
+                results,
             };
-            for s in &solver {
-                opts.overrides.push(parse_assignment(s)?);
-            }
-            for p in &init {
-                opts.init.push(crate::report::read_solution(p)?);
-            }
-            let (_, ok) = solve_and_write(&l.model, &opts, &out)?;
-            Ok(if ok { 0 } else { 3 })
+            solve_command(args, color)
         }
         Command::Sweep {
             file,
@@ -406,60 +433,16 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             cd_par,
             out,
         } => {
-            let l = load(&file, color)?;
-            let m = &l.model;
-            let mut designs: Vec<f64> = m.designs.iter().map(|d| d.init).collect();
-            if let Some(p) = solution {
-                let sol = crate::report::read_solution(&p)?;
-                for (d, v) in m.designs.iter().zip(designs.iter_mut()) {
-                    if let Some(x) = sol.design.get(&d.name) {
-                        *v = *x;
-                    }
-                }
-            }
-            let mut found = None;
-            for b in &m.statics {
-                let ev = crate::ocp::external::StaticEvaluator::new(&b.eval)
-                    .map_err(|e| e.to_string())?;
-                for (name, mesh) in ev
-                    .wing_meshes_at_designs(&designs)
-                    .map_err(|e| e.to_string())?
-                {
-                    if found.is_none() && wing.as_ref().is_none_or(|w| *w == name) {
-                        found = Some((name, mesh));
-                    }
-                }
-            }
-            let Some((name, mesh)) = found else {
-                return Err(match wing {
-                    Some(w) => format!("{}: no wing `{w}` in a static block", file.display()),
-                    None => format!("{}: no static block defines a wing", file.display()),
-                });
-            };
-            let cd_par = cd_par
-                .or_else(|| {
-                    m.params
-                        .iter()
-                        .find(|p| p.name == "CD_par")
-                        .map(|p| p.value)
-                })
-                .unwrap_or(0.0);
-            let settings = crate::aero::SweepSettings {
+            let req = app::SweepRequest {
+                solution,
+                wing,
                 alpha_start: from,
                 alpha_end: to,
                 alpha_step: step,
                 alpha_fit: (fit[0], fit[1]),
                 cd_par,
             };
-            let sw = crate::aero::sweep(mesh, &settings).map_err(|e| e.to_string())?;
-            let io = |e: std::io::Error| format!("cannot write to {}: {e}", out.display());
-            std::fs::create_dir_all(&out).map_err(io)?;
-            let (csv, svg) = (out.join("sweep.csv"), out.join("sweep.svg"));
-            sw.write_csv(&csv).map_err(io)?;
-            sw.write_svg(&svg).map_err(io)?;
-            out!("{}", sw.summary(&name));
-            out!("wrote {}\nwrote {}\n", csv.display(), svg.display());
-            Ok(0)
+            sweep_command(&file, &req, &out, color)
         }
         Command::Run {
             file,
@@ -476,71 +459,78 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
             stiff,
             results,
         } => {
-            let l = load_with(&file, &results_options(&results)?, color)?;
-            let sol = match solution {
-                Some(p) => crate::report::read_solution(&p)?,
-                None => {
-                    let mut opts = SolveOptions::default();
-                    opts.settings.print_level = crate::solve::PrintLevel::Silent;
-                    driver::solve_model(&l.model, &opts)
-                        .map_err(|e| e.to_string())?
-                        .file
-                }
+            let args = SimulateArgs {
+                file,
+                solution,
+                out,
+                rtol,
+                stiff,
+                results,
             };
-            let report =
-                crate::api::simulate(&l.model, &sol, rtol, stiff).map_err(|e| e.to_string())?;
-            out!("{}", report.render());
-            if let Some(dir) = out {
-                let written = report
-                    .write(&dir)
-                    .map_err(|e| format!("cannot write to {}: {e}", dir.display()))?;
-                for w in written {
-                    out!(
-                        "wrote {}
-",
-                        w.display()
-                    );
-                }
-            }
-            Ok(0)
+            simulate_command(args, color)
         }
         Command::Graph { file, energy, out } => graph_command(&file, energy, &out, color),
     }
 }
 
+/// `mdl sweep`: the sweep's summary, `sweep.csv` and `sweep.svg`.
+fn sweep_command(
+    file: &Path,
+    req: &app::SweepRequest,
+    out: &Path,
+    color: bool,
+) -> Result<i32, CliError> {
+    let l = load(file, color)?;
+    let (name, sw) = app::sweep(file, &l.model, req)?;
+    let (csv, svg) = app::write_sweep(&sw, out)?;
+    out!("{}", sw.summary(&name));
+    out!("wrote {}\nwrote {}\n", csv.display(), svg.display());
+    Ok(0)
+}
+
+/// The arguments of `mdl simulate`.
+struct SimulateArgs {
+    file: PathBuf,
+    solution: Option<PathBuf>,
+    out: Option<PathBuf>,
+    rtol: f64,
+    stiff: bool,
+    results: Vec<String>,
+}
+
+/// `mdl simulate`: re-integrates a solution (solving first when none is
+/// given) and prints the comparison with the collocation.
+fn simulate_command(a: SimulateArgs, color: bool) -> Result<i32, CliError> {
+    let l = load_with(&a.file, &results_options(&a.results)?, color)?;
+    let sol = match a.solution {
+        Some(p) => crate::results::read_solution(&p)?,
+        None => app::solve_silently(&l.model)?,
+    };
+    let report = app::simulate(&l.model, &sol, a.rtol, a.stiff)?;
+    out!("{}", report.render());
+    if let Some(dir) = a.out {
+        for w in app::write_simulation(&report, &dir)? {
+            out!("wrote {}\n", w.display());
+        }
+    }
+    Ok(0)
+}
+
 /// `mdl graph`: the listing of every lowered graph, its drawings and (with
 /// `--energy`) the energy bookkeeping at 20 random points.
-fn graph_command(file: &Path, energy: bool, out_dir: &Path, color: bool) -> Result<i32, String> {
+fn graph_command(file: &Path, energy: bool, out_dir: &Path, color: bool) -> Result<i32, CliError> {
     let l = load(file, color)?;
-    if l.model.graphs.is_empty() {
-        return Err(format!("{} has no graph", file.display()));
-    }
-    std::fs::create_dir_all(out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-    let mut worst = 0.0f64;
-    for g in &l.model.graphs {
-        let Some(ptms) = &g.ptms else { continue };
-        out!("{}", crate::ptms::listing::listing(&l.model, g, ptms));
-        for (ext, text) in [
-            ("dot", crate::ptms::dot::to_dot(ptms, &g.name)),
-            ("svg", crate::ptms::dot::to_svg(ptms, &g.name)),
-        ] {
-            let path = out_dir.join(format!("{}.{ext}", g.name));
-            crate::report::write_atomic(&path, text.as_bytes())
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-            out!("wrote {}\n", path.display());
+    let worst = app::graph::graphs(file, &l.model, energy, out_dir, &mut |g| {
+        out!("{}", g.listing);
+        for p in &g.written {
+            out!("wrote {}\n", p.display());
         }
-        if energy {
-            let checks = crate::ptms::listing::energy_check(&l.model, g.phase, ptms, 20, 1)
-                .map_err(|e| e.to_string())?;
-            let rel = checks.iter().map(|b| b.relative()).fold(0.0, f64::max);
-            worst = worst.max(rel);
+        if let Some((points, rel)) = g.energy {
             out!(
-                "energy bookkeeping of `{}` at {} random points: largest relative residual {rel:.3e}\n",
-                g.name,
-                checks.len()
+                "energy bookkeeping of `{}` at {points} random points: largest relative residual {rel:.3e}\n",
+                g.name
             );
         }
-    }
+    })?;
     Ok(if energy && worst > 1e-9 { 1 } else { 0 })
 }

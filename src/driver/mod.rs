@@ -8,11 +8,15 @@ pub mod simulate;
 use crate::ocp::solution::{histories, seed_from, PhaseHistory};
 use crate::ocp::structured::Convexify;
 use crate::ocp::transcribe::{transcribe, GridOverride, RowKind, TranscribeError, Transcribed};
+use crate::results::{ConstraintReport, Multipliers, PhaseSummary, Timings};
 use crate::solve::{
-    HessianMode, LineSearch, Nlp, PrintLevel, Solution, Sqp, SqpSettings, Status, WarmStart,
+    HessianMode, LineSearch, Nlp, PrintLevel, Solution, Sqp, SqpSettings, WarmStart,
 };
-use serde::{Deserialize, Serialize};
 use std::time::Instant;
+
+/// The solution file a solve returns (and `init` reads), defined with the
+/// other result data in `crate::results`.
+pub use crate::results::SolutionFile;
 
 /// How to solve a model.
 #[derive(Clone, Debug, Default)]
@@ -197,88 +201,6 @@ fn apply_setting(
     Ok(())
 }
 
-/// One constraint of the model as reported in `solution.json`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct ConstraintReport {
-    pub label: String,
-    pub phase: Option<String>,
-    pub kind: String,
-    /// Largest violation over the constraint's rows (scaled rows, ≥ 0).
-    pub max_violation: f64,
-    /// Number of rows at a bound (inequalities only), and their times.
-    pub active_rows: usize,
-    pub active_times: Vec<f64>,
-    /// Largest |multiplier| over the rows.
-    pub max_multiplier: f64,
-}
-
-/// Wall-time split of a solve.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Timings {
-    pub transcription_s: f64,
-    pub solve_s: f64,
-    pub derivatives_s: f64,
-    /// Of `derivatives_s`: the static blocks (vortex lattice and its
-    /// derivatives); the rest is the ODE/constraint tapes.
-    #[serde(default)]
-    pub static_blocks_s: f64,
-    pub qp_s: f64,
-    pub regularisation_s: f64,
-    pub other_s: f64,
-}
-
-/// Everything `mdl solve` writes to `solution.json`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SolutionFile {
-    pub model: String,
-    pub status: String,
-    pub message: Option<String>,
-    pub objective: f64,
-    pub iterations: usize,
-    pub solve_time_s: f64,
-    pub timings: Timings,
-    pub n_variables: usize,
-    pub n_constraints: usize,
-    pub constraint_violation: f64,
-    pub dual_infeasibility: f64,
-    pub design: std::collections::BTreeMap<String, f64>,
-    /// The outputs of the static blocks at the final design (`aero.CLa`, …).
-    #[serde(default)]
-    pub statics: std::collections::BTreeMap<String, f64>,
-    pub phases: Vec<PhaseSummary>,
-    pub constraints: Vec<ConstraintReport>,
-    /// The largest violations (name, amount), when the status is not a success.
-    pub violated: Vec<(String, f64)>,
-    /// Every NLP variable (scaled, transcription order, fixed ones included):
-    /// lets `mdl simulate` and `--init` rebuild the exact control polynomials
-    /// when the grid is the same.
-    pub variables: Vec<f64>,
-    /// Constraint and bound multipliers of the last iterate (NLP order), used
-    /// to warm-start a solve on the same grid.
-    #[serde(default)]
-    pub multipliers: Multipliers,
-}
-
-/// Multipliers of the NLP the optimiser saw (free variables only).
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct Multipliers {
-    pub constraints: Vec<f64>,
-    pub lower_bounds: Vec<f64>,
-    pub upper_bounds: Vec<f64>,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct PhaseSummary {
-    pub name: String,
-    pub transcription: String,
-    pub segments: usize,
-    pub order: usize,
-    pub t0: f64,
-    pub duration: f64,
-    pub tf: f64,
-    pub history: PhaseHistory,
-}
-
 /// The outcome of [`solve_model`].
 pub struct SolveOutcome {
     pub file: SolutionFile,
@@ -290,7 +212,7 @@ pub struct SolveOutcome {
 
 impl SolveOutcome {
     pub fn histories(&self) -> Vec<PhaseHistory> {
-        self.file.phases.iter().map(|p| p.history.clone()).collect()
+        self.file.histories()
     }
 }
 
@@ -390,10 +312,6 @@ pub fn grid_of(init: &SolutionFile) -> GridOverride {
     }
 }
 
-fn status_name(s: Status) -> String {
-    format!("{s:?}")
-}
-
 fn summarise(
     model: &Model,
     tr: &Transcribed,
@@ -404,11 +322,107 @@ fn summarise(
     let hist = histories(tr, model, x_full);
     let nlp = &tr.nlp;
     let m = nlp.m();
+    let constraints = constraint_activity(model, tr, sol, &hist);
+    let design: std::collections::BTreeMap<String, f64> = model
+        .designs
+        .iter()
+        .zip(&tr.design_vars)
+        .map(|(d, &j)| (d.name.clone(), x_full[j] * d.reference))
+        .collect();
+    let design_values: Vec<f64> = model
+        .designs
+        .iter()
+        .zip(&tr.design_vars)
+        .map(|(d, &j)| x_full[j] * d.reference)
+        .collect();
+    let statics = crate::ocp::external::static_output_values(model, &design_values)
+        .unwrap_or_default()
+        .into_iter()
+        .collect();
+    let message = match (sol.message.clone(), tr.nlp.evaluation_error()) {
+        (m, None) => m,
+        (None, Some(e)) => Some(e),
+        (Some(m), Some(e)) => Some(format!("{m}; last static-block error: {e}")),
+    };
+    let phases = phase_summaries(tr, hist);
+    let st = &sol.stats;
+    let violated = if sol.status.is_success() {
+        vec![]
+    } else {
+        let mut v = sol.violated_constraints_with_tol(nlp, 1e-6);
+        v.truncate(20);
+        v
+    };
+    SolutionFile {
+        model: model.name.clone(),
+        status: sol.status,
+        message,
+        objective: sol.objective,
+        iterations: sol.iterations,
+        solve_time_s: transcription_s + st.time_total,
+        timings: Timings {
+            transcription_s,
+            solve_s: st.time_total,
+            derivatives_s: st.time_derivatives,
+            static_blocks_s: nlp.stats.time_external,
+            qp_s: st.time_qp,
+            regularisation_s: st.time_regularisation,
+            other_s: (st.time_total - st.time_derivatives - st.time_qp - st.time_regularisation)
+                .max(0.0),
+        },
+        n_variables: nlp.n(),
+        n_constraints: m,
+        constraint_violation: sol.constraint_violation,
+        dual_infeasibility: sol.inf_du,
+        design,
+        statics,
+        phases,
+        constraints,
+        violated,
+        variables: x_full.to_vec(),
+        multipliers: Multipliers {
+            constraints: sol.lambda.clone(),
+            lower_bounds: sol.z_lower.clone(),
+            upper_bounds: sol.z_upper.clone(),
+        },
+    }
+}
+
+/// Each phase's grid, times and time histories.
+fn phase_summaries(tr: &Transcribed, hist: Vec<PhaseHistory>) -> Vec<PhaseSummary> {
+    tr.phases
+        .iter()
+        .zip(hist)
+        .map(|(pm, h)| PhaseSummary {
+            name: pm.name.clone(),
+            transcription: match pm.transcription.kind {
+                crate::ir::TranscriptionKind::Radau => "radau".into(),
+                crate::ir::TranscriptionKind::GaussLobatto => "gauss-lobatto".into(),
+            },
+            segments: pm.transcription.segments,
+            order: pm.transcription.order,
+            t0: h.t0,
+            duration: h.duration,
+            tf: h.t0 + h.duration,
+            history: h,
+        })
+        .collect()
+}
+
+/// The activity of every constraint group at the solution: its largest
+/// violation, the rows at a bound and their times, its largest multiplier.
+/// Interpolation rows are listed only where they are violated.
+fn constraint_activity(
+    model: &Model,
+    tr: &Transcribed,
+    sol: &Solution,
+    hist: &[PhaseHistory],
+) -> Vec<ConstraintReport> {
+    let m = tr.nlp.m();
     let mut gl = vec![0.0; m];
     let mut gu = vec![0.0; m];
-    nlp.constraint_bounds(&mut gl, &mut gu);
-    let constraints = tr
-        .row_groups
+    tr.nlp.constraint_bounds(&mut gl, &mut gu);
+    tr.row_groups
         .iter()
         .map(|g| {
             let mut maxv: f64 = 0.0;
@@ -444,87 +458,7 @@ fn summarise(
             }
         })
         .filter(|c| c.kind != format!("{:?}", RowKind::Interpolation) || c.max_violation > 0.0)
-        .collect();
-    let design: std::collections::BTreeMap<String, f64> = model
-        .designs
-        .iter()
-        .zip(&tr.design_vars)
-        .map(|(d, &j)| (d.name.clone(), x_full[j] * d.reference))
-        .collect();
-    let design_values: Vec<f64> = model
-        .designs
-        .iter()
-        .zip(&tr.design_vars)
-        .map(|(d, &j)| x_full[j] * d.reference)
-        .collect();
-    let statics = crate::ocp::external::static_output_values(model, &design_values)
-        .unwrap_or_default()
-        .into_iter()
-        .collect();
-    let message = match (sol.message.clone(), tr.nlp.evaluation_error()) {
-        (m, None) => m,
-        (None, Some(e)) => Some(e),
-        (Some(m), Some(e)) => Some(format!("{m}; last static-block error: {e}")),
-    };
-    let phases = tr
-        .phases
-        .iter()
-        .zip(hist)
-        .map(|(pm, h)| PhaseSummary {
-            name: pm.name.clone(),
-            transcription: match pm.transcription.kind {
-                crate::ir::TranscriptionKind::Radau => "radau".into(),
-                crate::ir::TranscriptionKind::GaussLobatto => "gauss-lobatto".into(),
-            },
-            segments: pm.transcription.segments,
-            order: pm.transcription.order,
-            t0: h.t0,
-            duration: h.duration,
-            tf: h.t0 + h.duration,
-            history: h,
-        })
-        .collect();
-    let st = &sol.stats;
-    let violated = if sol.status.is_success() {
-        vec![]
-    } else {
-        let mut v = sol.violated_constraints_with_tol(nlp, 1e-6);
-        v.truncate(20);
-        v
-    };
-    SolutionFile {
-        model: model.name.clone(),
-        status: status_name(sol.status),
-        message,
-        objective: sol.objective,
-        iterations: sol.iterations,
-        solve_time_s: transcription_s + st.time_total,
-        timings: Timings {
-            transcription_s,
-            solve_s: st.time_total,
-            derivatives_s: st.time_derivatives,
-            static_blocks_s: nlp.stats.time_external,
-            qp_s: st.time_qp,
-            regularisation_s: st.time_regularisation,
-            other_s: (st.time_total - st.time_derivatives - st.time_qp - st.time_regularisation)
-                .max(0.0),
-        },
-        n_variables: nlp.n(),
-        n_constraints: m,
-        constraint_violation: sol.constraint_violation,
-        dual_infeasibility: sol.inf_du,
-        design,
-        statics,
-        phases,
-        constraints,
-        violated,
-        variables: x_full.to_vec(),
-        multipliers: Multipliers {
-            constraints: sol.lambda.clone(),
-            lower_bounds: sol.z_lower.clone(),
-            upper_bounds: sol.z_upper.clone(),
-        },
-    }
+        .collect()
 }
 
 #[cfg(test)]

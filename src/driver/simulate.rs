@@ -9,9 +9,8 @@ use crate::ocp::collocation::{
     differentiation_matrix, interpolation_matrix, second_differentiation_matrix,
 };
 use crate::ocp::transcribe::{eval_map, Transcribed};
+use crate::results::{PhaseSimulation, SimReport};
 use crate::sim::{self, SimOptions};
-use std::fmt::Write;
-use std::path::{Path, PathBuf};
 
 /// The right-hand side of one phase at the optimum, as a function of time and
 /// state.
@@ -154,6 +153,16 @@ impl<'a> PhaseRhs<'a> {
             };
             self.inputs[p] = guess;
         }
+        self.solve_algebraics();
+    }
+
+    /// Newton's method on the algebraic residuals, from the algebraic
+    /// values in the inputs; keeps the solution (the next start) and the
+    /// largest residual left.
+    fn solve_algebraics(&mut self) {
+        let pm = &self.tr.phases[self.phase];
+        let ni = &pm.node_fn.inputs;
+        let na = ni.algebraics.len();
         let res_out = &pm.node_fn.outputs.residuals;
         let tape = &pm.node_fn.tape;
         let mut y = vec![0.0; tape.n_outputs()];
@@ -196,12 +205,12 @@ impl<'a> PhaseRhs<'a> {
         }
     }
 
-    /// `dx/dt` at `(t, x)`.
     /// The algebraic variables solved at the last call of [`PhaseRhs::rates`].
     pub fn algebraics(&self) -> &[f64] {
         &self.z_last
     }
 
+    /// `dx/dt` at `(t, x)`.
     pub fn rates(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.set_inputs(t, x);
         let pm = &self.tr.phases[self.phase];
@@ -209,89 +218,6 @@ impl<'a> PhaseRhs<'a> {
         let mut y = vec![0.0; tape.n_outputs()];
         tape.eval(&self.inputs, &mut y, &mut self.work);
         dx.copy_from_slice(&y[..dx.len()]);
-    }
-}
-
-/// The simulation of one phase.
-#[derive(Clone, Debug)]
-pub struct PhaseSimulation {
-    pub phase: String,
-    pub time: Vec<f64>,
-    /// The states, then the algebraic variables (solved by Newton along the
-    /// simulation).
-    pub state_names: Vec<String>,
-    /// `simulated[variable][node]` and the collocated values at the same times.
-    pub simulated: Vec<Vec<f64>>,
-    pub collocated: Vec<Vec<f64>>,
-    /// Largest |simulated − collocated| per state.
-    pub max_abs_diff: Vec<f64>,
-    /// The same divided by max(1, max |collocated|) of that state.
-    pub max_rel_diff: Vec<f64>,
-    pub steps: usize,
-    pub worst_residual: f64,
-}
-
-/// Re-integration of every phase.
-#[derive(Clone, Debug)]
-pub struct SimReport {
-    pub phases: Vec<PhaseSimulation>,
-}
-
-impl SimReport {
-    /// Largest relative state difference over all phases.
-    pub fn max_rel_diff(&self) -> f64 {
-        self.phases
-            .iter()
-            .flat_map(|p| p.max_rel_diff.iter().copied())
-            .fold(0.0, f64::max)
-    }
-    pub fn render(&self) -> String {
-        let mut s = String::new();
-        for p in &self.phases {
-            let _ = writeln!(
-                s,
-                "phase {}: {} integrator steps; largest DAE residual {:.2e}",
-                p.phase, p.steps, p.worst_residual
-            );
-            for (i, n) in p.state_names.iter().enumerate() {
-                let _ = writeln!(
-                    s,
-                    "  {:<12} max |simulated - collocated| = {:.3e}  (relative {:.3e})",
-                    n, p.max_abs_diff[i], p.max_rel_diff[i]
-                );
-            }
-        }
-        s
-    }
-    /// Writes `simulation.csv` and one comparison SVG per phase.
-    pub fn write(&self, dir: &Path) -> std::io::Result<Vec<PathBuf>> {
-        let mut out = vec![];
-        let mut csv = String::from("phase,time");
-        if let Some(p) = self.phases.first() {
-            for n in &p.state_names {
-                csv.push_str(&format!(",{n} simulated,{n} collocated"));
-            }
-        }
-        csv.push('\n');
-        for p in &self.phases {
-            for (k, t) in p.time.iter().enumerate() {
-                csv.push_str(&format!("{},{}", p.phase, t));
-                for i in 0..p.state_names.len() {
-                    csv.push_str(&format!(",{},{}", p.simulated[i][k], p.collocated[i][k]));
-                }
-                csv.push('\n');
-            }
-        }
-        let path = dir.join("simulation.csv");
-        crate::report::write_atomic(&path, csv.as_bytes())?;
-        out.push(path);
-        for p in &self.phases {
-            let svg = crate::report::plot::comparison_plot(p);
-            let path = dir.join(format!("{}_simulation.svg", p.phase));
-            crate::report::write_atomic(&path, svg.as_bytes())?;
-            out.push(path);
-        }
-        Ok(out)
     }
 }
 

@@ -2,9 +2,8 @@
 //! reader of the paper looks for (objective, final times, design, active
 //! constraints, iterations, wall time) and links to every figure written.
 
-use super::plot::overlay_plot;
-use crate::driver::SolutionFile;
-use crate::ocp::solution::Series;
+use super::plot::{overlay_plot, Panel};
+use crate::results::{write_atomic, SolutionFile};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -131,7 +130,7 @@ pub fn sequence_summary(
         let cells: Vec<String> = studies.iter().map(|(_, x)| f(x)).collect();
         let _ = writeln!(s, "| {label} | {} |", cells.join(" | "));
     };
-    row(&mut s, "status", &|f| f.status.clone());
+    row(&mut s, "status", &|f| f.status.to_string());
     row(&mut s, "objective", &|f| format!("{:.6}", f.objective));
     row(&mut s, "tf (s)", &|f| {
         f.phases
@@ -174,7 +173,7 @@ pub fn sequence_summary(
     }
     seen.sort();
     seen.dedup();
-    let mut panels: Vec<(String, Vec<(String, Vec<f64>, Series)>)> = vec![];
+    let mut panels: Vec<Panel> = vec![];
     for (phase, name) in seen {
         let mut curves = vec![];
         for (study, f) in studies {
@@ -198,7 +197,7 @@ pub fn sequence_summary(
     if !panels.is_empty() {
         let svg = overlay_plot(title, &panels);
         let p = dir.join("comparison.svg");
-        super::write_atomic(&p, svg.as_bytes())?;
+        write_atomic(&p, svg.as_bytes())?;
         let _ = writeln!(
             s,
             "## Shared time histories\n\n![comparison.svg](comparison.svg)\n"

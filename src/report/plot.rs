@@ -99,7 +99,7 @@ fn draw_series<DB: DrawingBackend>(
 }
 
 /// Simulated against collocated states of one phase, one panel per state.
-pub fn comparison_plot(p: &crate::driver::simulate::PhaseSimulation) -> String {
+pub fn comparison_plot(p: &crate::results::PhaseSimulation) -> String {
     let title = format!("phase {}: simulation (line) vs collocation (dots)", p.phase);
     panel_grid(&title, 20, p.state_names.len(), (360, 260), |i, area| {
         if i < p.state_names.len() {
@@ -143,9 +143,15 @@ fn draw_pair<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One curve of an overlay: the study's name, the times and the series.
+pub type Curve = (String, Vec<f64>, Series);
+
+/// One panel of an overlay: the quantity's name and one curve per study.
+pub type Panel = (String, Vec<Curve>);
+
 /// One panel per named quantity, each with one line per study (legend in the
 /// caption, colours in the order of the studies).
-pub fn overlay_plot(title: &str, panels: &[(String, Vec<(String, Vec<f64>, Series)>)]) -> String {
+pub fn overlay_plot(title: &str, panels: &[Panel]) -> String {
     panel_grid(title, 22, panels.len(), (380, 270), |i, area| {
         if let Some((name, curves)) = panels.get(i) {
             let _ = draw_overlay(area, name, curves);

@@ -4,7 +4,7 @@
 use super::nlp::Nlp;
 
 /// How the solve ended. The iterate in [`Solution`] is always the last one.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Status {
     /// The scaled KKT conditions hold to `tol` (and the unscaled ones to
     /// `constr_viol_tol`, `dual_tol`, `compl_tol`).

@@ -1,0 +1,157 @@
+//! The text summaries the `mdl` command prints: what a checked model holds
+//! (`mdl check`) and how a solve ended (`mdl solve`).
+
+use super::functions::compile_function;
+use crate::ir::Model;
+use crate::results::SolutionFile;
+use std::fmt::Write;
+
+/// Counts of what a model holds, as `mdl check` prints them.
+pub fn summary(model: &Model) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "model {}",
+        if model.name.is_empty() {
+            "(unnamed)"
+        } else {
+            &model.name
+        }
+    );
+    let _ = writeln!(
+        s,
+        "  {} parameter{}, {} design variable{} (scalars), {} table{}, {} function{}, {} declared partial{}",
+        model.params.len(),
+        plural(model.params.len()),
+        model.designs.len(),
+        plural(model.designs.len()),
+        model.tables.len(),
+        plural(model.tables.len()),
+        model.functions.len(),
+        plural(model.functions.len()),
+        model.partials.len(),
+        plural(model.partials.len()),
+    );
+    for p in &model.phases {
+        let t = &p.transcription;
+        let _ = writeln!(
+            s,
+            "  phase {}: {} state{}, {} control{}, {} algebraic{}, {} constraint{}, {} output{}; {:?} {}x{}",
+            p.name,
+            p.states.len(),
+            plural(p.states.len()),
+            p.controls.len(),
+            plural(p.controls.len()),
+            p.algebraics.len(),
+            plural(p.algebraics.len()),
+            p.constraints.len(),
+            plural(p.constraints.len()),
+            p.outputs.len(),
+            plural(p.outputs.len()),
+            t.kind,
+            t.segments,
+            t.order
+        );
+        // Sparsity of the phase right-hand side.
+        if let Some(f) = model
+            .functions
+            .iter()
+            .find(|f| f.phase.is_some() && model.phases[f.phase.unwrap_or(0)].name == p.name)
+        {
+            if let Ok((c, _)) = compile_function(model, f, &[]) {
+                let nnz = c.compiled.jac.nnz();
+                let dense = c.input_names.len() * c.output_names.len();
+                let _ = writeln!(
+                    s,
+                    "    right-hand side `{}`: {} outputs x {} inputs, {} structural non-zeros of {} ({} colours)",
+                    f.name,
+                    c.output_names.len(),
+                    c.input_names.len(),
+                    nnz,
+                    dense,
+                    c.compiled.jac.coloring().n_colors
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        s,
+        "  {} model-level constraint{}",
+        model.constraints.len(),
+        plural(model.constraints.len())
+    );
+    match &model.objective {
+        Some(o) => {
+            let sense = if o.maximize { "maximize" } else { "minimize" };
+            let label = o
+                .label
+                .strip_prefix(sense)
+                .map_or(o.label.as_str(), str::trim_start);
+            let _ = writeln!(s, "  {sense} {label}");
+        }
+        None => {
+            let _ = writeln!(s, "  no objective");
+        }
+    }
+    s
+}
+
+pub(super) fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
+    }
+}
+
+/// The summary `mdl solve` prints.
+pub fn solve_summary(f: &SolutionFile) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "status: {}", f.status);
+    if let Some(m) = &f.message {
+        let _ = writeln!(s, "message: {m}");
+    }
+    let _ = writeln!(s, "objective: {:.10}", f.objective);
+    let _ = writeln!(
+        s,
+        "iterations: {}   variables: {}   constraints: {}   max violation: {:.2e}",
+        f.iterations, f.n_variables, f.n_constraints, f.constraint_violation
+    );
+    let t = &f.timings;
+    let _ = writeln!(
+        s,
+        "time: {:.3} s (transcription {:.3}, derivatives {:.3} of which static blocks {:.3}, QP {:.3}, regularisation {:.3}, other {:.3})",
+        f.solve_time_s, t.transcription_s, t.derivatives_s, t.static_blocks_s, t.qp_s, t.regularisation_s, t.other_s
+    );
+    for p in &f.phases {
+        let _ = writeln!(
+            s,
+            "phase {}: t0 = {:.6} s, duration = {:.6} s, tf = {:.6} s ({} {}x{})",
+            p.name, p.t0, p.duration, p.tf, p.transcription, p.segments, p.order
+        );
+    }
+    for (k, v) in &f.design {
+        let _ = writeln!(s, "  {k} = {v:.6}");
+    }
+    let active: Vec<_> = f.constraints.iter().filter(|c| c.active_rows > 0).collect();
+    if !active.is_empty() {
+        let _ = writeln!(s, "active constraints:");
+        for c in active {
+            let _ = writeln!(
+                s,
+                "  {}{}: {} row{} at a bound",
+                c.phase.as_ref().map_or(String::new(), |p| format!("{p}: ")),
+                c.label,
+                c.active_rows,
+                plural(c.active_rows)
+            );
+        }
+    }
+    if !f.violated.is_empty() {
+        let _ = writeln!(s, "violated constraints (largest first):");
+        for (n, v) in &f.violated {
+            let _ = writeln!(s, "  {n}: {v:.3e}");
+        }
+    }
+    s
+}

@@ -1,0 +1,88 @@
+//! Result files on disk: every file is written atomically (to a temporary
+//! file in the same folder, then renamed), so a crash never leaves a
+//! half-written result; `solution.json` is read back as a [`SolutionFile`].
+
+use super::SolutionFile;
+use crate::ocp::solution::PhaseHistory;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)?;
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// The time series of every phase as CSV: one row per node, columns
+/// `phase,time,<states>,<controls>,<algebraics>,<outputs>` (units in the header).
+pub fn timeseries_csv(phases: &[PhaseHistory]) -> String {
+    let mut out = String::new();
+    for (p, h) in phases.iter().enumerate() {
+        let cols: Vec<_> = h
+            .states
+            .iter()
+            .chain(&h.controls)
+            .chain(&h.algebraics)
+            .chain(&h.outputs)
+            .collect();
+        if p == 0 || phases.len() > 1 {
+            out.push_str("phase,time [s]");
+            for c in &cols {
+                out.push_str(&format!(",{} [{}]", c.name, c.unit));
+            }
+            out.push('\n');
+        }
+        for (k, t) in h.time.iter().enumerate() {
+            out.push_str(&format!("{},{}", h.name, t));
+            for c in &cols {
+                out.push_str(&format!(",{}", c.values[k]));
+            }
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// Why a `solution.json` could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{} is not a solution file of mdl: {source}", path.display())]
+    Format {
+        path: PathBuf,
+        source: serde_json::Error,
+    },
+}
+
+/// Writes `file` as pretty-printed JSON to `path` atomically.
+pub fn write_solution(path: &Path, file: &SolutionFile) -> std::io::Result<()> {
+    let json = serde_json::to_string_pretty(file).map_err(std::io::Error::other)?;
+    write_atomic(path, json.as_bytes())
+}
+
+/// Reads a `solution.json` written by [`write_solution`].
+pub fn read_solution(path: &Path) -> Result<SolutionFile, ReadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ReadError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|source| ReadError::Format {
+        path: path.to_path_buf(),
+        source,
+    })
+}

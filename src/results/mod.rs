@@ -1,0 +1,18 @@
+//! What a solve leaves behind, as data: the solution file (`solution.json`:
+//! status, design, phase histories, constraint activity, the variables and
+//! multipliers for a restart), the time-series table, the comparison of a
+//! re-integration with the collocation, and the atomic writing and reading of
+//! these files.
+//!
+//! `report` (plots, markdown) and `driver` (which fills these types from a
+//! solve) both build on this module; it imports only the data types of the
+//! stages before it (`ocp::solution`, `solve::Status`).
+
+pub mod file;
+pub mod io;
+pub mod simulation;
+mod status;
+
+pub use file::{ConstraintReport, Multipliers, PhaseSummary, SolutionFile, Timings};
+pub use io::{read_solution, timeseries_csv, write_atomic, write_solution, ReadError};
+pub use simulation::{PhaseSimulation, SimReport};

@@ -13,7 +13,7 @@
 //!
 //! Run briefly: `cargo bench --bench ad_b2_rhs -- --warm-up-time 1 --measurement-time 2`.
 
-#[path = "../tests/ad_support/b2.rs"]
+#[path = "../tests/ad/support/b2.rs"]
 mod b2;
 
 use b2::{build_tape, nodes, rhs, Tables};

@@ -1,0 +1,14 @@
+//! The language front end: parsing (`mdl::syntax`) with its syntax errors and a fuzzer,
+//! checking and lowering (`mdl::semantic`) of items, expressions and the benchmark models,
+//! and the broken-model corpus. Rendered diagnostics are insta snapshots in `snapshots/`.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod broken_corpus;
+mod semantic_items;
+mod semantic_lowering;
+mod semantic_models;
+mod syntax_errors;
+mod syntax_fuzz;
+mod syntax_parse;

@@ -1,0 +1,12 @@
+//! Optimal control (`mdl::ocp`): Gauss nodes and collocation matrices, phase grids,
+//! control parameterisations, convergence of the collocation, the transcription on
+//! hand-built IR, and benchmarks B1 (brachistochrone) and B2 (minimum time to climb)
+//! solved from their model files.
+
+mod brachistochrone;
+mod controls;
+mod convergence;
+mod grid;
+mod min_time_climb;
+mod nodes;
+mod transcription;

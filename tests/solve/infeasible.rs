@@ -1,0 +1,87 @@
+//! Infeasible problems: the SQP must end with `Status::Infeasible` and name
+//! the violated constraints.
+
+use crate::support::{dense, Problem};
+use mdl::solve::{Nlp, Sqp, SqpSettings, Status};
+use num_dual::DualNum;
+
+/// x² + y² <= 1 and x + y >= 3 cannot both hold. The ℓ1 violation
+/// max(0, x²+y²−1) + max(0, 3−x−y) is smallest on the circle at
+/// (1/√2, 1/√2), where only `sum` is violated, by 3 − √2 (analytic).
+struct Disk;
+impl Problem for Disk {
+    const NAME: &'static str = "disk";
+    const N: usize = 2;
+    const M: usize = 2;
+    fn x0() -> Vec<f64> {
+        vec![0.0, 0.0]
+    }
+    fn cbounds() -> (Vec<f64>, Vec<f64>) {
+        (vec![f64::NEG_INFINITY, 3.0], vec![1.0, f64::INFINITY])
+    }
+    fn f<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> D {
+        (x[0] - 0.3).powi(2) + (x[1] + 0.2).powi(2)
+    }
+    fn c<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> Vec<D> {
+        vec![x[0] * x[0] + x[1] * x[1], x[0] + x[1]]
+    }
+    fn names() -> Option<Vec<String>> {
+        Some(vec!["circle".into(), "sum".into()])
+    }
+}
+
+#[test]
+fn disk_and_halfplane_is_infeasible() {
+    let mut nlp = dense::<Disk>();
+    let mut settings = SqpSettings::default();
+    if std::env::var_os("SQP_LOG").is_some() {
+        settings.print_level = mdl::solve::PrintLevel::Iterations;
+    }
+    let mut sqp = Sqp::new(settings).expect("valid settings");
+    let sol = sqp.solve(&mut nlp);
+    eprintln!(
+        "disk: {:?} after {} iterations, x = {:?}",
+        sol.status, sol.iterations, sol.x
+    );
+    assert_eq!(sol.status, Status::Infeasible);
+    let violated = sol.violated_constraints(&nlp as &dyn Nlp);
+    eprintln!("violated: {violated:?}");
+    // `sum` is violated by 3 − √2 at the least-violation point (tolerance
+    // 1e-3: the elastic penalty is finite); the circle holds to 1e-6.
+    assert_eq!(violated.len(), 1, "{violated:?}");
+    assert_eq!(violated[0].0, "sum");
+    assert!(
+        (violated[0].1 - (3.0 - 2f64.sqrt())).abs() < 1e-3,
+        "{violated:?}"
+    );
+}
+
+/// Crossed bounds are bad input: `InvalidProblem` with a message, no panic.
+#[test]
+fn crossed_bounds_are_reported() {
+    let mut nlp = dense::<Disk>();
+    nlp.xl = vec![1.0, 0.0];
+    nlp.xu = vec![0.0, 1.0];
+    let sol = Sqp::new(SqpSettings::default())
+        .expect("valid")
+        .solve(&mut nlp);
+    assert_eq!(sol.status, Status::InvalidProblem);
+    assert!(sol.message.as_deref().unwrap_or("").contains("x[0]"));
+}
+
+/// Invalid settings are errors from `Sqp::new`.
+#[test]
+fn invalid_settings_are_rejected() {
+    let bad = SqpSettings {
+        tol: -1.0,
+        ..SqpSettings::default()
+    };
+    assert!(bad.validate().is_err());
+    assert!(Sqp::new(bad).is_err());
+    let bad = SqpSettings {
+        backtrack: 1.5,
+        ..SqpSettings::default()
+    };
+    assert!(Sqp::new(bad).is_err());
+    assert!(SqpSettings::default().validate().is_ok());
+}

@@ -4,7 +4,7 @@
 
 use super::codes;
 use super::scope::{Checker, Ctx, Sym, Typed, Val};
-use super::units::Dim;
+use super::units::{Dim, Unit};
 use crate::diagnostics::{Diagnostic, Span};
 use crate::ir::{BinOp, ExprId, UnOp, VarRef, Where};
 use crate::syntax::ast;
@@ -177,6 +177,52 @@ impl<'a> Checker<'a> {
             self.arity(&fname, &exp, args.len(), span);
             return None;
         }
+        let bound = self.bind_fn_args(ctx, &fname, &params, decl, args);
+        let bound = bound.filter(|_| self.fns[k].ok)?;
+        if self.fns[k].in_progress {
+            self.emit(
+                Diagnostic::error(codes::CYCLE, format!("function `{fname}` calls itself"))
+                    .with_primary(span, "recursive call")
+                    .with_hint("functions are inlined; recursion is not supported"),
+            );
+            return None;
+        }
+        let locals = params
+            .iter()
+            .map(|p| p.0.clone())
+            .zip(bound.into_iter().flatten())
+            .collect();
+        let mut inner = Ctx {
+            scope,
+            locals,
+            ..Ctx::default()
+        };
+        self.fns[k].in_progress = true;
+        let r = self.lower(&mut inner, &decl.body);
+        self.fns[k].in_progress = false;
+        let mut r = r?;
+        if let Some(u) = self.fns[k].result {
+            if u.dim != r.dim {
+                // Reported once at the declaration check; give no value here.
+                return None;
+            }
+            r.dim = u.dim;
+        }
+        r.bare = false;
+        Some(r)
+    }
+
+    /// The arguments of a call of a user function, bound to its parameters
+    /// by position or name, each of the parameter's dimension; `None` if any
+    /// is wrong (every argument is checked, so all the errors are reported).
+    fn bind_fn_args(
+        &mut self,
+        ctx: &mut Ctx,
+        fname: &str,
+        params: &[(String, Unit)],
+        decl: &ast::FnDecl,
+        args: &[ast::Arg],
+    ) -> Option<Vec<Option<Typed>>> {
         let mut bound: Vec<Option<Typed>> = vec![None; params.len()];
         let mut ok = true;
         for (i, a) in args.iter().enumerate() {
@@ -240,40 +286,7 @@ impl<'a> Checker<'a> {
             }
             bound[slot] = Some(t);
         }
-        if !ok || !self.fns[k].ok {
-            return None;
-        }
-        if self.fns[k].in_progress {
-            self.emit(
-                Diagnostic::error(codes::CYCLE, format!("function `{fname}` calls itself"))
-                    .with_primary(span, "recursive call")
-                    .with_hint("functions are inlined; recursion is not supported"),
-            );
-            return None;
-        }
-        let locals = params
-            .iter()
-            .map(|p| p.0.clone())
-            .zip(bound.into_iter().flatten())
-            .collect();
-        let mut inner = Ctx {
-            scope,
-            locals,
-            ..Ctx::default()
-        };
-        self.fns[k].in_progress = true;
-        let r = self.lower(&mut inner, &decl.body);
-        self.fns[k].in_progress = false;
-        let mut r = r?;
-        if let Some(u) = self.fns[k].result {
-            if u.dim != r.dim {
-                // Reported once at the declaration check; give no value here.
-                return None;
-            }
-            r.dim = u.dim;
-        }
-        r.bare = false;
-        Some(r)
+        ok.then_some(bound)
     }
 
     fn call_table(
@@ -405,109 +418,11 @@ impl<'a> Checker<'a> {
         cspan: Span,
     ) -> Option<Typed> {
         if let Some(op) = unop(name) {
-            let t = self.positional(ctx, name, args, 1, span)?.pop()?;
-            let dim = match op {
-                UnOp::Abs => t.dim,
-                UnOp::Sqrt => {
-                    match t.dim.sqrt() {
-                        Some(d) => d,
-                        None => {
-                            self.emit(
-                            Diagnostic::error(codes::BAD_POWER, format!("`sqrt` of a value with unit `{}`", t.dim))
-                                .with_primary(args[0].value.span, "an odd power of a base unit")
-                                .with_note("the square root of this unit is not a unit with integer exponents"),
-                        );
-                            return None;
-                        }
-                    }
-                }
-                _ => {
-                    if !t.dim.is_dimensionless() {
-                        self.not_dimensionless(
-                            args[0].value.span,
-                            t.dim,
-                            &format!("the argument of `{name}`"),
-                        );
-                        return None;
-                    }
-                    Dim::NONE
-                }
-            };
-            let bare = t.bare;
-            let r = self.map_unary(t, op);
-            return Some(Typed { dim, bare, ..r });
+            return self.unary_builtin(ctx, op, name, args, span);
         }
         match name {
-            "der" | "rate" | "rate2" => {
-                let (_, kind, i) = self.phase_var_arg(ctx, name, args, span)?;
-                let p = ctx.scope.phase?;
-                let t = self.phases[p].time_unit.map_or(Dim::TIME, |u| u.dim);
-                let (ok_kind, v, d) = match (name, kind) {
-                    ("der", "state") => (
-                        true,
-                        VarRef::StateRate(i),
-                        self.phases[p].states[i].1.dim.div(t),
-                    ),
-                    ("rate", "control") => (
-                        true,
-                        VarRef::ControlRate(i),
-                        self.phases[p].controls[i].1.dim.div(t),
-                    ),
-                    ("rate2", "control") => (
-                        true,
-                        VarRef::ControlRate2(i),
-                        self.phases[p].controls[i].1.dim.div(t.powi(2)),
-                    ),
-                    _ => (false, VarRef::Time, Dim::NONE),
-                };
-                if !ok_kind {
-                    let want = if name == "der" {
-                        "a state"
-                    } else {
-                        "a control"
-                    };
-                    self.emit(
-                        Diagnostic::error(
-                            codes::NOT_A_STATE,
-                            format!("`{name}(...)` needs {want}"),
-                        )
-                        .with_primary(args[0].value.span, format!("not {want}")),
-                    );
-                    return None;
-                }
-                Some(Typed::scalar(self.b.var(v), d))
-            }
-            "initial" | "final" => {
-                if !ctx.outside {
-                    self.emit(
-                        Diagnostic::error(
-                            codes::OUTSIDE_PHASE,
-                            format!("`{name}(...)` is only meaningful in the objective or a link"),
-                        )
-                        .with_primary(span, "not available here")
-                        .with_hint("inside a phase, write an `initial`/`final` constraint instead"),
-                    );
-                    return None;
-                }
-                let at = if name == "initial" {
-                    Where::Initial
-                } else {
-                    Where::Final
-                };
-                if ctx.at.is_some_and(|a| a != at) {
-                    self.emit(
-                        Diagnostic::error(
-                            codes::OBJECTIVE,
-                            "one term mixes `initial(...)` and `final(...)`",
-                        )
-                        .with_primary(span, "here")
-                        .with_hint("write them as separate terms"),
-                    );
-                    return None;
-                }
-                ctx.at = Some(at);
-                self.positional(ctx, name, args, 1, span)?.pop()
-            }
+            "der" | "rate" | "rate2" => self.rate_builtin(ctx, name, args, span),
+            "initial" | "final" => self.end_builtin(ctx, name, args, span),
             "atan2" => {
                 let mut v = self.positional(ctx, name, args, 2, span)?;
                 let (x, y) = (v.pop()?, v.pop()?);
@@ -528,112 +443,12 @@ impl<'a> Checker<'a> {
                 let (e, b) = (v.pop()?, v.pop()?);
                 self.power(b, e, args[0].value.span, args[1].value.span)
             }
-            "min" | "max" => {
-                self.no_named(name, args)?;
-                let op = if name == "min" {
-                    BinOp::Min
-                } else {
-                    BinOp::Max
-                };
-                let mut vals = vec![];
-                for a in args {
-                    vals.push((self.lower(ctx, &a.value)?, a.value.span));
-                }
-                // min(v) of one vector reduces it; otherwise element-wise over the arguments.
-                if vals.len() == 1 {
-                    if let Val::V(items) = &vals[0].0.val {
-                        let dim = vals[0].0.dim;
-                        let id = self.fold(items, op, span)?;
-                        return Some(Typed::scalar(id, dim));
-                    }
-                }
-                if vals.len() < 2 {
-                    self.arity(
-                        name,
-                        "at least 2 arguments (or one vector)",
-                        vals.len(),
-                        span,
-                    );
-                    return None;
-                }
-                let (mut acc, s0) = vals[0].clone();
-                for (t, s) in vals.into_iter().skip(1) {
-                    if t.dim != acc.dim {
-                        self.mismatch(&format!("`{name}`"), (s0, acc.dim), (s, t.dim));
-                        return None;
-                    }
-                    let dim = acc.dim;
-                    acc = self.zip(acc, t, span, |b, x, y| b.binary(op, x, y))?;
-                    acc.dim = dim;
-                }
-                Some(acc)
-            }
+            "min" | "max" => self.min_max_builtin(ctx, name, args, span),
             "result" => self.result_value(args, span),
-            "sum" | "norm" | "len" => {
-                let t = self.positional(ctx, name, args, 1, span)?.pop()?;
-                let items = t.ids();
-                match name {
-                    "len" => Some(Typed {
-                        val: Val::S(self.b.konst(items.len() as f64)),
-                        dim: Dim::NONE,
-                        bare: false,
-                    }),
-                    "sum" => Some(Typed::scalar(self.fold(&items, BinOp::Add, span)?, t.dim)),
-                    _ => {
-                        let sq: Vec<ExprId> = items.iter().map(|&x| self.b.powi(x, 2)).collect();
-                        let s = self.fold(&sq, BinOp::Add, span)?;
-                        Some(Typed::scalar(self.b.unary(UnOp::Sqrt, s), t.dim))
-                    }
-                }
-            }
-            "dot" => {
-                let mut v = self.positional(ctx, name, args, 2, span)?;
-                let (y, x) = (v.pop()?, v.pop()?);
-                let dim = x.dim.mul(y.dim);
-                let (xi, yi) = (x.ids(), y.ids());
-                if xi.len() != yi.len() {
-                    self.emit(
-                        Diagnostic::error(
-                            codes::INDEX,
-                            format!("`dot` of vectors of lengths {} and {}", xi.len(), yi.len()),
-                        )
-                        .with_primary(span, "lengths differ"),
-                    );
-                    return None;
-                }
-                let prods: Vec<ExprId> = xi
-                    .iter()
-                    .zip(&yi)
-                    .map(|(&a, &b)| self.b.binary(BinOp::Mul, a, b))
-                    .collect();
-                Some(Typed::scalar(self.fold(&prods, BinOp::Add, span)?, dim))
-            }
+            "sum" | "norm" | "len" => self.reduce_builtin(ctx, name, args, span),
+            "dot" => self.dot_builtin(ctx, args, span),
             _ if name.starts_with("us1976_") || name.starts_with("isa_") => {
-                let h = self.positional(ctx, name, args, 1, span)?.pop()?;
-                let Val::S(hid) = h.val else {
-                    self.emit(
-                        Diagnostic::error(codes::INDEX, "expected a scalar altitude")
-                            .with_primary(args[0].value.span, "a vector"),
-                    );
-                    return None;
-                };
-                if h.dim != Dim::LENGTH {
-                    self.emit(
-                        Diagnostic::error(
-                            codes::UNIT_MISMATCH,
-                            format!("`{name}` takes an altitude in `m`, found `{}`", h.dim),
-                        )
-                        .with_primary(args[0].value.span, format!("this has unit `{}`", h.dim)),
-                    );
-                    return None;
-                }
-                match self.atmosphere_call(name, hid, cspan) {
-                    Some(t) => Some(t),
-                    None => {
-                        self.unknown_builtin(ctx, name, cspan);
-                        None
-                    }
-                }
+                self.atmosphere_builtin(ctx, name, args, span, cspan)
             }
             "integral" => {
                 self.emit(
@@ -646,6 +461,270 @@ impl<'a> Checker<'a> {
                 None
             }
             _ => {
+                self.unknown_builtin(ctx, name, cspan);
+                None
+            }
+        }
+    }
+
+    /// `abs`, `sqrt` (of a unit with even exponents) and the functions of a
+    /// dimensionless argument (`exp`, `sin`, …).
+    fn unary_builtin(
+        &mut self,
+        ctx: &mut Ctx,
+        op: UnOp,
+        name: &str,
+        args: &[ast::Arg],
+        span: Span,
+    ) -> Option<Typed> {
+        let t = self.positional(ctx, name, args, 1, span)?.pop()?;
+        let dim = match op {
+            UnOp::Abs => t.dim,
+            UnOp::Sqrt => match t.dim.sqrt() {
+                Some(d) => d,
+                None => {
+                    self.emit(
+                        Diagnostic::error(
+                            codes::BAD_POWER,
+                            format!("`sqrt` of a value with unit `{}`", t.dim),
+                        )
+                        .with_primary(args[0].value.span, "an odd power of a base unit")
+                        .with_note(
+                            "the square root of this unit is not a unit with integer exponents",
+                        ),
+                    );
+                    return None;
+                }
+            },
+            _ => {
+                if !t.dim.is_dimensionless() {
+                    self.not_dimensionless(
+                        args[0].value.span,
+                        t.dim,
+                        &format!("the argument of `{name}`"),
+                    );
+                    return None;
+                }
+                Dim::NONE
+            }
+        };
+        let bare = t.bare;
+        let r = self.map_unary(t, op);
+        Some(Typed { dim, bare, ..r })
+    }
+
+    /// `der(state)`, `rate(control)`, `rate2(control)`: the variable's unit
+    /// per time (per time squared).
+    fn rate_builtin(
+        &mut self,
+        ctx: &mut Ctx,
+        name: &str,
+        args: &[ast::Arg],
+        span: Span,
+    ) -> Option<Typed> {
+        let (_, kind, i) = self.phase_var_arg(ctx, name, args, span)?;
+        let p = ctx.scope.phase?;
+        let t = self.phases[p].time_unit.map_or(Dim::TIME, |u| u.dim);
+        let (ok_kind, v, d) = match (name, kind) {
+            ("der", "state") => (
+                true,
+                VarRef::StateRate(i),
+                self.phases[p].states[i].1.dim.div(t),
+            ),
+            ("rate", "control") => (
+                true,
+                VarRef::ControlRate(i),
+                self.phases[p].controls[i].1.dim.div(t),
+            ),
+            ("rate2", "control") => (
+                true,
+                VarRef::ControlRate2(i),
+                self.phases[p].controls[i].1.dim.div(t.powi(2)),
+            ),
+            _ => (false, VarRef::Time, Dim::NONE),
+        };
+        if !ok_kind {
+            let want = if name == "der" {
+                "a state"
+            } else {
+                "a control"
+            };
+            self.emit(
+                Diagnostic::error(codes::NOT_A_STATE, format!("`{name}(...)` needs {want}"))
+                    .with_primary(args[0].value.span, format!("not {want}")),
+            );
+            return None;
+        }
+        Some(Typed::scalar(self.b.var(v), d))
+    }
+
+    /// `initial(...)` / `final(...)` in the objective or a link: the end
+    /// of the phase where the term is taken (one end per term).
+    fn end_builtin(
+        &mut self,
+        ctx: &mut Ctx,
+        name: &str,
+        args: &[ast::Arg],
+        span: Span,
+    ) -> Option<Typed> {
+        if !ctx.outside {
+            self.emit(
+                Diagnostic::error(
+                    codes::OUTSIDE_PHASE,
+                    format!("`{name}(...)` is only meaningful in the objective or a link"),
+                )
+                .with_primary(span, "not available here")
+                .with_hint("inside a phase, write an `initial`/`final` constraint instead"),
+            );
+            return None;
+        }
+        let at = if name == "initial" {
+            Where::Initial
+        } else {
+            Where::Final
+        };
+        if ctx.at.is_some_and(|a| a != at) {
+            self.emit(
+                Diagnostic::error(
+                    codes::OBJECTIVE,
+                    "one term mixes `initial(...)` and `final(...)`",
+                )
+                .with_primary(span, "here")
+                .with_hint("write them as separate terms"),
+            );
+            return None;
+        }
+        ctx.at = Some(at);
+        self.positional(ctx, name, args, 1, span)?.pop()
+    }
+
+    /// `min`/`max`: of one vector, its least/greatest element; otherwise
+    /// element-wise over two or more arguments of one unit.
+    fn min_max_builtin(
+        &mut self,
+        ctx: &mut Ctx,
+        name: &str,
+        args: &[ast::Arg],
+        span: Span,
+    ) -> Option<Typed> {
+        self.no_named(name, args)?;
+        let op = if name == "min" {
+            BinOp::Min
+        } else {
+            BinOp::Max
+        };
+        let mut vals = vec![];
+        for a in args {
+            vals.push((self.lower(ctx, &a.value)?, a.value.span));
+        }
+        if vals.len() == 1 {
+            if let Val::V(items) = &vals[0].0.val {
+                let dim = vals[0].0.dim;
+                let id = self.fold(items, op, span)?;
+                return Some(Typed::scalar(id, dim));
+            }
+        }
+        if vals.len() < 2 {
+            self.arity(
+                name,
+                "at least 2 arguments (or one vector)",
+                vals.len(),
+                span,
+            );
+            return None;
+        }
+        let (mut acc, s0) = vals[0].clone();
+        for (t, s) in vals.into_iter().skip(1) {
+            if t.dim != acc.dim {
+                self.mismatch(&format!("`{name}`"), (s0, acc.dim), (s, t.dim));
+                return None;
+            }
+            let dim = acc.dim;
+            acc = self.zip(acc, t, span, |b, x, y| b.binary(op, x, y))?;
+            acc.dim = dim;
+        }
+        Some(acc)
+    }
+
+    /// `sum`, `norm` (Euclidean) and `len` of a vector.
+    fn reduce_builtin(
+        &mut self,
+        ctx: &mut Ctx,
+        name: &str,
+        args: &[ast::Arg],
+        span: Span,
+    ) -> Option<Typed> {
+        let t = self.positional(ctx, name, args, 1, span)?.pop()?;
+        let items = t.ids();
+        match name {
+            "len" => Some(Typed {
+                val: Val::S(self.b.konst(items.len() as f64)),
+                dim: Dim::NONE,
+                bare: false,
+            }),
+            "sum" => Some(Typed::scalar(self.fold(&items, BinOp::Add, span)?, t.dim)),
+            _ => {
+                let sq: Vec<ExprId> = items.iter().map(|&x| self.b.powi(x, 2)).collect();
+                let s = self.fold(&sq, BinOp::Add, span)?;
+                Some(Typed::scalar(self.b.unary(UnOp::Sqrt, s), t.dim))
+            }
+        }
+    }
+
+    /// `dot(x, y)` of two vectors of one length.
+    fn dot_builtin(&mut self, ctx: &mut Ctx, args: &[ast::Arg], span: Span) -> Option<Typed> {
+        let mut v = self.positional(ctx, "dot", args, 2, span)?;
+        let (y, x) = (v.pop()?, v.pop()?);
+        let dim = x.dim.mul(y.dim);
+        let (xi, yi) = (x.ids(), y.ids());
+        if xi.len() != yi.len() {
+            self.emit(
+                Diagnostic::error(
+                    codes::INDEX,
+                    format!("`dot` of vectors of lengths {} and {}", xi.len(), yi.len()),
+                )
+                .with_primary(span, "lengths differ"),
+            );
+            return None;
+        }
+        let prods: Vec<ExprId> = xi
+            .iter()
+            .zip(&yi)
+            .map(|(&a, &b)| self.b.binary(BinOp::Mul, a, b))
+            .collect();
+        Some(Typed::scalar(self.fold(&prods, BinOp::Add, span)?, dim))
+    }
+
+    /// `us1976_*(h)` / `isa_*(h)` of a scalar altitude in `m`.
+    fn atmosphere_builtin(
+        &mut self,
+        ctx: &mut Ctx,
+        name: &str,
+        args: &[ast::Arg],
+        span: Span,
+        cspan: Span,
+    ) -> Option<Typed> {
+        let h = self.positional(ctx, name, args, 1, span)?.pop()?;
+        let Val::S(hid) = h.val else {
+            self.emit(
+                Diagnostic::error(codes::INDEX, "expected a scalar altitude")
+                    .with_primary(args[0].value.span, "a vector"),
+            );
+            return None;
+        };
+        if h.dim != Dim::LENGTH {
+            self.emit(
+                Diagnostic::error(
+                    codes::UNIT_MISMATCH,
+                    format!("`{name}` takes an altitude in `m`, found `{}`", h.dim),
+                )
+                .with_primary(args[0].value.span, format!("this has unit `{}`", h.dim)),
+            );
+            return None;
+        }
+        match self.atmosphere_call(name, hid, cspan) {
+            Some(t) => Some(t),
+            None => {
                 self.unknown_builtin(ctx, name, cspan);
                 None
             }

@@ -59,13 +59,34 @@ pub struct CompInfo {
     pub outputs: Vec<(String, Dim)>,
 }
 
-#[allow(clippy::too_many_arguments)]
+/// A component's symbols while it is checked: the names declared, the IR
+/// symbols, what graphs learn of it, and the local bindings its expressions
+/// see.
+struct CompSyms {
+    names: HashMap<String, Symbol>,
+    syms: Vec<ir::ComponentSymbol>,
+    info: CompInfo,
+    ctx: Ctx,
+    /// `vertex name -> (symbol, dim, domain)`.
+    vertex_sym: HashMap<String, (usize, Dim, String)>,
+}
+
+/// The checked body of a component: what goes into `ir::Component`, and the
+/// vertices an edge or a port touches.
+#[derive(Default)]
+struct CompBody {
+    vertices: Vec<ir::VertexDef>,
+    ports: Vec<ir::PortDef>,
+    edges: Vec<ir::EdgeDef>,
+    outputs: Vec<(String, ir::ExprId)>,
+    touched: HashMap<String, bool>,
+}
+
+/// Declares a symbol of the component: a name, an IR symbol, an entry of
+/// [`CompInfo::symbols`] and a local binding (an argument leaf).
 fn add_sym(
     ck: &mut Checker<'_>,
-    names: &mut HashMap<String, Symbol>,
-    syms: &mut Vec<ir::ComponentSymbol>,
-    info: &mut CompInfo,
-    ctx: &mut Ctx,
+    cs: &mut CompSyms,
     name: &ast::Ident,
     kind: SymbolKind,
     dim: Dim,
@@ -73,24 +94,26 @@ fn add_sym(
 ) -> usize {
     Checker::declare_in(
         &mut ck.diags,
-        names,
+        &mut cs.names,
         &name.name,
         Symbol {
             sym: Sym::Alias,
             span: name.span,
         },
     );
-    let i = syms.len();
-    syms.push(ir::ComponentSymbol {
+    let i = cs.syms.len();
+    cs.syms.push(ir::ComponentSymbol {
         name: name.name.clone(),
         kind,
         unit: dim.to_string(),
         default,
     });
-    info.symbols
+    cs.info
+        .symbols
         .push((name.name.clone(), kind, dim, default.is_some()));
     let leaf = ck.b.var(VarRef::Arg(i));
-    ctx.locals
+    cs.ctx
+        .locals
         .push((name.name.clone(), Typed::scalar(leaf, dim)));
     i
 }
@@ -138,299 +161,346 @@ impl<'a> Checker<'a> {
     }
 
     pub fn lower_component(&mut self, c: &'a ast::ComponentDef, scope: &Scope) {
-        let mut names: HashMap<String, Symbol> = HashMap::new();
-        let mut syms: Vec<ir::ComponentSymbol> = vec![];
-        let mut info = CompInfo {
-            ir: 0,
-            symbols: vec![],
-            ports: vec![],
-            vertices: vec![],
-            outputs: vec![],
+        let mut cs = CompSyms {
+            names: HashMap::new(),
+            syms: vec![],
+            info: CompInfo {
+                ir: 0,
+                symbols: vec![],
+                ports: vec![],
+                vertices: vec![],
+                outputs: vec![],
+            },
+            ctx: Ctx::in_scope(scope),
+            vertex_sym: HashMap::new(),
         };
-        let mut ctx = Ctx::in_scope(scope);
         // Parameters (header and body), inputs, vertices, unbound ports.
         for p in &c.params {
-            let u = self.unit_of(p.unit.as_ref()).ok().flatten();
-            let def = p.default.as_ref().and_then(|e| {
-                let r = self.lower_scalar_bare(&mut ctx, e)?;
-                let (id, d) = match u {
-                    Some(u) if r.2 => (
-                        self.b
-                            .as_const(r.0)
-                            .map_or(r.0, |v| self.b.konst(u.to_si(v))),
-                        u.dim,
-                    ),
-                    _ => (r.0, r.1),
-                };
-                if let Some(u) = u {
-                    self.expect_dim(
-                        &format!("the default of `{}`", p.name.name),
-                        e.span,
-                        d,
-                        u.dim,
-                    )?;
-                }
-                Some((id, d))
-            });
-            let dim = u.map(|u| u.dim).or(def.map(|d| d.1)).unwrap_or(Dim::NONE);
-            add_sym(
-                self,
-                &mut names,
-                &mut syms,
-                &mut info,
-                &mut ctx,
-                &p.name,
-                SymbolKind::Param,
-                dim,
-                def.map(|d| d.0),
-            );
+            self.component_header_param(&mut cs, p);
         }
-        let mut vertex_sym = HashMap::new();
         // An unknown domain makes every unit check of the component meaningless.
         let mut poisoned = false;
         for e in &c.entries {
-            match e {
-                ast::ComponentEntry::Param(d) => {
-                    let u = self.unit_of(d.unit.as_ref()).ok().flatten();
-                    let r = self.lower_scalar_bare(&mut ctx, &d.value);
-                    let dim = u.map(|u| u.dim).or(r.map(|r| r.1)).unwrap_or(Dim::NONE);
-                    add_sym(
-                        self,
-                        &mut names,
-                        &mut syms,
-                        &mut info,
-                        &mut ctx,
-                        &d.name,
-                        SymbolKind::Param,
-                        dim,
-                        r.map(|r| r.0),
-                    );
-                }
-                ast::ComponentEntry::Input(i) => {
-                    let u = self
-                        .unit_of(i.unit.as_ref())
-                        .ok()
-                        .flatten()
-                        .unwrap_or(Unit::ONE);
-                    add_sym(
-                        self,
-                        &mut names,
-                        &mut syms,
-                        &mut info,
-                        &mut ctx,
-                        &i.name,
-                        SymbolKind::Input,
-                        u.dim,
-                        None,
-                    );
-                }
-                ast::ComponentEntry::Vertex(v) => {
-                    let dim = self.domain(&v.domain);
-                    poisoned |= dim.is_none();
-                    let dim = dim.unwrap_or(Dim::NONE);
-                    let s = add_sym(
-                        self,
-                        &mut names,
-                        &mut syms,
-                        &mut info,
-                        &mut ctx,
-                        &v.name,
-                        SymbolKind::Vertex,
-                        dim,
-                        None,
-                    );
-                    vertex_sym.insert(v.name.name.clone(), (s, dim, v.domain.name.clone()));
-                    info.vertices.push(v.name.name.clone());
-                }
-                _ => {}
-            }
+            poisoned |= self.component_symbol(&mut cs, e);
         }
         for e in &c.entries {
             if let ast::ComponentEntry::Port(p) = e {
-                let dim = self.domain(&p.domain);
-                if p.vertex.is_none() {
-                    add_sym(
-                        self,
-                        &mut names,
-                        &mut syms,
-                        &mut info,
-                        &mut ctx,
-                        &p.name,
-                        SymbolKind::Port,
-                        dim.unwrap_or(Dim::NONE),
-                        None,
-                    );
-                } else {
-                    Self::declare_in(
-                        &mut self.diags,
-                        &mut names,
-                        &p.name.name,
-                        Symbol {
-                            sym: Sym::Alias,
-                            span: p.name.span,
-                        },
-                    );
-                }
+                self.component_port_symbol(&mut cs, p);
             }
         }
         // Lets, in order, as further local bindings.
         for e in &c.entries {
             if let ast::ComponentEntry::Let(l) = e {
-                if let Some(t) = self.lower(&mut ctx, &l.value) {
-                    ctx.locals.push((l.name.name.clone(), t));
+                if let Some(t) = self.lower(&mut cs.ctx, &l.value) {
+                    cs.ctx.locals.push((l.name.name.clone(), t));
                 }
             }
         }
-        let mut vertices = vec![];
-        let mut ports = vec![];
-        let mut edges = vec![];
-        let mut outputs = vec![];
-        let mut touched: HashMap<String, bool> = HashMap::new();
-        for e in c.entries.iter().filter(|_| !poisoned) {
-            match e {
-                ast::ComponentEntry::Vertex(v) => {
-                    let Some(&(symbol, dim, _)) = vertex_sym.get(&v.name.name) else {
-                        continue;
-                    };
-                    let cap = v.capacitance.as_ref().and_then(|e| {
-                        let (id, d) = self.lower_scalar(&mut ctx, e)?;
-                        let zero = self.b.as_const(id) == Some(0.0);
-                        if !zero {
-                            self.expect_dim(
-                                &format!("the capacitance of `{}`", v.name.name),
-                                e.span,
-                                d,
-                                ENERGY.div(dim),
-                            )?;
-                        }
-                        Some(id)
-                    });
-                    let init = v.initial.as_ref().and_then(|e| {
-                        let (id, d) = self.lower_scalar(&mut ctx, e)?;
-                        self.expect_dim(
-                            &format!("the initial value of `{}`", v.name.name),
-                            e.span,
-                            d,
-                            dim,
-                        )?;
-                        Some(id)
-                    });
-                    let unit = Unit {
-                        dim,
-                        scale: 1.0,
-                        offset: 0.0,
-                    };
-                    let bounds = v
-                        .bounds
-                        .as_ref()
-                        .and_then(|b| self.eval_bounds(&mut ctx, b, Some(unit), None))
-                        .map(|b| (b.lower, b.upper));
-                    vertices.push(ir::VertexDef {
-                        name: v.name.name.clone(),
-                        domain: v.domain.name.clone(),
-                        symbol,
-                        capacitance: cap,
-                        initial: init,
-                        bounds,
-                        span: v.span,
-                    });
-                }
-                ast::ComponentEntry::Port(p) => {
-                    let vertex = p.vertex.as_ref().and_then(|vn| {
-                        match info.vertices.iter().position(|n| *n == vn.name) {
-                            Some(i) => {
-                                touched.insert(vn.name.clone(), true);
-                                let vd = vertex_sym
-                                    .get(&vn.name)
-                                    .map(|v| v.2.clone())
-                                    .unwrap_or_default();
-                                if vd != p.domain.name && domain_dim(&p.domain.name).is_some() {
-                                    self.emit(
-                                        Diagnostic::error(
-                                            codes::DOMAIN_MISMATCH,
-                                            format!(
-                                                "port `{}` is `{}` but vertex `{}` is `{vd}`",
-                                                p.name.name, p.domain.name, vn.name
-                                            ),
-                                        )
-                                        .with_primary(vn.span, format!("a `{vd}` vertex")),
-                                    );
-                                }
-                                Some(i)
-                            }
-                            None => {
-                                self.endpoint_error(&vn.name, vn.span, &info.vertices, "vertex");
-                                None
-                            }
-                        }
-                    });
-                    let symbol = syms
-                        .iter()
-                        .position(|s| s.name == p.name.name && s.kind == SymbolKind::Port);
-                    info.ports
-                        .push((p.name.name.clone(), p.domain.name.clone()));
-                    ports.push(ir::PortDef {
-                        name: p.name.name.clone(),
-                        domain: p.domain.name.clone(),
-                        vertex,
-                        symbol,
-                        span: p.span,
-                    });
-                }
-                ast::ComponentEntry::Edge(ed) => {
-                    let ends: Vec<String> = info
-                        .vertices
-                        .iter()
-                        .cloned()
-                        .chain(info.ports.iter().map(|p| p.0.clone()))
-                        .chain(c.entries.iter().filter_map(|x| {
-                            if let ast::ComponentEntry::Port(p) = x {
-                                Some(p.name.name.clone())
-                            } else {
-                                None
-                            }
-                        }))
-                        .collect();
-                    let mut ok = true;
-                    for end in [&ed.from, &ed.to] {
-                        if ends.contains(&end.name) {
-                            touched.insert(end.name.clone(), true);
-                        } else {
-                            self.endpoint_error(&end.name, end.span, &ends, "vertex or port");
-                            ok = false;
-                        }
-                    }
-                    let flow = self.lower_scalar(&mut ctx, &ed.flow).and_then(|(id, d)| {
-                        self.expect_dim(
-                            &format!("the power flow of edge `{}`", ed.name.name),
-                            ed.flow.span,
-                            d,
-                            POWER,
-                        )?;
-                        Some(id)
-                    });
-                    if let (true, Some(flow)) = (ok, flow) {
-                        edges.push(ir::EdgeDef {
-                            name: ed.name.name.clone(),
-                            from: ed.from.name.clone(),
-                            to: ed.to.name.clone(),
-                            flow,
-                            flow_text: self.text(ed.flow.span).to_string(),
-                            span: ed.span,
-                        });
-                    }
-                }
-                ast::ComponentEntry::Output(o) => {
-                    if let Some((id, d)) = self.lower_scalar(&mut ctx, &o.value) {
-                        outputs.push((o.name.name.clone(), id));
-                        info.outputs.push((o.name.name.clone(), d));
-                    }
-                }
-                _ => {}
+        let mut body = CompBody::default();
+        if !poisoned {
+            for e in &c.entries {
+                self.component_entry(&mut cs, &mut body, c, e);
             }
         }
-        for v in &vertices {
-            if !touched.contains_key(&v.name) {
+        self.warn_untouched(c, &body);
+        self.model.components.push(ir::Component {
+            name: c.name.name.clone(),
+            symbols: cs.syms,
+            vertices: body.vertices,
+            ports: body.ports,
+            edges: body.edges,
+            outputs: body.outputs,
+            span: c.span,
+        });
+        let mut info = cs.info;
+        info.ir = self.model.components.len() - 1;
+        let k = self
+            .components
+            .iter()
+            .position(|x| std::ptr::eq(*x, c))
+            .unwrap_or(0);
+        self.comp_infos.insert(k, info);
+    }
+
+    /// A parameter of the component's header, with its default converted
+    /// to SI by its unit.
+    fn component_header_param(&mut self, cs: &mut CompSyms, p: &ast::CompParam) {
+        let u = self.unit_of(p.unit.as_ref()).ok().flatten();
+        let def = p.default.as_ref().and_then(|e| {
+            let r = self.lower_scalar_bare(&mut cs.ctx, e)?;
+            let (id, d) = match u {
+                Some(u) if r.2 => (
+                    self.b
+                        .as_const(r.0)
+                        .map_or(r.0, |v| self.b.konst(u.to_si(v))),
+                    u.dim,
+                ),
+                _ => (r.0, r.1),
+            };
+            if let Some(u) = u {
+                self.expect_dim(
+                    &format!("the default of `{}`", p.name.name),
+                    e.span,
+                    d,
+                    u.dim,
+                )?;
+            }
+            Some((id, d))
+        });
+        let dim = u.map(|u| u.dim).or(def.map(|d| d.1)).unwrap_or(Dim::NONE);
+        add_sym(self, cs, &p.name, SymbolKind::Param, dim, def.map(|d| d.0));
+    }
+
+    /// The symbol of a body parameter, an input or a vertex; `true` if a
+    /// vertex has an unknown domain.
+    fn component_symbol(&mut self, cs: &mut CompSyms, e: &ast::ComponentEntry) -> bool {
+        match e {
+            ast::ComponentEntry::Param(d) => {
+                let u = self.unit_of(d.unit.as_ref()).ok().flatten();
+                let r = self.lower_scalar_bare(&mut cs.ctx, &d.value);
+                let dim = u.map(|u| u.dim).or(r.map(|r| r.1)).unwrap_or(Dim::NONE);
+                add_sym(self, cs, &d.name, SymbolKind::Param, dim, r.map(|r| r.0));
+            }
+            ast::ComponentEntry::Input(i) => {
+                let u = self
+                    .unit_of(i.unit.as_ref())
+                    .ok()
+                    .flatten()
+                    .unwrap_or(Unit::ONE);
+                add_sym(self, cs, &i.name, SymbolKind::Input, u.dim, None);
+            }
+            ast::ComponentEntry::Vertex(v) => {
+                let dim = self.domain(&v.domain);
+                let unknown = dim.is_none();
+                let dim = dim.unwrap_or(Dim::NONE);
+                let s = add_sym(self, cs, &v.name, SymbolKind::Vertex, dim, None);
+                cs.vertex_sym
+                    .insert(v.name.name.clone(), (s, dim, v.domain.name.clone()));
+                cs.info.vertices.push(v.name.name.clone());
+                return unknown;
+            }
+            _ => {}
+        }
+        false
+    }
+
+    /// A port: an argument symbol if it is unbound, a name only if it is
+    /// bound to a vertex.
+    fn component_port_symbol(&mut self, cs: &mut CompSyms, p: &ast::PortDecl) {
+        let dim = self.domain(&p.domain);
+        if p.vertex.is_none() {
+            add_sym(
+                self,
+                cs,
+                &p.name,
+                SymbolKind::Port,
+                dim.unwrap_or(Dim::NONE),
+                None,
+            );
+        } else {
+            Self::declare_in(
+                &mut self.diags,
+                &mut cs.names,
+                &p.name.name,
+                Symbol {
+                    sym: Sym::Alias,
+                    span: p.name.span,
+                },
+            );
+        }
+    }
+
+    /// One entry of the component's body, once every symbol is known.
+    fn component_entry(
+        &mut self,
+        cs: &mut CompSyms,
+        body: &mut CompBody,
+        c: &ast::ComponentDef,
+        e: &ast::ComponentEntry,
+    ) {
+        match e {
+            ast::ComponentEntry::Vertex(v) => {
+                if let Some(vd) = self.component_vertex(cs, v) {
+                    body.vertices.push(vd);
+                }
+            }
+            ast::ComponentEntry::Port(p) => {
+                let pd = self.component_port(cs, body, p);
+                body.ports.push(pd);
+            }
+            ast::ComponentEntry::Edge(ed) => {
+                if let Some(edge) = self.component_edge(cs, body, c, ed) {
+                    body.edges.push(edge);
+                }
+            }
+            ast::ComponentEntry::Output(o) => {
+                if let Some((id, d)) = self.lower_scalar(&mut cs.ctx, &o.value) {
+                    body.outputs.push((o.name.name.clone(), id));
+                    cs.info.outputs.push((o.name.name.clone(), d));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// A vertex: its capacitance (J per unit of its domain), initial value
+    /// and bounds.
+    fn component_vertex(
+        &mut self,
+        cs: &mut CompSyms,
+        v: &ast::VertexDecl,
+    ) -> Option<ir::VertexDef> {
+        let &(symbol, dim, _) = cs.vertex_sym.get(&v.name.name)?;
+        let ctx = &mut cs.ctx;
+        let cap = v.capacitance.as_ref().and_then(|e| {
+            let (id, d) = self.lower_scalar(ctx, e)?;
+            let zero = self.b.as_const(id) == Some(0.0);
+            if !zero {
+                self.expect_dim(
+                    &format!("the capacitance of `{}`", v.name.name),
+                    e.span,
+                    d,
+                    ENERGY.div(dim),
+                )?;
+            }
+            Some(id)
+        });
+        let init = v.initial.as_ref().and_then(|e| {
+            let (id, d) = self.lower_scalar(ctx, e)?;
+            self.expect_dim(
+                &format!("the initial value of `{}`", v.name.name),
+                e.span,
+                d,
+                dim,
+            )?;
+            Some(id)
+        });
+        let unit = Unit {
+            dim,
+            scale: 1.0,
+            offset: 0.0,
+        };
+        let bounds = v
+            .bounds
+            .as_ref()
+            .and_then(|b| self.eval_bounds(ctx, b, Some(unit), None))
+            .map(|b| (b.lower, b.upper));
+        Some(ir::VertexDef {
+            name: v.name.name.clone(),
+            domain: v.domain.name.clone(),
+            symbol,
+            capacitance: cap,
+            initial: init,
+            bounds,
+            span: v.span,
+        })
+    }
+
+    /// A port: the vertex it is bound to (of its domain) and its symbol.
+    fn component_port(
+        &mut self,
+        cs: &mut CompSyms,
+        body: &mut CompBody,
+        p: &ast::PortDecl,
+    ) -> ir::PortDef {
+        let vertex = p.vertex.as_ref().and_then(|vn| {
+            let Some(i) = cs.info.vertices.iter().position(|n| *n == vn.name) else {
+                self.endpoint_error(&vn.name, vn.span, &cs.info.vertices, "vertex");
+                return None;
+            };
+            body.touched.insert(vn.name.clone(), true);
+            let vd = cs
+                .vertex_sym
+                .get(&vn.name)
+                .map(|v| v.2.clone())
+                .unwrap_or_default();
+            if vd != p.domain.name && domain_dim(&p.domain.name).is_some() {
+                self.emit(
+                    Diagnostic::error(
+                        codes::DOMAIN_MISMATCH,
+                        format!(
+                            "port `{}` is `{}` but vertex `{}` is `{vd}`",
+                            p.name.name, p.domain.name, vn.name
+                        ),
+                    )
+                    .with_primary(vn.span, format!("a `{vd}` vertex")),
+                );
+            }
+            Some(i)
+        });
+        let symbol = cs
+            .syms
+            .iter()
+            .position(|s| s.name == p.name.name && s.kind == SymbolKind::Port);
+        cs.info
+            .ports
+            .push((p.name.name.clone(), p.domain.name.clone()));
+        ir::PortDef {
+            name: p.name.name.clone(),
+            domain: p.domain.name.clone(),
+            vertex,
+            symbol,
+            span: p.span,
+        }
+    }
+
+    /// An edge: its two ends (vertices or ports) and its power flow (W).
+    fn component_edge(
+        &mut self,
+        cs: &mut CompSyms,
+        body: &mut CompBody,
+        c: &ast::ComponentDef,
+        ed: &ast::EdgeDecl,
+    ) -> Option<ir::EdgeDef> {
+        let ends: Vec<String> = cs
+            .info
+            .vertices
+            .iter()
+            .cloned()
+            .chain(cs.info.ports.iter().map(|p| p.0.clone()))
+            .chain(c.entries.iter().filter_map(|x| {
+                if let ast::ComponentEntry::Port(p) = x {
+                    Some(p.name.name.clone())
+                } else {
+                    None
+                }
+            }))
+            .collect();
+        let mut ok = true;
+        for end in [&ed.from, &ed.to] {
+            if ends.contains(&end.name) {
+                body.touched.insert(end.name.clone(), true);
+            } else {
+                self.endpoint_error(&end.name, end.span, &ends, "vertex or port");
+                ok = false;
+            }
+        }
+        let flow = self
+            .lower_scalar(&mut cs.ctx, &ed.flow)
+            .and_then(|(id, d)| {
+                self.expect_dim(
+                    &format!("the power flow of edge `{}`", ed.name.name),
+                    ed.flow.span,
+                    d,
+                    POWER,
+                )?;
+                Some(id)
+            });
+        let flow = flow.filter(|_| ok)?;
+        Some(ir::EdgeDef {
+            name: ed.name.name.clone(),
+            from: ed.from.name.clone(),
+            to: ed.to.name.clone(),
+            flow,
+            flow_text: self.text(ed.flow.span).to_string(),
+            span: ed.span,
+        })
+    }
+
+    /// Warns of each vertex that no edge or port touches.
+    fn warn_untouched(&mut self, c: &ast::ComponentDef, body: &CompBody) {
+        for v in &body.vertices {
+            if !body.touched.contains_key(&v.name) {
                 self.emit(
                     Diagnostic::warning(
                         codes::UNTOUCHED_VERTEX,
@@ -444,22 +514,6 @@ impl<'a> Checker<'a> {
                 );
             }
         }
-        self.model.components.push(ir::Component {
-            name: c.name.name.clone(),
-            symbols: syms,
-            vertices,
-            ports,
-            edges,
-            outputs,
-            span: c.span,
-        });
-        info.ir = self.model.components.len() - 1;
-        let k = self
-            .components
-            .iter()
-            .position(|x| std::ptr::eq(*x, c))
-            .unwrap_or(0);
-        self.comp_infos.insert(k, info);
     }
 
     fn endpoint_error(&mut self, name: &str, span: Span, cands: &[String], what: &str) {

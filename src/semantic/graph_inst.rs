@@ -11,6 +11,25 @@ use crate::ir::{self, SymbolKind};
 use crate::syntax::ast;
 use std::collections::HashMap;
 
+/// What the first pass over a graph declares.
+struct GraphDecls<'a> {
+    /// Instance and external names.
+    names: HashMap<String, Symbol>,
+    /// `(name, component, entry)` per instance whose component is known.
+    instances: Vec<(String, usize, &'a ast::Instance)>,
+    /// `(name, domain, definition)` per external that checked.
+    externals: Vec<(String, String, ir::ExternalDef)>,
+}
+
+/// The connections of a graph, and the first span of each connected port.
+#[derive(Default)]
+struct Wiring {
+    connections: Vec<ir::Connection>,
+    /// `(external, port)` pairs.
+    external: Vec<(usize, (usize, usize))>,
+    used_ports: HashMap<(String, String), Span>,
+}
+
 impl<'a> Checker<'a> {
     /// Checks graph `g` and lowers it into its phase (`graph_lower.rs`): the
     /// entries are taken in three passes, `let`s, instances' components and
@@ -19,171 +38,31 @@ impl<'a> Checker<'a> {
     /// sources.
     pub fn lower_graph(&mut self, g: &'a ast::GraphBlock, scope: &Scope) {
         let errors_before = self.diags.iter().filter(|d| d.is_error()).count();
-        let ctx0 = Ctx::in_scope(scope);
-        let p = match self.lookup(&ctx0, &g.phase.name).map(|s| s.sym) {
-            Some(Sym::Phase(p)) => p,
-            _ => {
-                let names: Vec<String> = self.phases.iter().map(|p| p.name.clone()).collect();
-                let mut d = Diagnostic::error(
-                    codes::UNKNOWN_NAME,
-                    format!("unknown phase `{}`", g.phase.name),
-                )
-                .with_primary(g.phase.span, "not a phase");
-                if let Some(s) = did_you_mean(&g.phase.name, names.iter().map(|s| s.as_str())) {
-                    d = d.with_hint(format!("did you mean `{s}`?"));
-                }
-                self.emit(d);
-                return;
-            }
+        let Some(p) = self.graph_phase(g, scope) else {
+            return;
         };
         let mut ctx = Ctx::in_scope(&Scope {
             phase: Some(p),
             module: scope.module.clone(),
         });
-        let mut inst_names: HashMap<String, Symbol> = HashMap::new();
-        let mut instances: Vec<(String, usize, &'a ast::Instance)> = vec![];
-        let mut externals: Vec<(String, String, ir::ExternalDef)> = vec![];
-        for e in &g.entries {
-            match e {
-                ast::GraphEntry::Let(l) => {
-                    if let Some(t) = self.lower(&mut ctx, &l.value) {
-                        ctx.locals.push((l.name.name.clone(), t));
-                    }
-                }
-                ast::GraphEntry::Instance(i) => {
-                    Self::declare_in(
-                        &mut self.diags,
-                        &mut inst_names,
-                        &i.name.name,
-                        Symbol {
-                            sym: Sym::Alias,
-                            span: i.name.span,
-                        },
-                    );
-                    if let Some(k) = self.instance_component(&ctx, i) {
-                        instances.push((i.name.name.clone(), k, i));
-                    }
-                }
-                ast::GraphEntry::External(x) => {
-                    Self::declare_in(
-                        &mut self.diags,
-                        &mut inst_names,
-                        &x.name.name,
-                        Symbol {
-                            sym: Sym::Alias,
-                            span: x.name.span,
-                        },
-                    );
-                    let dim = self.domain(&x.domain);
-                    if let (Some(dim), Some((id, d))) = (dim, self.lower_scalar(&mut ctx, &x.value))
-                    {
-                        if self
-                            .expect_dim(
-                                &format!("external `{}`", x.name.name),
-                                x.value.span,
-                                d,
-                                dim,
-                            )
-                            .is_some()
-                        {
-                            externals.push((
-                                x.name.name.clone(),
-                                x.domain.name.clone(),
-                                ir::ExternalDef {
-                                    name: x.name.name.clone(),
-                                    domain: x.domain.name.clone(),
-                                    value: id,
-                                },
-                            ));
-                        }
-                    }
-                }
-                _ => {}
-            }
-        }
-        let names: Vec<(String, usize)> = instances.iter().map(|x| (x.0.clone(), x.1)).collect();
+        let decls = self.graph_declarations(&mut ctx, g);
+        let names: Vec<(String, usize)> =
+            decls.instances.iter().map(|x| (x.0.clone(), x.1)).collect();
         let slots = self.allocate_vertices(p, &names);
-        let mut connections = vec![];
-        let mut external_connections = vec![];
-        let mut used_ports: HashMap<(String, String), Span> = HashMap::new();
+        let mut wiring = Wiring::default();
         for e in &g.entries {
-            let ast::GraphEntry::Connect(c) = e else {
-                continue;
-            };
-            let a = self.endpoint(&c.from, &names, &externals, &inst_names);
-            let b = self.endpoint(&c.to, &names, &externals, &inst_names);
-            let (Some(a), Some(b)) = (a, b) else { continue };
-            let mut ok = true;
-            for (path, key) in [(&c.from, &a), (&c.to, &b)] {
-                // An external vertex (ambient air, a shaft held at speed) feeds any number of ports.
-                if key.3.is_none() {
-                    continue;
-                }
-                if let Some(prev) = used_ports.insert((key.0.clone(), key.1.clone()), path.span) {
-                    let label = self.text(path.span).to_string();
-                    self.emit(
-                        Diagnostic::error(
-                            codes::PORT_TWICE,
-                            format!("port `{label}` is connected twice"),
-                        )
-                        .with_primary(path.span, "second connection")
-                        .with_label(prev, "first connection")
-                        .with_hint(
-                            "a port takes one connection; add a junction component to split a flow",
-                        ),
-                    );
-                    ok = false;
-                }
-            }
-            if a.2 != b.2 {
-                self.emit(
-                    Diagnostic::error(
-                        codes::DOMAIN_MISMATCH,
-                        format!("cannot connect a `{}` port to a `{}` port", a.2, b.2),
-                    )
-                    .with_primary(c.to.span, format!("a `{}` port", b.2))
-                    .with_label(c.from.span, format!("a `{}` port", a.2)),
-                );
-                ok = false;
-            }
-            if !ok {
-                continue;
-            }
-            match (a.3, b.3) {
-                (Some(x), Some(y)) => {
-                    if self.check_port_pair(c, x, y, &names) {
-                        connections.push(ir::Connection {
-                            from: x,
-                            to: y,
-                            span: c.span,
-                        });
-                    }
-                }
-                (None, Some(y)) | (Some(y), None) => {
-                    let ext = if a.3.is_none() { &a.0 } else { &b.0 };
-                    let k = externals.iter().position(|x| x.0 == *ext).unwrap_or(0);
-                    if self.check_external_port(c, y, &names) {
-                        external_connections.push((k, y));
-                    }
-                }
-                (None, None) => {
-                    self.emit(
-                        Diagnostic::error(
-                            codes::BAD_CONNECTION,
-                            "a connection between two external vertices changes nothing",
-                        )
-                        .with_primary(c.span, "two externals")
-                        .with_hint("connect an external to an unbound port of an instance"),
-                    );
-                }
+            if let ast::GraphEntry::Connect(c) = e {
+                self.graph_connection(c, &names, &decls, &mut wiring);
             }
         }
+        let (connections, external_connections) = (wiring.connections, wiring.external);
         let port_targets = self.port_targets(&names, &connections, &external_connections);
         // After an error in the structure, instantiating would only report its consequences.
         let sound = self.diags.iter().filter(|d| d.is_error()).count() == errors_before;
+        let externals = decls.externals;
         let mut built = vec![];
         let mut inst_defs = vec![];
-        for (ii, (name, comp, ast_inst)) in instances.iter().enumerate() {
+        for (ii, (name, comp, ast_inst)) in decls.instances.iter().enumerate() {
             let Some(args) = self.instance_args(&mut ctx, ast_inst, *comp) else {
                 continue;
             };
@@ -209,27 +88,7 @@ impl<'a> Checker<'a> {
                 built.push(b);
             }
         }
-        let mut sources = vec![];
-        for e in &g.entries {
-            let ast::GraphEntry::Source(s) = e else {
-                continue;
-            };
-            let target = self.source_target(&s.target, &names);
-            let v = self.lower_scalar(&mut ctx, &s.value);
-            if let (Some((inst, vertex)), Some((id, d))) = (target, v) {
-                if self
-                    .expect_dim(&format!("source `{}`", s.name.name), s.value.span, d, POWER)
-                    .is_some()
-                {
-                    sources.push(ir::SourceDef {
-                        name: s.name.name.clone(),
-                        instance: inst,
-                        vertex,
-                        value: id,
-                    });
-                }
-            }
-        }
+        let sources = self.graph_sources(&mut ctx, g, &names);
         let mut def = ir::GraphDef {
             name: g.name.name.clone(),
             phase: p,
@@ -250,6 +109,208 @@ impl<'a> Checker<'a> {
             self.assemble_graph(&mut def, &names, &slots, built);
         }
         self.model.graphs.push(def);
+    }
+
+    /// The phase a graph belongs to (reported if unknown).
+    fn graph_phase(&mut self, g: &ast::GraphBlock, scope: &Scope) -> Option<usize> {
+        let ctx0 = Ctx::in_scope(scope);
+        if let Some(Sym::Phase(p)) = self.lookup(&ctx0, &g.phase.name).map(|s| s.sym) {
+            return Some(p);
+        }
+        let names: Vec<String> = self.phases.iter().map(|p| p.name.clone()).collect();
+        let mut d = Diagnostic::error(
+            codes::UNKNOWN_NAME,
+            format!("unknown phase `{}`", g.phase.name),
+        )
+        .with_primary(g.phase.span, "not a phase");
+        if let Some(s) = did_you_mean(&g.phase.name, names.iter().map(|s| s.as_str())) {
+            d = d.with_hint(format!("did you mean `{s}`?"));
+        }
+        self.emit(d);
+        None
+    }
+
+    /// The first pass over a graph: `let`s (as local bindings), instances
+    /// with their components, and externals.
+    fn graph_declarations(&mut self, ctx: &mut Ctx, g: &'a ast::GraphBlock) -> GraphDecls<'a> {
+        let mut decls = GraphDecls {
+            names: HashMap::new(),
+            instances: vec![],
+            externals: vec![],
+        };
+        for e in &g.entries {
+            match e {
+                ast::GraphEntry::Let(l) => {
+                    if let Some(t) = self.lower(ctx, &l.value) {
+                        ctx.locals.push((l.name.name.clone(), t));
+                    }
+                }
+                ast::GraphEntry::Instance(i) => {
+                    self.declare_graph_name(&mut decls, &i.name);
+                    if let Some(k) = self.instance_component(ctx, i) {
+                        decls.instances.push((i.name.name.clone(), k, i));
+                    }
+                }
+                ast::GraphEntry::External(x) => {
+                    self.declare_graph_name(&mut decls, &x.name);
+                    if let Some(ext) = self.graph_external(ctx, x) {
+                        decls.externals.push(ext);
+                    }
+                }
+                _ => {}
+            }
+        }
+        decls
+    }
+
+    fn declare_graph_name(&mut self, decls: &mut GraphDecls<'_>, name: &ast::Ident) {
+        Self::declare_in(
+            &mut self.diags,
+            &mut decls.names,
+            &name.name,
+            Symbol {
+                sym: Sym::Alias,
+                span: name.span,
+            },
+        );
+    }
+
+    /// An external vertex: its value in its domain's unit.
+    fn graph_external(
+        &mut self,
+        ctx: &mut Ctx,
+        x: &ast::ExternalDecl,
+    ) -> Option<(String, String, ir::ExternalDef)> {
+        let dim = self.domain(&x.domain);
+        let (Some(dim), Some((id, d))) = (dim, self.lower_scalar(ctx, &x.value)) else {
+            return None;
+        };
+        self.expect_dim(&format!("external `{}`", x.name.name), x.value.span, d, dim)?;
+        Some((
+            x.name.name.clone(),
+            x.domain.name.clone(),
+            ir::ExternalDef {
+                name: x.name.name.clone(),
+                domain: x.domain.name.clone(),
+                value: id,
+            },
+        ))
+    }
+
+    /// One `connect`: two ports of one domain, each connected once (an
+    /// external vertex feeds any number), or an external and a port.
+    fn graph_connection(
+        &mut self,
+        c: &ast::ConnectDecl,
+        names: &[(String, usize)],
+        decls: &GraphDecls<'_>,
+        wiring: &mut Wiring,
+    ) {
+        let a = self.endpoint(&c.from, names, &decls.externals, &decls.names);
+        let b = self.endpoint(&c.to, names, &decls.externals, &decls.names);
+        let (Some(a), Some(b)) = (a, b) else { return };
+        let mut ok = true;
+        for (path, key) in [(&c.from, &a), (&c.to, &b)] {
+            // An external vertex (ambient air, a shaft held at speed) feeds any number of ports.
+            if key.3.is_none() {
+                continue;
+            }
+            if let Some(prev) = wiring
+                .used_ports
+                .insert((key.0.clone(), key.1.clone()), path.span)
+            {
+                let label = self.text(path.span).to_string();
+                self.emit(
+                    Diagnostic::error(
+                        codes::PORT_TWICE,
+                        format!("port `{label}` is connected twice"),
+                    )
+                    .with_primary(path.span, "second connection")
+                    .with_label(prev, "first connection")
+                    .with_hint(
+                        "a port takes one connection; add a junction component to split a flow",
+                    ),
+                );
+                ok = false;
+            }
+        }
+        if a.2 != b.2 {
+            self.emit(
+                Diagnostic::error(
+                    codes::DOMAIN_MISMATCH,
+                    format!("cannot connect a `{}` port to a `{}` port", a.2, b.2),
+                )
+                .with_primary(c.to.span, format!("a `{}` port", b.2))
+                .with_label(c.from.span, format!("a `{}` port", a.2)),
+            );
+            ok = false;
+        }
+        if !ok {
+            return;
+        }
+        match (a.3, b.3) {
+            (Some(x), Some(y)) => {
+                if self.check_port_pair(c, x, y, names) {
+                    wiring.connections.push(ir::Connection {
+                        from: x,
+                        to: y,
+                        span: c.span,
+                    });
+                }
+            }
+            (None, Some(y)) | (Some(y), None) => {
+                let ext = if a.3.is_none() { &a.0 } else { &b.0 };
+                let k = decls
+                    .externals
+                    .iter()
+                    .position(|x| x.0 == *ext)
+                    .unwrap_or(0);
+                if self.check_external_port(c, y, names) {
+                    wiring.external.push((k, y));
+                }
+            }
+            (None, None) => {
+                self.emit(
+                    Diagnostic::error(
+                        codes::BAD_CONNECTION,
+                        "a connection between two external vertices changes nothing",
+                    )
+                    .with_primary(c.span, "two externals")
+                    .with_hint("connect an external to an unbound port of an instance"),
+                );
+            }
+        }
+    }
+
+    /// The graph's sources: a power (W) into a vertex of an instance.
+    fn graph_sources(
+        &mut self,
+        ctx: &mut Ctx,
+        g: &ast::GraphBlock,
+        names: &[(String, usize)],
+    ) -> Vec<ir::SourceDef> {
+        let mut sources = vec![];
+        for e in &g.entries {
+            let ast::GraphEntry::Source(s) = e else {
+                continue;
+            };
+            let target = self.source_target(&s.target, names);
+            let v = self.lower_scalar(ctx, &s.value);
+            if let (Some((inst, vertex)), Some((id, d))) = (target, v) {
+                if self
+                    .expect_dim(&format!("source `{}`", s.name.name), s.value.span, d, POWER)
+                    .is_some()
+                {
+                    sources.push(ir::SourceDef {
+                        name: s.name.name.clone(),
+                        instance: inst,
+                        vertex,
+                        value: id,
+                    });
+                }
+            }
+        }
+        sources
     }
 
     /// The component an instance names (by its index in `Model::components`).

@@ -11,6 +11,25 @@ use crate::ir::{self, Bounds, ExprId, Where};
 use crate::syntax::ast;
 use std::collections::HashMap;
 
+/// What the first pass over a phase's body gathers: the equations by
+/// variable, the constraints and outputs, the transcription and the time,
+/// and whether everything checked.
+#[derive(Default)]
+struct PhaseBody {
+    /// `der` rates by state (`None` where the equation failed).
+    rates: HashMap<usize, Option<ExprId>>,
+    /// `solve` residuals by algebraic variable.
+    residuals: HashMap<usize, ExprId>,
+    /// First span of each equation (`der x`, `solve z`).
+    eq_spans: HashMap<String, Span>,
+    constraints: Vec<ir::Constraint>,
+    outputs: Vec<ir::Output>,
+    transcription: Option<ir::Transcription>,
+    transcription_seen: bool,
+    time: Option<ir::TimeSpec>,
+    ok: bool,
+}
+
 impl<'a> Checker<'a> {
     /// Declares phase `p`'s variables, `let`s and params (units resolved).
     pub fn declare_phase(&mut self, ph: &'a ast::Phase, module: &Option<String>) -> PhaseScope {
@@ -212,207 +231,20 @@ impl<'a> Checker<'a> {
             phase: Some(p),
             module: module.clone(),
         });
-        let mut ok = true;
         let tu = self.phases[p]
             .time_unit
             .or(Unit::named("s"))
             .unwrap_or(Unit::ONE);
-        let tdim = tu.dim;
-        // der / solve equations by variable.
-        let mut rates: HashMap<usize, Option<ExprId>> = HashMap::new();
-        let mut residuals: HashMap<usize, ExprId> = HashMap::new();
-        let mut eq_spans: HashMap<String, Span> = HashMap::new();
-        let mut constraints = vec![];
-        let mut outputs = vec![];
-        let mut transcription = None;
-        let mut transcription_seen = false;
-        let mut time = None;
+        let mut body = PhaseBody {
+            ok: true,
+            ..PhaseBody::default()
+        };
         for e in &ph.entries {
-            match e {
-                // der_eq = { "der" ~ ident ~ "=" ~ expr }
-                ast::PhaseEntry::Der(d) => {
-                    if let Some(prev) = eq_spans.insert(format!("der {}", d.state.name), d.span) {
-                        self.emit(
-                            Diagnostic::error(
-                                codes::DUPLICATE,
-                                format!("two `der` equations for `{}`", d.state.name),
-                            )
-                            .with_primary(d.span, "second equation")
-                            .with_label(prev, "first equation"),
-                        );
-                        ok = false;
-                        continue;
-                    }
-                    let sym = self.phases[p].symbols.get(&d.state.name).map(|s| s.sym);
-                    let Some(Sym::State(i)) = sym else {
-                        self.not_var(&ctx, &d.state, sym, "der", "a state");
-                        ok = false;
-                        continue;
-                    };
-                    let want = self.phases[p].states[i].1.dim.div(tdim);
-                    match self.lower_scalar(&mut ctx, &d.value) {
-                        Some((id, dim)) if dim == want => {
-                            rates.insert(i, Some(id));
-                        }
-                        Some((_, dim)) => {
-                            self.emit(
-                                Diagnostic::error(
-                                    codes::UNIT_MISMATCH,
-                                    format!("unit mismatch in `der {}`: expected `{want}` (state unit per time), found `{dim}`", d.state.name),
-                                )
-                                .with_primary(d.value.span, format!("this has unit `{dim}`"))
-                                .with_label(d.state.span, format!("`der {}` has unit `{want}`", d.state.name)),
-                            );
-                            rates.insert(i, None);
-                            ok = false;
-                        }
-                        None => {
-                            rates.insert(i, None);
-                            ok = false;
-                        }
-                    }
-                }
-                // solve_eq = { "solve" ~ ident ~ "from" ~ arith ~ "=" ~ arith }
-                ast::PhaseEntry::Solve(s) => {
-                    if let Some(prev) = eq_spans.insert(format!("solve {}", s.var.name), s.span) {
-                        self.emit(
-                            Diagnostic::error(
-                                codes::DUPLICATE,
-                                format!("two `solve` equations for `{}`", s.var.name),
-                            )
-                            .with_primary(s.span, "second equation")
-                            .with_label(prev, "first equation"),
-                        );
-                        ok = false;
-                        continue;
-                    }
-                    let sym = self.phases[p].symbols.get(&s.var.name).map(|s| s.sym);
-                    let Some(Sym::Algebraic(i)) = sym else {
-                        self.not_var(&ctx, &s.var, sym, "solve", "an algebraic variable");
-                        ok = false;
-                        continue;
-                    };
-                    let a = self.lower_scalar(&mut ctx, &s.lhs);
-                    let b = self.lower_scalar(&mut ctx, &s.rhs);
-                    match (a, b) {
-                        (Some(a), Some(b)) => {
-                            if a.1 != b.1 && self.b.as_const(a.0) != Some(0.0) {
-                                self.mismatch(
-                                    "a `solve` equation",
-                                    (s.lhs.span, a.1),
-                                    (s.rhs.span, b.1),
-                                );
-                                ok = false;
-                            } else {
-                                residuals.insert(i, self.b.binary(ir::BinOp::Sub, a.0, b.0));
-                            }
-                        }
-                        _ => ok = false,
-                    }
-                }
-                ast::PhaseEntry::Path(c) => match self.lower_constraint(&mut ctx, c, Where::Path) {
-                    Some(c) => constraints.push(c),
-                    None => ok = false,
-                },
-                ast::PhaseEntry::Boundary(b) => {
-                    let at = if b.at == ast::BoundaryAt::Initial {
-                        Where::Initial
-                    } else {
-                        Where::Final
-                    };
-                    match self.lower_constraint(&mut ctx, &b.constraint, at) {
-                        Some(mut c) => {
-                            c.label = self
-                                .text(b.span)
-                                .split_whitespace()
-                                .collect::<Vec<_>>()
-                                .join(" ");
-                            constraints.push(c)
-                        }
-                        None => ok = false,
-                    }
-                }
-                ast::PhaseEntry::Output(o) => match self.lower_output(&mut ctx, o) {
-                    Some(o) => outputs.push(o),
-                    None => ok = false,
-                },
-                ast::PhaseEntry::Transcription(t) => {
-                    transcription_seen = true;
-                    if transcription.is_some() {
-                        self.emit(
-                            Diagnostic::error(codes::DUPLICATE, "two `transcription` entries")
-                                .with_primary(t.span, "second one"),
-                        );
-                        ok = false;
-                    }
-                    match self.lower_transcription(&mut ctx, t) {
-                        Some(t) => transcription = Some(t),
-                        None => ok = false,
-                    }
-                }
-                ast::PhaseEntry::Time(v) if time.is_none() => {
-                    match self.lower_time(&mut ctx, v, tu) {
-                        Some(t) => time = Some(t),
-                        None => ok = false,
-                    }
-                }
-                _ => {}
-            }
+            self.phase_entry(p, &mut ctx, tu, e, &mut body);
         }
-        // Variables, in declaration order (the index of a variable is its
-        // position among its kind, whether or not it checked).
-        let mut states = vec![];
-        let mut controls = vec![];
-        let mut algebraics = vec![];
-        let (mut ns, mut nc, mut na) = (0, 0, 0);
-        for e in &ph.entries {
-            match e {
-                ast::PhaseEntry::State(v) => {
-                    let r = self.lower_state(&mut ctx, v, ns, rates.get(&ns).copied());
-                    ns += 1;
-                    match r {
-                        Some(s) => states.push(s),
-                        None => ok = false,
-                    }
-                }
-                ast::PhaseEntry::Control(v) => {
-                    let r = self.lower_control(&mut ctx, v, nc, &mut constraints);
-                    nc += 1;
-                    match r {
-                        Some(c) => controls.push(c),
-                        None => ok = false,
-                    }
-                }
-                ast::PhaseEntry::Algebraic(v) => {
-                    let r = self.lower_algebraic(&mut ctx, v, na, residuals.get(&na).copied());
-                    na += 1;
-                    match r {
-                        Some(a) => algebraics.push(a),
-                        None => ok = false,
-                    }
-                }
-                ast::PhaseEntry::Let(d) => {
-                    if let Some(Sym::Slot(k)) =
-                        self.phases[p].symbols.get(&d.name.name).map(|s| s.sym)
-                    {
-                        if let Some(Typed {
-                            val: Val::S(id),
-                            dim,
-                            ..
-                        }) = self.slot_value(k, d.name.span)
-                        {
-                            outputs.push(ir::Output {
-                                name: d.name.name.clone(),
-                                unit: dim.to_string(),
-                                expr: id,
-                            });
-                        }
-                    }
-                }
-                _ => {}
-            }
-        }
-        let Some(time) = time else {
+        let (mut states, controls, mut algebraics) =
+            self.phase_variables(p, &mut ctx, ph, &mut body);
+        let Some(time) = body.time else {
             self.emit(
                 Diagnostic::error(
                     codes::NO_TIME,
@@ -423,8 +255,8 @@ impl<'a> Checker<'a> {
             );
             return None;
         };
-        let Some(transcription) = transcription else {
-            if transcription_seen {
+        let Some(transcription) = body.transcription else {
+            if body.transcription_seen {
                 return None;
             }
             self.emit(
@@ -437,9 +269,10 @@ impl<'a> Checker<'a> {
             );
             return None;
         };
-        if !ok {
+        if !body.ok {
             return None;
         }
+        let mut outputs = body.outputs;
         self.append_graph_vars(p, &mut states, &mut algebraics, &mut outputs);
         Some(ir::Phase {
             name: ph.name.name.clone(),
@@ -447,10 +280,242 @@ impl<'a> Checker<'a> {
             states,
             controls,
             algebraics,
-            constraints,
+            constraints: body.constraints,
             outputs,
             transcription,
             span: ph.span,
+        })
+    }
+
+    /// One entry of a phase's body in the first pass: equations,
+    /// constraints, outputs, the transcription and the time.
+    fn phase_entry(
+        &mut self,
+        p: usize,
+        ctx: &mut Ctx,
+        tu: Unit,
+        e: &ast::PhaseEntry,
+        body: &mut PhaseBody,
+    ) {
+        let ok = match e {
+            // der_eq = { "der" ~ ident ~ "=" ~ expr }
+            ast::PhaseEntry::Der(d) => self.der_equation(p, ctx, tu.dim, d, body),
+            // solve_eq = { "solve" ~ ident ~ "from" ~ arith ~ "=" ~ arith }
+            ast::PhaseEntry::Solve(s) => self.solve_equation(p, ctx, s, body),
+            ast::PhaseEntry::Path(c) => self
+                .lower_constraint(ctx, c, Where::Path)
+                .map(|c| body.constraints.push(c))
+                .is_some(),
+            ast::PhaseEntry::Boundary(b) => {
+                let at = if b.at == ast::BoundaryAt::Initial {
+                    Where::Initial
+                } else {
+                    Where::Final
+                };
+                self.lower_constraint(ctx, &b.constraint, at)
+                    .map(|mut c| {
+                        c.label = self
+                            .text(b.span)
+                            .split_whitespace()
+                            .collect::<Vec<_>>()
+                            .join(" ");
+                        body.constraints.push(c)
+                    })
+                    .is_some()
+            }
+            ast::PhaseEntry::Output(o) => self
+                .lower_output(ctx, o)
+                .map(|o| body.outputs.push(o))
+                .is_some(),
+            ast::PhaseEntry::Transcription(t) => {
+                body.transcription_seen = true;
+                let mut ok = true;
+                if body.transcription.is_some() {
+                    self.emit(
+                        Diagnostic::error(codes::DUPLICATE, "two `transcription` entries")
+                            .with_primary(t.span, "second one"),
+                    );
+                    ok = false;
+                }
+                match self.lower_transcription(ctx, t) {
+                    Some(t) => body.transcription = Some(t),
+                    None => ok = false,
+                }
+                ok
+            }
+            ast::PhaseEntry::Time(v) if body.time.is_none() => self
+                .lower_time(ctx, v, tu)
+                .map(|t| body.time = Some(t))
+                .is_some(),
+            _ => true,
+        };
+        body.ok &= ok;
+    }
+
+    /// Reports a second `kind` equation of one variable; `true` if this one
+    /// is the first.
+    fn first_equation(
+        &mut self,
+        body: &mut PhaseBody,
+        kind: &str,
+        var: &ast::Ident,
+        span: Span,
+    ) -> bool {
+        let Some(prev) = body.eq_spans.insert(format!("{kind} {}", var.name), span) else {
+            return true;
+        };
+        self.emit(
+            Diagnostic::error(
+                codes::DUPLICATE,
+                format!("two `{kind}` equations for `{}`", var.name),
+            )
+            .with_primary(span, "second equation")
+            .with_label(prev, "first equation"),
+        );
+        false
+    }
+
+    /// `der x = rate`: the rate of a state, in the state's unit per time.
+    fn der_equation(
+        &mut self,
+        p: usize,
+        ctx: &mut Ctx,
+        tdim: Dim,
+        d: &ast::DerEq,
+        body: &mut PhaseBody,
+    ) -> bool {
+        if !self.first_equation(body, "der", &d.state, d.span) {
+            return false;
+        }
+        let sym = self.phases[p].symbols.get(&d.state.name).map(|s| s.sym);
+        let Some(Sym::State(i)) = sym else {
+            self.not_var(ctx, &d.state, sym, "der", "a state");
+            return false;
+        };
+        let want = self.phases[p].states[i].1.dim.div(tdim);
+        match self.lower_scalar(ctx, &d.value) {
+            Some((id, dim)) if dim == want => {
+                body.rates.insert(i, Some(id));
+                true
+            }
+            Some((_, dim)) => {
+                self.emit(
+                    Diagnostic::error(
+                        codes::UNIT_MISMATCH,
+                        format!("unit mismatch in `der {}`: expected `{want}` (state unit per time), found `{dim}`", d.state.name),
+                    )
+                    .with_primary(d.value.span, format!("this has unit `{dim}`"))
+                    .with_label(d.state.span, format!("`der {}` has unit `{want}`", d.state.name)),
+                );
+                body.rates.insert(i, None);
+                false
+            }
+            None => {
+                body.rates.insert(i, None);
+                false
+            }
+        }
+    }
+
+    /// `solve z from lhs = rhs`: the residual `lhs − rhs` of an algebraic
+    /// variable (both sides of one unit, or a left side of constant 0).
+    fn solve_equation(
+        &mut self,
+        p: usize,
+        ctx: &mut Ctx,
+        s: &ast::SolveEq,
+        body: &mut PhaseBody,
+    ) -> bool {
+        if !self.first_equation(body, "solve", &s.var, s.span) {
+            return false;
+        }
+        let sym = self.phases[p].symbols.get(&s.var.name).map(|s| s.sym);
+        let Some(Sym::Algebraic(i)) = sym else {
+            self.not_var(ctx, &s.var, sym, "solve", "an algebraic variable");
+            return false;
+        };
+        let a = self.lower_scalar(ctx, &s.lhs);
+        let b = self.lower_scalar(ctx, &s.rhs);
+        let (Some(a), Some(b)) = (a, b) else {
+            return false;
+        };
+        if a.1 != b.1 && self.b.as_const(a.0) != Some(0.0) {
+            self.mismatch("a `solve` equation", (s.lhs.span, a.1), (s.rhs.span, b.1));
+            return false;
+        }
+        body.residuals
+            .insert(i, self.b.binary(ir::BinOp::Sub, a.0, b.0));
+        true
+    }
+
+    /// Variables, in declaration order (the index of a variable is its
+    /// position among its kind, whether or not it checked), and the
+    /// phase's `let`s as outputs.
+    fn phase_variables(
+        &mut self,
+        p: usize,
+        ctx: &mut Ctx,
+        ph: &ast::Phase,
+        body: &mut PhaseBody,
+    ) -> (Vec<ir::State>, Vec<ir::Control>, Vec<ir::Algebraic>) {
+        let mut states = vec![];
+        let mut controls = vec![];
+        let mut algebraics = vec![];
+        let (mut ns, mut nc, mut na) = (0, 0, 0);
+        for e in &ph.entries {
+            match e {
+                ast::PhaseEntry::State(v) => {
+                    let r = self.lower_state(ctx, v, ns, body.rates.get(&ns).copied());
+                    ns += 1;
+                    match r {
+                        Some(s) => states.push(s),
+                        None => body.ok = false,
+                    }
+                }
+                ast::PhaseEntry::Control(v) => {
+                    let r = self.lower_control(ctx, v, nc, &mut body.constraints);
+                    nc += 1;
+                    match r {
+                        Some(c) => controls.push(c),
+                        None => body.ok = false,
+                    }
+                }
+                ast::PhaseEntry::Algebraic(v) => {
+                    let r = self.lower_algebraic(ctx, v, na, body.residuals.get(&na).copied());
+                    na += 1;
+                    match r {
+                        Some(a) => algebraics.push(a),
+                        None => body.ok = false,
+                    }
+                }
+                ast::PhaseEntry::Let(d) => {
+                    if let Some(o) = self.let_output(p, d) {
+                        body.outputs.push(o);
+                    }
+                }
+                _ => {}
+            }
+        }
+        (states, controls, algebraics)
+    }
+
+    /// A phase `let` of a scalar value, as an output.
+    fn let_output(&mut self, p: usize, d: &ast::LetDecl) -> Option<ir::Output> {
+        let Some(Sym::Slot(k)) = self.phases[p].symbols.get(&d.name.name).map(|s| s.sym) else {
+            return None;
+        };
+        let Some(Typed {
+            val: Val::S(id),
+            dim,
+            ..
+        }) = self.slot_value(k, d.name.span)
+        else {
+            return None;
+        };
+        Some(ir::Output {
+            name: d.name.name.clone(),
+            unit: dim.to_string(),
+            expr: id,
         })
     }
 

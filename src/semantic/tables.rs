@@ -19,6 +19,14 @@ use std::sync::Arc;
 const METHODS_1D: &[&str] = &["linear", "akima", "pchip", "cubic"];
 const METHODS_2D: &[&str] = &["bilinear", "bicubic"];
 
+/// A table declaration with its interpolation method and extrapolation,
+/// as the builders need them.
+struct TableSpec<'t> {
+    t: &'t ast::TableDecl,
+    m: &'t str,
+    extrap: Extrapolation,
+}
+
 impl<'a> Checker<'a> {
     /// Resolves a table's argument and value units (at declaration).
     pub fn declare_table(&mut self, t: &ast::TableDecl) -> TableInfo {
@@ -71,95 +79,43 @@ impl<'a> Checker<'a> {
             Extrapolation::Clamp
         };
         let m = t.method.name.as_str();
-        let (list, other) = if n == 1 {
-            (METHODS_1D, METHODS_2D)
-        } else {
-            (METHODS_2D, METHODS_1D)
-        };
-        if !list.contains(&m) {
-            let msg = if other.contains(&m) {
-                format!(
-                    "`{m}` is a {}-D method, but table `{}` has {n} argument{}",
-                    if n == 1 { 2 } else { 1 },
-                    t.name.name,
-                    if n == 1 { "" } else { "s" }
-                )
-            } else {
-                format!("unknown interpolation method `{m}`")
-            };
-            let mut d = Diagnostic::error(codes::TABLE_METHOD, msg)
-                .with_primary(t.method.span, "not available here")
-                .with_note(format!("{n}-D methods: {}", list.join(", ")));
-            if let Some(s) = super::suggest::did_you_mean(m, list.iter().copied()) {
-                d = d.with_hint(format!("did you mean `{s}`?"));
-            }
-            self.emit(d);
+        if !self.check_table_method(t, n) {
             return;
         }
+        let spec = TableSpec { t, m, extrap };
         let info_args = self.tables[k].args.clone();
         let out = self.tables[k].out;
-        let src_span = t.source.span;
+        let (src, want) = match &t.source.kind {
+            ast::TableSourceKind::Csv { .. } => ("csv", 1),
+            ast::TableSourceKind::Csv2d { .. } => ("csv2d", 2),
+            ast::TableSourceKind::History { .. } => ("history", 1),
+            ast::TableSourceKind::Data { .. } => ("data", 1),
+        };
+        if n != want {
+            self.source_arity(t.source.span, src, want, n);
+            return;
+        }
         let table = match &t.source.kind {
             ast::TableSourceKind::Csv { path, xcol, ycol } => {
-                if n != 1 {
-                    self.source_arity(src_span, "csv", 1, n);
-                    return;
-                }
-                let Some(text) = self.read_data(dir, path) else {
-                    return;
-                };
-                match crate::interp::csv::read_columns(&text, &xcol.name, &ycol.name) {
-                    Ok((x, y)) => self.build1(t, x, y, &info_args, out, m, extrap, Some(path)),
-                    Err(e) => {
-                        self.table_error(t, &e, Some(path));
-                        return;
-                    }
-                }
-            }
-            ast::TableSourceKind::Csv2d { path } => {
-                if n != 2 {
-                    self.source_arity(src_span, "csv2d", 2, n);
-                    return;
-                }
-                let Some(text) = self.read_data(dir, path) else {
-                    return;
-                };
-                match crate::interp::csv::read_grid(&text) {
-                    Ok((gx, gy, gz)) => {
-                        let x: Vec<f64> = gx.iter().map(|&v| info_args[0].to_si(v)).collect();
-                        let y: Vec<f64> = gy.iter().map(|&v| info_args[1].to_si(v)).collect();
-                        let z: Vec<f64> = gz.iter().map(|&v| out.to_si(v)).collect();
-                        let method = if m == "bilinear" {
-                            Method2::Bilinear
-                        } else {
-                            Method2::Bicubic
-                        };
-                        match Table2D::new(x, y, z, method, extrap) {
-                            Ok(tb) => Some(ir::Table::Two(Arc::new(tb))),
-                            Err(e) => {
-                                self.table_error(t, &e, Some(path));
-                                return;
-                            }
+                let text = self.read_data(dir, path);
+                text.and_then(|text| {
+                    match crate::interp::csv::read_columns(&text, &xcol.name, &ycol.name) {
+                        Ok(xy) => self.build1(&spec, xy, (info_args[0], out), Some(path)),
+                        Err(e) => {
+                            self.table_error(t, &e, Some(path));
+                            None
                         }
                     }
-                    Err(e) => {
-                        self.table_error(t, &e, Some(path));
-                        return;
-                    }
-                }
+                })
+            }
+            ast::TableSourceKind::Csv2d { path } => {
+                let text = self.read_data(dir, path);
+                text.and_then(|text| self.grid_table(&spec, &text, (&info_args, out), path))
             }
             ast::TableSourceKind::History { results, series } => {
-                if n != 1 {
-                    self.source_arity(src_span, "history", 1, n);
-                    return;
-                }
                 self.history_table(t, results, series, method1(m), extrap)
             }
             ast::TableSourceKind::Data { xs, ys } => {
-                if n != 1 {
-                    self.source_arity(src_span, "data", 1, n);
-                    return;
-                }
                 let mut ctx = Ctx::in_scope(scope);
                 // Inline points are in the declared units (or carry their own).
                 let xv = self.eval_const(&mut ctx, xs, Some(info_args[0]), None, "table points");
@@ -178,7 +134,7 @@ impl<'a> Checker<'a> {
                     .filter_map(|&i| self.b.as_const(i))
                     .collect();
                 // Already SI: build directly.
-                self.build1(t, x, y, &[Unit::ONE], Unit::ONE, m, extrap, None)
+                self.build1(&spec, (x, y), (Unit::ONE, Unit::ONE), None)
             }
         };
         if let Some(tb) = table {
@@ -187,24 +143,86 @@ impl<'a> Checker<'a> {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// The interpolation method of a table with `n` arguments is one of
+    /// the `n`-D methods (reported otherwise).
+    fn check_table_method(&mut self, t: &ast::TableDecl, n: usize) -> bool {
+        let m = t.method.name.as_str();
+        let (list, other) = if n == 1 {
+            (METHODS_1D, METHODS_2D)
+        } else {
+            (METHODS_2D, METHODS_1D)
+        };
+        if list.contains(&m) {
+            return true;
+        }
+        let msg = if other.contains(&m) {
+            format!(
+                "`{m}` is a {}-D method, but table `{}` has {n} argument{}",
+                if n == 1 { 2 } else { 1 },
+                t.name.name,
+                if n == 1 { "" } else { "s" }
+            )
+        } else {
+            format!("unknown interpolation method `{m}`")
+        };
+        let mut d = Diagnostic::error(codes::TABLE_METHOD, msg)
+            .with_primary(t.method.span, "not available here")
+            .with_note(format!("{n}-D methods: {}", list.join(", ")));
+        if let Some(s) = super::suggest::did_you_mean(m, list.iter().copied()) {
+            d = d.with_hint(format!("did you mean `{s}`?"));
+        }
+        self.emit(d);
+        false
+    }
+
+    /// A 2-D table from the grid of a `csv2d` file, converted to SI by the
+    /// argument units `args` and the value unit `out`.
+    fn grid_table(
+        &mut self,
+        spec: &TableSpec<'_>,
+        text: &str,
+        (args, out): (&[Unit], Unit),
+        path: &ast::StrLit,
+    ) -> Option<ir::Table> {
+        let t = spec.t;
+        let (gx, gy, gz) = match crate::interp::csv::read_grid(text) {
+            Ok(g) => g,
+            Err(e) => {
+                self.table_error(t, &e, Some(path));
+                return None;
+            }
+        };
+        let x: Vec<f64> = gx.iter().map(|&v| args[0].to_si(v)).collect();
+        let y: Vec<f64> = gy.iter().map(|&v| args[1].to_si(v)).collect();
+        let z: Vec<f64> = gz.iter().map(|&v| out.to_si(v)).collect();
+        let method = if spec.m == "bilinear" {
+            Method2::Bilinear
+        } else {
+            Method2::Bicubic
+        };
+        match Table2D::new(x, y, z, method, spec.extrap) {
+            Ok(tb) => Some(ir::Table::Two(Arc::new(tb))),
+            Err(e) => {
+                self.table_error(t, &e, Some(path));
+                None
+            }
+        }
+    }
+
+    /// A 1-D table from points `(x, y)` in the units `(xu, yu)`.
     fn build1(
         &mut self,
-        t: &ast::TableDecl,
-        x: Vec<f64>,
-        y: Vec<f64>,
-        args: &[Unit],
-        out: Unit,
-        m: &str,
-        extrap: Extrapolation,
+        spec: &TableSpec<'_>,
+        (x, y): (Vec<f64>, Vec<f64>),
+        (xu, yu): (Unit, Unit),
         path: Option<&ast::StrLit>,
     ) -> Option<ir::Table> {
-        let x = x.iter().map(|&v| args[0].to_si(v)).collect();
-        let y = y.iter().map(|&v| out.to_si(v)).collect();
-        match Table1D::new(x, y, method1(m), extrap) {
+        let x = x.iter().map(|&v| xu.to_si(v)).collect();
+        let y = y.iter().map(|&v| yu.to_si(v)).collect();
+        match Table1D::new(x, y, method1(spec.m), spec.extrap) {
             Ok(tb) => Some(ir::Table::One(Arc::new(tb))),
             Err(e) => {
-                self.table_error(t, &e, path);
+                self.table_error(spec.t, &e, path);
                 None
             }
         }

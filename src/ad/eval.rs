@@ -117,7 +117,13 @@ impl Tape {
         let mut k0 = 0;
         while k0 < n_points {
             let m = cap.min(n_points - k0);
-            self.run_chunk(n_points, k0, m, cap, x, y, work);
+            let chunk = Chunk {
+                n_points,
+                k0,
+                m,
+                stride: cap,
+            };
+            self.run_chunk(chunk, x, y, work);
             k0 += m;
         }
     }
@@ -129,17 +135,14 @@ impl Tape {
         (CHUNK_BYTES / per_point).clamp(8, 1024)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn run_chunk<D: AdScalar>(
-        &self,
-        n_points: usize,
-        k0: usize,
-        m: usize,
-        stride: usize,
-        x: &[D],
-        y: &mut [D],
-        work: &mut [D],
-    ) {
+    /// Runs the tape over the points `k0..k0 + m` of a batch.
+    fn run_chunk<D: AdScalar>(&self, chunk: Chunk, x: &[D], y: &mut [D], work: &mut [D]) {
+        let Chunk {
+            n_points,
+            k0,
+            m,
+            stride,
+        } = chunk;
         let w = Lanes {
             ptr: work.as_mut_ptr(),
             len: work.len(),
@@ -207,6 +210,16 @@ impl Tape {
             }
         }
     }
+}
+
+/// A chunk of a batch of `n_points`: the points `k0..k0 + m`, whose work
+/// array has `stride` points per slot.
+#[derive(Clone, Copy)]
+struct Chunk {
+    n_points: usize,
+    k0: usize,
+    m: usize,
+    stride: usize,
 }
 
 /// Runs a guarded instruction at the points where its guard holds; `false`

@@ -25,7 +25,7 @@
 
 use super::sparsity::Pattern;
 use super::tape::Tape;
-use super::workspace::Scratch;
+use super::workspace::{by_width, Scratch};
 use num_dual::HyperDualSVec64;
 
 /// Pattern, blocks and seeds of an exact sparse Hessian, built once per tape.
@@ -48,36 +48,6 @@ struct Sweep {
     entries: Vec<(usize, usize, usize)>,
 }
 
-struct Ws<const B: usize> {
-    xd: Vec<HyperDualSVec64<B, B>>,
-    yd: Vec<HyperDualSVec64<B, B>>,
-    work: Vec<HyperDualSVec64<B, B>>,
-}
-
-impl<const B: usize> Default for Ws<B> {
-    fn default() -> Self {
-        Ws {
-            xd: Vec::new(),
-            yd: Vec::new(),
-            work: Vec::new(),
-        }
-    }
-}
-
-macro_rules! by_block {
-    ($w:expr, $f:ident($($arg:expr),*)) => {
-        match $w {
-            1 => $f::<1>($($arg),*),
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
-            _ => $f::<8>($($arg),*),
-        }
-    };
-}
-
 impl HessianPlan {
     pub fn new(tape: &Tape) -> HessianPlan {
         let pattern = tape.hessian_pattern();
@@ -92,8 +62,8 @@ impl HessianPlan {
         }
         // Nonlinear inputs numbered breadth-first from a least-connected
         // one, neighbours by increasing degree (Cuthill & McKee 1969), so
-        // that a block's rows share columns and need fewer colours (7
-        // sweeps instead of 8 in input order on the Explorer climb block).
+        // that a block's rows share columns and need fewer colours than
+        // in input order.
         let mut pos = vec![usize::MAX; n];
         let mut p = 0;
         let mut order: Vec<usize> = (0..n).filter(|&i| !rows[i].is_empty()).collect();
@@ -199,7 +169,12 @@ impl HessianPlan {
         if self.sweeps.is_empty() {
             return;
         }
-        by_block!(self.block, sweep(self, tape, n_points, x, weights, vals))
+        by_width!(
+            self.block,
+            [1, 2, 3, 4, 5, 6],
+            8,
+            sweep(self, tape, n_points, x, weights, vals)
+        )
     }
 }
 
@@ -321,52 +296,39 @@ fn sweep<const B: usize>(
     w: &[f64],
     vals: &mut [f64],
 ) {
-    // Chunks of points: seeds, tape and accumulation stay in cache.
-    let chunk = tape.chunk_points::<HyperDualSVec64<B, B>>().min(n.max(1));
-    plan.scratch.with(|ws: &mut Ws<B>| {
-        let zero = HyperDualSVec64::<B, B>::from_re(0.0);
-        ws.xd.resize(plan.n_inputs * chunk, zero);
-        ws.yd.resize(plan.n_outputs * chunk, zero);
-        let mut k0 = 0;
-        while k0 < n {
-            let m = chunk.min(n - k0);
-            let (xd, yd) = (
-                &mut ws.xd[..plan.n_inputs * m],
-                &mut ws.yd[..plan.n_outputs * m],
-            );
-            for sw in &plan.sweeps {
-                for (i, xv) in x.chunks_exact(n).enumerate() {
-                    for (d, &v) in xd[i * m..][..m].iter_mut().zip(&xv[k0..][..m]) {
-                        *d = HyperDualSVec64::from_re(v);
-                    }
+    let zero = HyperDualSVec64::<B, B>::from_re(0.0);
+    plan.scratch.chunks(tape, n, |k0, m, xd, yd, work| {
+        for sw in &plan.sweeps {
+            for (i, xv) in x.chunks_exact(n).enumerate() {
+                for (d, &v) in xd[i * m..][..m].iter_mut().zip(&xv[k0..][..m]) {
+                    *d = HyperDualSVec64::from_re(v);
                 }
-                for &(i, lane) in &sw.seed1 {
-                    let seed = zero.derivative1(lane);
-                    for d in &mut xd[i * m..][..m] {
-                        d.eps1 = seed.eps1;
-                    }
+            }
+            for &(i, lane) in &sw.seed1 {
+                let seed = zero.derivative1(lane);
+                for d in &mut xd[i * m..][..m] {
+                    d.eps1 = seed.eps1;
                 }
-                for &(i, lane) in &sw.seed2 {
-                    let seed = zero.derivative2(lane);
-                    for d in &mut xd[i * m..][..m] {
-                        d.eps2 = seed.eps2;
-                    }
+            }
+            for &(i, lane) in &sw.seed2 {
+                let seed = zero.derivative2(lane);
+                for d in &mut xd[i * m..][..m] {
+                    d.eps2 = seed.eps2;
                 }
-                tape.eval_batch(m, xd, yd, &mut ws.work);
-                for &(e, a, b) in &sw.entries {
-                    let out = &mut vals[e * n + k0..][..m];
-                    for j in 0..plan.n_outputs {
-                        let ys = &yd[j * m..][..m];
-                        let wj = &w[j * n + k0..][..m];
-                        for k in 0..m {
-                            if let Some(h) = &ys[k].eps1eps2.0 {
-                                out[k] += wj[k] * h[(a, b)];
-                            }
+            }
+            tape.eval_batch(m, xd, yd, work);
+            for &(e, a, b) in &sw.entries {
+                let out = &mut vals[e * n + k0..][..m];
+                for j in 0..plan.n_outputs {
+                    let ys = &yd[j * m..][..m];
+                    let wj = &w[j * n + k0..][..m];
+                    for k in 0..m {
+                        if let Some(h) = &ys[k].eps1eps2.0 {
+                            out[k] += wj[k] * h[(a, b)];
                         }
                     }
                 }
             }
-            k0 += m;
         }
     })
 }

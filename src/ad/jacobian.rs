@@ -14,7 +14,7 @@
 use super::color::{color_columns, Coloring};
 use super::sparsity::Pattern;
 use super::tape::Tape;
-use super::workspace::Scratch;
+use super::workspace::{by_width, Scratch};
 use num_dual::DualSVec64;
 
 /// Pattern, colouring and seeds of a compressed Jacobian, built once per tape.
@@ -31,22 +31,6 @@ pub struct JacobianPlan {
     scratch: Scratch,
 }
 
-struct Ws<const K: usize> {
-    xd: Vec<DualSVec64<K>>,
-    yd: Vec<DualSVec64<K>>,
-    work: Vec<DualSVec64<K>>,
-}
-
-impl<const K: usize> Default for Ws<K> {
-    fn default() -> Self {
-        Ws {
-            xd: Vec::new(),
-            yd: Vec::new(),
-            work: Vec::new(),
-        }
-    }
-}
-
 /// Lane width for `c` colours.
 fn width_for(c: usize) -> usize {
     const W: [usize; 9] = [1, 2, 3, 4, 5, 6, 8, 12, 16];
@@ -58,22 +42,6 @@ fn width_for(c: usize) -> usize {
     } else {
         8
     }
-}
-
-macro_rules! by_width {
-    ($w:expr, $f:ident($($arg:expr),*)) => {
-        match $w {
-            1 => $f::<1>($($arg),*),
-            2 => $f::<2>($($arg),*),
-            3 => $f::<3>($($arg),*),
-            4 => $f::<4>($($arg),*),
-            5 => $f::<5>($($arg),*),
-            6 => $f::<6>($($arg),*),
-            8 => $f::<8>($($arg),*),
-            12 => $f::<12>($($arg),*),
-            _ => $f::<16>($($arg),*),
-        }
-    };
 }
 
 impl JacobianPlan {
@@ -175,7 +143,12 @@ impl JacobianPlan {
                 "JacobianPlan: wrong function values length"
             );
         }
-        by_width!(self.width, sweep(self, tape, n, x, vals, values))
+        by_width!(
+            self.width,
+            [1, 2, 3, 4, 5, 6, 8, 12],
+            16,
+            sweep(self, tape, n, x, vals, values)
+        )
     }
 }
 
@@ -187,56 +160,41 @@ fn sweep<const K: usize>(
     vals: &mut [f64],
     mut values: Option<&mut [f64]>,
 ) {
-    // Chunks of points: seeds, tape and extraction stay in cache.
-    let chunk = tape.chunk_points::<DualSVec64<K>>().min(n.max(1));
-    plan.scratch.with(|ws: &mut Ws<K>| {
-        ws.xd
-            .resize(plan.n_inputs * chunk, DualSVec64::from_re(0.0));
-        ws.yd
-            .resize(plan.n_outputs * chunk, DualSVec64::from_re(0.0));
-        let mut k0 = 0;
-        while k0 < n {
-            let m = chunk.min(n - k0);
-            let (xd, yd) = (
-                &mut ws.xd[..plan.n_inputs * m],
-                &mut ws.yd[..plan.n_outputs * m],
-            );
-            for s in 0..plan.n_sweeps {
-                for i in 0..plan.n_inputs {
-                    let c = plan.coloring.colors[i];
-                    let seed = if c / K == s {
-                        DualSVec64::<K>::from_re(0.0).derivative(c % K)
-                    } else {
-                        DualSVec64::<K>::from_re(0.0)
+    plan.scratch.chunks(tape, n, |k0, m, xd, yd, work| {
+        for s in 0..plan.n_sweeps {
+            for i in 0..plan.n_inputs {
+                let c = plan.coloring.colors[i];
+                let seed = if c / K == s {
+                    DualSVec64::<K>::from_re(0.0).derivative(c % K)
+                } else {
+                    DualSVec64::<K>::from_re(0.0)
+                };
+                let xs = &x[i * n + k0..][..m];
+                for (d, &xv) in xd[i * m..][..m].iter_mut().zip(xs) {
+                    *d = seed;
+                    d.re = xv;
+                }
+            }
+            tape.eval_batch(m, xd, yd, work);
+            for &(e, r, lane) in &plan.sweep_entries[s] {
+                let ys = &yd[r * m..][..m];
+                for (v, y) in vals[e * n + k0..][..m].iter_mut().zip(ys) {
+                    *v = match &y.eps.0 {
+                        Some(d) => d[lane],
+                        None => 0.0,
                     };
-                    let xs = &x[i * n + k0..][..m];
-                    for (d, &xv) in xd[i * m..][..m].iter_mut().zip(xs) {
-                        *d = seed;
-                        d.re = xv;
-                    }
                 }
-                tape.eval_batch(m, xd, yd, &mut ws.work);
-                for &(e, r, lane) in &plan.sweep_entries[s] {
-                    let ys = &yd[r * m..][..m];
-                    for (v, y) in vals[e * n + k0..][..m].iter_mut().zip(ys) {
-                        *v = match &y.eps.0 {
-                            Some(d) => d[lane],
-                            None => 0.0,
-                        };
-                    }
-                }
-                if s == 0 {
-                    if let Some(out) = values.as_deref_mut() {
-                        for j in 0..plan.n_outputs {
-                            let ys = &yd[j * m..][..m];
-                            for (o, y) in out[j * n + k0..][..m].iter_mut().zip(ys) {
-                                *o = y.re;
-                            }
+            }
+            if s == 0 {
+                if let Some(out) = values.as_deref_mut() {
+                    for j in 0..plan.n_outputs {
+                        let ys = &yd[j * m..][..m];
+                        for (o, y) in out[j * n + k0..][..m].iter_mut().zip(ys) {
+                            *o = y.re;
                         }
                     }
                 }
             }
-            k0 += m;
         }
     })
 }

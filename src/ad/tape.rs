@@ -19,6 +19,7 @@
 use super::graph::{Graph, Node, NodeId};
 use crate::interp::{Table1D, Table2D};
 use crate::ir::{BinOp, UnOp};
+use std::collections::HashMap;
 use std::fmt;
 use std::sync::Arc;
 
@@ -127,13 +128,6 @@ fn expensive(ins: &Instr) -> bool {
     }
 }
 
-fn nodes_un_arg(n: &Node) -> NodeId {
-    match *n {
-        Node::Unary(_, a) => a,
-        _ => NodeId(u32::MAX),
-    }
-}
-
 /// Branch guards of the nodes (see [`Guard`]), by a reverse pass over the
 /// emission order: a node used only as the `a` (`b`) operand of selects on
 /// condition `c`, or only by nodes with guard `(c, true)` (`(c, false)`),
@@ -188,6 +182,297 @@ fn branch_guards(
             _ => None,
         })
         .collect()
+}
+
+/// Emission order: depth-first post-order from the outputs, operands in
+/// order (so a select's condition, its first operand, is computed before
+/// anything only its branches need; the branch guards rely on it).
+fn emission_order(nodes: &[Node], outputs: &[NodeId]) -> Vec<usize> {
+    let mut reach = vec![false; nodes.len()];
+    let mut order: Vec<usize> = Vec::new();
+    let mut stack: Vec<(usize, usize)> = Vec::new();
+    for o in outputs {
+        if reach[o.index()] {
+            continue;
+        }
+        reach[o.index()] = true;
+        stack.push((o.index(), 0));
+        while let Some(top) = stack.last_mut() {
+            let (v, next) = *top;
+            match nodes[v].operands().nth(next) {
+                Some(a) => {
+                    top.1 += 1;
+                    if !reach[a.index()] {
+                        reach[a.index()] = true;
+                        stack.push((a.index(), 0));
+                    }
+                }
+                None => {
+                    order.push(v);
+                    stack.pop();
+                }
+            }
+        }
+    }
+    order
+}
+
+/// Is operand `operand_pos` of node `v` folded into its instruction (a
+/// constant operand of a binary operation)?
+fn folds(nodes: &[Node], v: usize, operand_pos: usize) -> bool {
+    if let Node::Binary(_, a, b) = nodes[v] {
+        let ca = matches!(nodes[a.index()], Node::Const(_));
+        let cb = matches!(nodes[b.index()], Node::Const(_));
+        // Both constant never happens (the graph folds it); keep one in a slot then.
+        return (operand_pos == 0 && ca && !cb) || (operand_pos == 1 && cb && !ca);
+    }
+    false
+}
+
+/// What the emission needs to know of the graph reachable from the
+/// outputs, computed before any slot is given out.
+struct Plan<'g> {
+    nodes: &'g [Node],
+    /// Nodes in emission order, and each node's position in it.
+    order: Vec<usize>,
+    pos: Vec<usize>,
+    /// Materialised in a slot (not a folded constant).
+    needed: Vec<bool>,
+    /// Position of the last node that reads each node.
+    last_use: Vec<usize>,
+    /// Branch guard of each node, `(condition, when)`.
+    guards: Vec<Option<(NodeId, bool)>>,
+    /// The outputs each node is copied to.
+    outs_of: Vec<Vec<u32>>,
+    /// `(operand, is sin)` of each needed sin/cos: the later node of a
+    /// sin/cos pair of one operand is computed with the earlier.
+    trig: HashMap<(NodeId, bool), usize>,
+}
+
+impl<'g> Plan<'g> {
+    fn new(nodes: &'g [Node], outputs: &[NodeId]) -> Plan<'g> {
+        let nn = nodes.len();
+        let order = emission_order(nodes, outputs);
+        let mut pos = vec![usize::MAX; nn];
+        for (i, &v) in order.iter().enumerate() {
+            pos[v] = i;
+        }
+        let mut is_output = vec![false; nn];
+        for o in outputs {
+            is_output[o.index()] = true;
+        }
+        // Materialised nodes and last uses (as node positions).
+        let mut needed = vec![false; nn];
+        let mut last_use = vec![0usize; nn];
+        for &v in &order {
+            if !matches!(nodes[v], Node::Const(_)) || is_output[v] {
+                needed[v] = true;
+            }
+            last_use[v] = pos[v];
+            for (p, a) in nodes[v].operands().enumerate() {
+                if !folds(nodes, v, p) {
+                    needed[a.index()] = true;
+                    last_use[a.index()] = last_use[a.index()].max(pos[v]);
+                }
+            }
+        }
+        let guards = branch_guards(nodes, &order, &needed, &is_output, &|v, p| {
+            folds(nodes, v, p)
+        });
+        let mut outs_of: Vec<Vec<u32>> = vec![Vec::new(); nn];
+        for (j, o) in outputs.iter().enumerate() {
+            outs_of[o.index()].push(j as u32);
+        }
+        let mut trig = HashMap::new();
+        for &v in &order {
+            if let (true, Node::Unary(op @ (UnOp::Sin | UnOp::Cos), a)) = (needed[v], nodes[v]) {
+                trig.insert((a, op == UnOp::Sin), v);
+            }
+        }
+        Plan {
+            nodes,
+            order,
+            pos,
+            needed,
+            last_use,
+            guards,
+            outs_of,
+            trig,
+        }
+    }
+
+    fn folds(&self, v: usize, operand_pos: usize) -> bool {
+        folds(self.nodes, v, operand_pos)
+    }
+}
+
+/// The tape being written: slots given out and freed, and the
+/// instructions with their guards.
+struct Emitter {
+    /// Slot of each node (`u32::MAX` before it has one).
+    slot: Vec<u32>,
+    free: Vec<u32>,
+    n_slots: u32,
+    instrs: Vec<Instr>,
+    guards: Vec<Option<Guard>>,
+}
+
+impl Emitter {
+    fn alloc(&mut self) -> u32 {
+        self.free.pop().unwrap_or_else(|| {
+            self.n_slots += 1;
+            self.n_slots - 1
+        })
+    }
+
+    /// Emits needed node `v`: its instruction (unless a `SinCos` already
+    /// computed it), its output copies, and frees the slots read for the
+    /// last time.
+    fn node(&mut self, plan: &Plan<'_>, v: usize, n_inputs: usize) -> Result<(), TapeError> {
+        let nodes = plan.nodes;
+        // Already computed by a SinCos instruction.
+        let precomputed = self.slot[v] != u32::MAX;
+        let dst = if precomputed {
+            self.slot[v]
+        } else {
+            self.alloc()
+        };
+        self.slot[v] = dst;
+        // The partner of a sin/cos pair computed here: its slot and node.
+        let mut partner = None;
+        if let (false, Node::Unary(op @ (UnOp::Sin | UnOp::Cos), a)) = (precomputed, nodes[v]) {
+            if let Some(&u) = plan.trig.get(&(a, op != UnOp::Sin)) {
+                if plan.pos[u] > plan.pos[v] {
+                    let du = self.alloc();
+                    self.slot[u] = du;
+                    partner = Some((du, u));
+                }
+            }
+        }
+        if !precomputed {
+            let ins = self.instr(plan, v, dst, partner.map(|p| p.0), n_inputs)?;
+            // A runtime guard for expensive instructions needed by one
+            // branch of a select only (both halves of a SinCos must agree).
+            let g = match partner {
+                Some((_, u)) if plan.guards[u] != plan.guards[v] => None,
+                _ => plan.guards[v],
+            };
+            let g = g.and_then(|(c, when)| {
+                let sc = self.slot[c.index()];
+                let ok = expensive(&ins) && sc != u32::MAX && plan.pos[c.index()] < plan.pos[v];
+                ok.then_some(Guard { slot: sc, when })
+            });
+            self.instrs.push(ins);
+            self.guards.push(g);
+        }
+        for &j in &plan.outs_of[v] {
+            self.instrs.push(Instr::Output { j, src: dst });
+            self.guards.push(None);
+        }
+        // Free operands whose last use is this node (each once).
+        let mut freed: [u32; 3] = [u32::MAX; 3];
+        for (p, a) in nodes[v].operands().enumerate() {
+            if plan.folds(v, p) || plan.last_use[a.index()] != plan.pos[v] {
+                continue;
+            }
+            let sa = self.slot[a.index()];
+            if !freed.contains(&sa) {
+                freed[p] = sa;
+                self.free.push(sa);
+            }
+        }
+        if plan.last_use[v] == plan.pos[v] {
+            self.free.push(dst);
+        }
+        Ok(())
+    }
+
+    /// The instruction of node `v` into slot `dst`; a sin or cos with
+    /// `partner` (the other's slot) becomes one `SinCos`.
+    fn instr(
+        &self,
+        plan: &Plan<'_>,
+        v: usize,
+        dst: u32,
+        partner: Option<u32>,
+        n_inputs: usize,
+    ) -> Result<Instr, TapeError> {
+        let nodes = plan.nodes;
+        let s = |n: NodeId| self.slot[n.index()];
+        let cv = |n: NodeId| match nodes[n.index()] {
+            Node::Const(bits) => f64::from_bits(bits),
+            _ => f64::NAN,
+        };
+        Ok(match (nodes[v], partner) {
+            (Node::Unary(UnOp::Sin, a), Some(du)) => Instr::SinCos {
+                s: dst,
+                c: du,
+                a: s(a),
+            },
+            (Node::Unary(UnOp::Cos, a), Some(du)) => Instr::SinCos {
+                s: du,
+                c: dst,
+                a: s(a),
+            },
+            (Node::Input(i), _) => {
+                if i as usize >= n_inputs {
+                    return Err(TapeError::InputOutOfRange {
+                        input: i as usize,
+                        n_inputs,
+                    });
+                }
+                Instr::Input { dst, i }
+            }
+            (Node::Const(bits), _) => Instr::Const {
+                dst,
+                v: f64::from_bits(bits),
+            },
+            (Node::Unary(op, a), _) => Instr::Un { op, dst, a: s(a) },
+            (Node::Binary(op, a, b), _) => {
+                if plan.folds(v, 0) {
+                    Instr::BinCS {
+                        op,
+                        dst,
+                        c: cv(a),
+                        b: s(b),
+                    }
+                } else if plan.folds(v, 1) {
+                    Instr::BinSC {
+                        op,
+                        dst,
+                        a: s(a),
+                        c: cv(b),
+                    }
+                } else {
+                    Instr::Bin {
+                        op,
+                        dst,
+                        a: s(a),
+                        b: s(b),
+                    }
+                }
+            }
+            (Node::Powi(a, n), _) => Instr::Powi { dst, a: s(a), n },
+            (Node::Powf(a, p), _) => Instr::Powf {
+                dst,
+                a: s(a),
+                p: f64::from_bits(p),
+            },
+            (Node::Select(c, a, b), _) => Instr::Select {
+                dst,
+                c: s(c),
+                a: s(a),
+                b: s(b),
+            },
+            (Node::Table1(t, a), _) => Instr::Table1 { dst, t, a: s(a) },
+            (Node::Table2(t, a, b), _) => Instr::Table2 {
+                dst,
+                t,
+                a: s(a),
+                b: s(b),
+            },
+        })
+    }
 }
 
 /// Why a tape could not be compiled.
@@ -248,250 +533,30 @@ impl Tape {
         outputs: &[NodeId],
     ) -> Result<Tape, TapeError> {
         let nodes = graph.nodes();
-        let nn = nodes.len();
         for o in outputs {
-            if o.index() >= nn {
+            if o.index() >= nodes.len() {
                 return Err(TapeError::NoSuchNode(o.0));
             }
         }
-        // Emission order: depth-first post-order from the outputs, operands in
-        // order (so a select's condition, its first operand, is computed before
-        // anything only its branches need; the branch guards rely on it).
-        let mut reach = vec![false; nn];
-        let mut order: Vec<usize> = Vec::new();
-        let mut stack: Vec<(usize, usize)> = Vec::new();
-        for o in outputs {
-            if reach[o.index()] {
-                continue;
-            }
-            reach[o.index()] = true;
-            stack.push((o.index(), 0));
-            while let Some(top) = stack.last_mut() {
-                let (v, next) = *top;
-                match nodes[v].operands().nth(next) {
-                    Some(a) => {
-                        top.1 += 1;
-                        if !reach[a.index()] {
-                            reach[a.index()] = true;
-                            stack.push((a.index(), 0));
-                        }
-                    }
-                    None => {
-                        order.push(v);
-                        stack.pop();
-                    }
-                }
-            }
-        }
-        let mut pos = vec![usize::MAX; nn];
-        for (i, &v) in order.iter().enumerate() {
-            pos[v] = i;
-        }
-        // Which operands of node `v` are folded into the instruction.
-        let folds = |v: usize, operand_pos: usize| -> bool {
-            if let Node::Binary(_, a, b) = nodes[v] {
-                let ca = matches!(nodes[a.index()], Node::Const(_));
-                let cb = matches!(nodes[b.index()], Node::Const(_));
-                // Both constant never happens (the graph folds it); keep one in a slot then.
-                return (operand_pos == 0 && ca && !cb) || (operand_pos == 1 && cb && !ca);
-            }
-            false
+        let plan = Plan::new(nodes, outputs);
+        let mut em = Emitter {
+            slot: vec![u32::MAX; nodes.len()],
+            free: Vec::new(),
+            n_slots: 0,
+            instrs: Vec::new(),
+            guards: Vec::new(),
         };
-        let mut is_output = vec![false; nn];
-        for o in outputs {
-            is_output[o.index()] = true;
-        }
-        // Materialised nodes and last uses (as node positions).
-        let mut needed = vec![false; nn];
-        let mut last_use = vec![0usize; nn];
-        for &v in &order {
-            if !matches!(nodes[v], Node::Const(_)) || is_output[v] {
-                needed[v] = true;
-            }
-            last_use[v] = pos[v];
-            for (p, a) in nodes[v].operands().enumerate() {
-                if !folds(v, p) {
-                    needed[a.index()] = true;
-                    last_use[a.index()] = last_use[a.index()].max(pos[v]);
-                }
-            }
-        }
-        let guards = branch_guards(nodes, &order, &needed, &is_output, &folds);
-        let mut outs_of: Vec<Vec<u32>> = vec![Vec::new(); nn];
-        for (j, o) in outputs.iter().enumerate() {
-            outs_of[o.index()].push(j as u32);
-        }
-        // sin/cos pairs of one operand: the later node is computed with the earlier.
-        let mut trig: std::collections::HashMap<(NodeId, bool), usize> = Default::default();
-        for &v in &order {
-            if let (true, Node::Unary(op @ (UnOp::Sin | UnOp::Cos), a)) = (needed[v], nodes[v]) {
-                trig.insert((a, op == UnOp::Sin), v);
-            }
-        }
-        let mut slot = vec![u32::MAX; nn];
-        let mut free: Vec<u32> = Vec::new();
-        let mut n_slots = 0u32;
-        let mut instrs = Vec::new();
-        let mut instr_guards: Vec<Option<Guard>> = Vec::new();
-        for &v in &order {
-            if !needed[v] {
-                continue;
-            }
-            let mut alloc = || {
-                free.pop().unwrap_or_else(|| {
-                    n_slots += 1;
-                    n_slots - 1
-                })
-            };
-            // Already computed by a SinCos instruction.
-            let precomputed = slot[v] != u32::MAX;
-            let dst = if precomputed { slot[v] } else { alloc() };
-            slot[v] = dst;
-            let mut partner = None;
-            if let (false, Node::Unary(op @ (UnOp::Sin | UnOp::Cos), a)) = (precomputed, nodes[v]) {
-                if let Some(&u) = trig.get(&(a, op != UnOp::Sin)) {
-                    if pos[u] > pos[v] {
-                        let du = alloc();
-                        slot[u] = du;
-                        partner = Some((op, a, du));
-                    }
-                }
-            }
-            let s = |n: NodeId| slot[n.index()];
-            let cv = |n: NodeId| match nodes[n.index()] {
-                Node::Const(bits) => f64::from_bits(bits),
-                _ => f64::NAN,
-            };
-            let ins = match nodes[v] {
-                _ if precomputed => None,
-                Node::Unary(UnOp::Sin, a) if partner.is_some() => {
-                    partner.map(|(_, _, du)| Instr::SinCos {
-                        s: dst,
-                        c: du,
-                        a: s(a),
-                    })
-                }
-                Node::Unary(UnOp::Cos, a) if partner.is_some() => {
-                    partner.map(|(_, _, du)| Instr::SinCos {
-                        s: du,
-                        c: dst,
-                        a: s(a),
-                    })
-                }
-                _ => Some(match nodes[v] {
-                    Node::Input(i) => {
-                        if i as usize >= n_inputs {
-                            return Err(TapeError::InputOutOfRange {
-                                input: i as usize,
-                                n_inputs,
-                            });
-                        }
-                        Instr::Input { dst, i }
-                    }
-                    Node::Const(bits) => Instr::Const {
-                        dst,
-                        v: f64::from_bits(bits),
-                    },
-                    Node::Unary(op, a) => Instr::Un { op, dst, a: s(a) },
-                    Node::Binary(op, a, b) => {
-                        if folds(v, 0) {
-                            Instr::BinCS {
-                                op,
-                                dst,
-                                c: cv(a),
-                                b: s(b),
-                            }
-                        } else if folds(v, 1) {
-                            Instr::BinSC {
-                                op,
-                                dst,
-                                a: s(a),
-                                c: cv(b),
-                            }
-                        } else {
-                            Instr::Bin {
-                                op,
-                                dst,
-                                a: s(a),
-                                b: s(b),
-                            }
-                        }
-                    }
-                    Node::Powi(a, n) => Instr::Powi { dst, a: s(a), n },
-                    Node::Powf(a, p) => Instr::Powf {
-                        dst,
-                        a: s(a),
-                        p: f64::from_bits(p),
-                    },
-                    Node::Select(c, a, b) => Instr::Select {
-                        dst,
-                        c: s(c),
-                        a: s(a),
-                        b: s(b),
-                    },
-                    Node::Table1(t, a) => Instr::Table1 { dst, t, a: s(a) },
-                    Node::Table2(t, a, b) => Instr::Table2 {
-                        dst,
-                        t,
-                        a: s(a),
-                        b: s(b),
-                    },
-                }),
-            };
-            if let Some(ins) = ins {
-                // A runtime guard for expensive instructions needed by one
-                // branch of a select only (both halves of a SinCos must agree).
-                let g = match partner {
-                    Some(_) => {
-                        let u = trig[&(
-                            nodes_un_arg(&nodes[v]),
-                            !matches!(nodes[v], Node::Unary(UnOp::Sin, _)),
-                        )];
-                        if guards[u] == guards[v] {
-                            guards[v]
-                        } else {
-                            None
-                        }
-                    }
-                    None => guards[v],
-                };
-                let g = g.and_then(|(c, when)| {
-                    let ok =
-                        expensive(&ins) && slot[c.index()] != u32::MAX && pos[c.index()] < pos[v];
-                    ok.then_some(Guard {
-                        slot: slot[c.index()],
-                        when,
-                    })
-                });
-                instrs.push(ins);
-                instr_guards.push(g);
-            }
-            for &j in &outs_of[v] {
-                instrs.push(Instr::Output { j, src: dst });
-                instr_guards.push(None);
-            }
-            // Free operands whose last use is this node (each once).
-            let mut freed: [u32; 3] = [u32::MAX; 3];
-            for (p, a) in nodes[v].operands().enumerate() {
-                if folds(v, p) || last_use[a.index()] != pos[v] {
-                    continue;
-                }
-                let sa = slot[a.index()];
-                if !freed.contains(&sa) {
-                    freed[p] = sa;
-                    free.push(sa);
-                }
-            }
-            if last_use[v] == pos[v] {
-                free.push(dst);
+        for &v in &plan.order {
+            if plan.needed[v] {
+                em.node(&plan, v, n_inputs)?;
             }
         }
         Ok(Tape {
-            instrs,
-            guards: instr_guards,
+            instrs: em.instrs,
+            guards: em.guards,
             n_inputs,
             n_outputs: outputs.len(),
-            n_slots: n_slots as usize,
+            n_slots: em.n_slots as usize,
             tables1: graph.tables1().to_vec(),
             tables2: graph.tables2().to_vec(),
         })

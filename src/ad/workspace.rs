@@ -7,6 +7,8 @@
 //! holder panicked), the call uses a fresh local workspace instead of
 //! waiting. After the first call a plan therefore allocates nothing.
 
+use super::ops::AdScalar;
+use super::tape::Tape;
 use std::any::Any;
 use std::sync::Mutex;
 
@@ -46,3 +48,62 @@ impl Clone for Scratch {
         Scratch::default()
     }
 }
+
+/// The buffers of a batched derivative sweep in the number type `D`: the
+/// seeded inputs, the outputs and the tape's work array of one chunk of
+/// points.
+pub(crate) struct DualWs<D> {
+    pub xd: Vec<D>,
+    pub yd: Vec<D>,
+    pub work: Vec<D>,
+}
+
+impl<D> Default for DualWs<D> {
+    fn default() -> Self {
+        DualWs {
+            xd: Vec::new(),
+            yd: Vec::new(),
+            work: Vec::new(),
+        }
+    }
+}
+
+impl Scratch {
+    /// Runs `body(k0, m, xd, yd, work)` for each chunk of `m` of the `n`
+    /// points starting at point `k0`, with the plan's [`DualWs`]: `xd` holds
+    /// `n_inputs × m` seeds to fill, `yd` receives `n_outputs × m` values.
+    /// Chunks are sized so seeds, tape and extraction stay in cache.
+    pub(crate) fn chunks<D: AdScalar + Send + 'static>(
+        &self,
+        tape: &Tape,
+        n: usize,
+        mut body: impl FnMut(usize, usize, &mut [D], &mut [D], &mut Vec<D>),
+    ) {
+        let (n_in, n_out) = (tape.n_inputs(), tape.n_outputs());
+        let chunk = tape.chunk_points::<D>().min(n.max(1));
+        self.with(|ws: &mut DualWs<D>| {
+            ws.xd.resize(n_in * chunk, D::zero());
+            ws.yd.resize(n_out * chunk, D::zero());
+            let mut k0 = 0;
+            while k0 < n {
+                let m = chunk.min(n - k0);
+                let (xd, yd) = (&mut ws.xd[..n_in * m], &mut ws.yd[..n_out * m]);
+                body(k0, m, xd, yd, &mut ws.work);
+                k0 += m;
+            }
+        })
+    }
+}
+
+/// `$f::<W>(args)` for the const width `W` equal to `$w` among `$widths`,
+/// `$f::<$last>` otherwise: the plans choose their lane widths at run time
+/// from a fixed set of monomorphised sweeps.
+macro_rules! by_width {
+    ($w:expr, [$($k:literal),*], $last:literal, $f:ident $args:tt) => {
+        match $w {
+            $($k => $f::<$k> $args,)*
+            _ => $f::<$last> $args,
+        }
+    };
+}
+pub(crate) use by_width;

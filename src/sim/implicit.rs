@@ -24,12 +24,9 @@
 //! `δ_j = √(ε · max(1e-5, |x_j|))`; it is re-evaluated after an accepted step unless
 //! Newton converged fast (θ ≤ 1e-3), and after a Newton failure.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix3, Vector3, LU};
 
-use super::{
-    check_finite, check_input, initial_step, scaled_rms, JacobianFn, SimError, SimOptions,
-    SimResult, SimStats,
-};
+use super::{check_finite, scaled_rms, JacobianFn, Run, SimError, SimOptions, SimResult, SimStats};
 
 /// The Radau IIA (order 5) coefficients and its error-estimate data.
 #[derive(Clone, Debug, PartialEq)]
@@ -107,49 +104,17 @@ pub fn integrate(
     t_out: &[f64],
     opts: &SimOptions,
 ) -> Result<SimResult, SimError> {
-    opts.validate()?;
-    check_input(t0, x0, t_out)?;
     let tab = radau_iia5_tableau();
-    let n = x0.len();
-    let mut stats = SimStats::default();
-    let mut out = Vec::with_capacity(t_out.len());
-    let mut idx = 0;
-    while idx < t_out.len() && t_out[idx] == t0 {
-        out.push(x0.to_vec());
-        idx += 1;
-    }
-    let Some(&t_end) = t_out.last() else {
-        return Ok(SimResult {
-            t: vec![],
-            x: vec![],
-            stats,
-        });
-    };
     // RADAU5's tolerance transformation.
     let mut io = opts.clone();
     io.rtol = 0.1 * opts.rtol.powf(2.0 / 3.0);
     io.atol = io.rtol * opts.atol / opts.rtol;
     let fnewt = (10.0 * f64::EPSILON / io.rtol).max(0.03f64.min(io.rtol.sqrt()));
-    let (nit, safe) = (7usize, 0.9f64);
-
-    let mut t = t0;
-    let mut y = x0.to_vec();
-    let mut f0 = vec![0.0; n];
-    f(t, &y, &mut f0);
-    stats.f_evals += 1;
-    check_finite(&f0, "rate", t)?;
-    let mut h = match opts.h0 {
-        Some(h0) => h0.min(opts.h_max),
-        None => initial_step(
-            &mut f,
-            (t0, t_end - t0),
-            x0,
-            &f0.clone(),
-            3,
-            &io,
-            &mut stats,
-        ),
+    let Some((mut run, mut f0)) = Run::start(&mut f, t0, x0, t_out, opts, (3, &io))? else {
+        return Ok(Run::empty());
     };
+    let n = x0.len();
+    let mut y = x0.to_vec();
     let mut jm = DMatrix::<f64>::zeros(n, n);
     let mut need_jac = true;
     let mut jac_current = false;
@@ -157,110 +122,40 @@ pub fn integrate(
     let mut first = true;
     let mut last_rejected = false;
     let mut faccon: f64 = 1.0;
-    let mut attempts = 0usize;
-    let mut nonfinite: Option<(usize, f64)> = None;
 
-    while idx < t_out.len() {
-        super::check_step(attempts, opts.max_steps, t, h, t_end - t0, nonfinite)?;
-        attempts += 1;
-        let last = t + 1.01 * h >= t_end;
-        if last {
-            h = t_end - t;
-        }
+    while run.pending() {
+        let last = run.attempt(opts.max_steps)?;
+        let (t, h) = (run.t, run.h);
         if need_jac {
-            match jac.as_mut() {
-                Some(jf) => jf(t, &y, &mut jm),
-                None => fd_jacobian(&mut f, t, &y, &f0, &mut jm, &mut stats),
-            }
-            stats.jac_evals += 1;
-            if let Some(k) = jm.iter().position(|v| !v.is_finite()) {
-                return Err(SimError::NonFinite {
-                    what: "rate",
-                    component: k % n.max(1),
-                    t,
-                });
-            }
+            jacobian(&mut f, &mut jac, (t, &y, &f0), &mut jm, &mut run.stats)?;
             need_jac = false;
             jac_current = true;
         }
         // Newton matrix I − h A ⊗ J and error matrix I − h γ0 J.
-        let big = DMatrix::from_fn(3 * n, 3 * n, |r, c| {
-            let (i, a) = (r / n, r % n);
-            let (k, b) = (c / n, c % n);
-            let id = if r == c { 1.0 } else { 0.0 };
-            id - h * tab.a[i][k] * jm[(a, b)]
-        });
-        let emat = DMatrix::from_fn(n, n, |a, b| {
+        let lu_big = newton_matrix(&tab, h, &jm).lu();
+        let lu_e = DMatrix::from_fn(n, n, |a, b| {
             (if a == b { 1.0 } else { 0.0 }) - h * tab.gamma0 * jm[(a, b)]
-        });
-        let (lu_big, lu_e) = (big.lu(), emat.lu());
-        stats.lu_decomps += 2;
-
-        // Starting values.
-        let mut z: Vec<Vec<f64>> = match &prev {
-            Some(p) => (0..3)
-                .map(|i| {
-                    let v = p.eval(t + tab.c[i] * h);
-                    v.iter().zip(&y).map(|(a, b)| a - b).collect()
-                })
-                .collect(),
-            None => vec![vec![0.0; n]; 3],
+        })
+        .lu();
+        run.stats.lu_decomps += 2;
+        let stage = Stage {
+            tab: &tab,
+            t,
+            h,
+            y: &y,
         };
-        // Simplified Newton.
-        let mut converged = false;
-        let mut newt = 0usize;
-        let mut dn_old = 0.0;
-        let mut theta: f64 = 1.0;
-        let mut fz = vec![vec![0.0; n]; 3];
+        let mut z = stage.starting_values(prev.as_ref());
         faccon = faccon.max(f64::EPSILON).powf(0.8);
-        let mut ytmp = vec![0.0; n];
-        'newton: while newt < nit {
-            for i in 0..3 {
-                for j in 0..n {
-                    ytmp[j] = y[j] + z[i][j];
-                }
-                f(t + tab.c[i] * h, &ytmp, &mut fz[i]);
-                if let Some(j) = fz[i].iter().position(|v| !v.is_finite()) {
-                    nonfinite = Some((j, t + tab.c[i] * h));
-                    break 'newton;
-                }
-            }
-            stats.f_evals += 3;
-            let g = DVector::from_fn(3 * n, |r, _| {
-                let (i, a) = (r / n, r % n);
-                -z[i][a] + h * (0..3).map(|k| tab.a[i][k] * fz[k][a]).sum::<f64>()
-            });
-            let Some(dz) = lu_big.solve(&g) else {
-                break 'newton;
-            };
-            newt += 1;
-            stats.newton_iters += 1;
-            for r in 0..3 * n {
-                z[r / n][r % n] += dz[r];
-            }
-            let dzv: Vec<f64> = dz.iter().copied().collect();
-            let yy: Vec<f64> = (0..3 * n).map(|r| y[r % n]).collect();
-            let dn = scaled_rms(&dzv, &yy, &yy, &io);
-            if !dn.is_finite() {
-                break 'newton;
-            }
-            if newt >= 2 {
-                theta = dn / dn_old;
-                if theta >= 0.99 {
-                    break 'newton;
-                }
-                faccon = theta / (1.0 - theta);
-            }
-            if faccon * dn <= fnewt {
-                converged = true;
-                break 'newton;
-            }
-            dn_old = dn;
+        let newton = simplified_newton(&mut f, &stage, &mut z, &lu_big, (&io, fnewt), &mut faccon);
+        run.stats.f_evals += 3 * newton.rate_sweeps;
+        run.stats.newton_iters += newton.iters;
+        if let Some(nf) = newton.nonfinite {
+            run.nonfinite = Some(nf);
         }
-        if !converged {
-            stats.rejected += 1;
+        if !newton.converged {
+            run.stats.rejected += 1;
             last_rejected = true;
-            h *= 0.5;
+            run.h *= 0.5;
             faccon = 1.0;
             if !jac_current {
                 need_jac = true;
@@ -268,63 +163,35 @@ pub fn integrate(
             continue;
         }
         let y1: Vec<f64> = (0..n).map(|j| y[j] + z[2][j]).collect();
-        // Error estimate.
-        let ez: Vec<f64> = (0..n)
-            .map(|j| (0..3).map(|i| tab.e[i] * z[i][j]).sum::<f64>())
-            .collect();
-        let raw = DVector::from_fn(n, |j, _| tab.gamma0 * h * f0[j] + ez[j]);
-        let mut err_v: Vec<f64> = lu_e
-            .solve(&raw)
-            .map(|v| v.iter().copied().collect())
-            .unwrap_or_else(|| vec![f64::INFINITY; n]);
+        let err_v = error_vector(&stage, &z, &f0, &lu_e);
         let mut err = scaled_rms(&err_v, &y, &y1, &io);
         if err >= 1.0 && (first || last_rejected) {
+            // One more filtering, with f(t, y + err).
             let yp: Vec<f64> = (0..n).map(|j| y[j] + err_v[j]).collect();
             let mut fp = vec![0.0; n];
             f(t, &yp, &mut fp);
-            stats.f_evals += 1;
-            let raw = DVector::from_fn(n, |j, _| tab.gamma0 * h * fp[j] + ez[j]);
-            err_v = lu_e
-                .solve(&raw)
-                .map(|v| v.iter().copied().collect())
-                .unwrap_or_else(|| vec![f64::INFINITY; n]);
-            err = scaled_rms(&err_v, &y, &y1, &io);
+            run.stats.f_evals += 1;
+            err = scaled_rms(&error_vector(&stage, &z, &fp, &lu_e), &y, &y1, &io);
         }
         if !err.is_finite() {
             err = 1e6;
         }
-        let fac = safe.min(safe * (1.0 + 2.0 * nit as f64) / (newt as f64 + 2.0 * nit as f64));
+        let fac =
+            SAFE.min(SAFE * (1.0 + 2.0 * NIT as f64) / (newton.iters as f64 + 2.0 * NIT as f64));
         let quot = (err.powf(0.25) / fac).clamp(0.125, 5.0);
         let mut h_new = h / quot;
         if err < 1.0 {
-            nonfinite = None;
-            stats.accepted += 1;
-            let t_new = if last { t_end } else { t + h };
-            let col = Colloc {
-                t,
-                h: t_new - t,
-                s: [0.0, tab.c[0], tab.c[1], 1.0],
-                y: [
-                    y.clone(),
-                    (0..n).map(|j| y[j] + z[0][j]).collect(),
-                    (0..n).map(|j| y[j] + z[1][j]).collect(),
-                    y1.clone(),
-                ],
-            };
-            while idx < t_out.len() && t_out[idx] <= t_new {
-                out.push(if t_out[idx] == t_new {
-                    y1.clone()
-                } else {
-                    col.eval(t_out[idx])
-                });
-                idx += 1;
-            }
+            run.nonfinite = None;
+            run.stats.accepted += 1;
+            let t_new = run.t_new(last);
+            let col = stage.polynomial(&z, t_new);
+            run.record(t_new, &y1, |tq| col.eval(tq));
             check_finite(&y1, "state", t_new)?;
-            t = t_new;
+            run.t = t_new;
             y = y1;
-            f(t, &y, &mut f0);
-            stats.f_evals += 1;
-            check_finite(&f0, "rate", t)?;
+            f(run.t, &y, &mut f0);
+            run.stats.f_evals += 1;
+            check_finite(&f0, "rate", run.t)?;
             prev = Some(col);
             h_new = h_new.min(opts.h_max);
             if last_rejected {
@@ -332,20 +199,225 @@ pub fn integrate(
             }
             first = false;
             last_rejected = false;
-            need_jac = newt >= 2 && theta > 1e-3;
+            need_jac = newton.iters >= 2 && newton.theta > 1e-3;
             jac_current = false;
-            h = h_new;
+            run.h = h_new;
         } else {
-            stats.rejected += 1;
-            h = if first { 0.1 * h } else { h_new };
+            run.stats.rejected += 1;
+            run.h = if first { 0.1 * h } else { h_new };
             last_rejected = true;
         }
     }
-    Ok(SimResult {
-        t: t_out.to_vec(),
-        x: out,
-        stats,
+    Ok(run.finish())
+}
+
+/// Most simplified-Newton iterations of a step, and the safety factor of
+/// the step-size control (RADAU5's `nit` and `safe`).
+const NIT: usize = 7;
+const SAFE: f64 = 0.9;
+
+/// One step's collocation problem: the tableau, the step `(t, h)` and its
+/// starting point `y`.
+struct Stage<'s> {
+    tab: &'s RadauTableau,
+    t: f64,
+    h: f64,
+    y: &'s [f64],
+}
+
+impl Stage<'_> {
+    /// `F(Z)`: the rates at the stages `y + z_i`; `Err((component, t))` at
+    /// the first non-finite rate.
+    fn rates(
+        &self,
+        f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+        z: &[Vec<f64>],
+        fz: &mut [Vec<f64>],
+        ytmp: &mut [f64],
+    ) -> Result<(), (usize, f64)> {
+        for (i, fzi) in fz.iter_mut().enumerate() {
+            let ti = self.point(i, z, ytmp);
+            f(ti, ytmp, fzi);
+            if let Some(j) = fzi.iter().position(|v| !v.is_finite()) {
+                return Err((j, ti));
+            }
+        }
+        Ok(())
+    }
+
+    /// Starting values of the stages: from the previous step's collocation
+    /// polynomial, zero in the first step.
+    fn starting_values(&self, prev: Option<&Colloc>) -> Vec<Vec<f64>> {
+        let (tab, t, h, y) = (self.tab, self.t, self.h, self.y);
+        match prev {
+            Some(p) => (0..3)
+                .map(|i| {
+                    let v = p.eval(t + tab.c[i] * h);
+                    v.iter().zip(y).map(|(a, b)| a - b).collect()
+                })
+                .collect(),
+            None => vec![vec![0.0; y.len()]; 3],
+        }
+    }
+
+    /// The collocation polynomial of the accepted step ending at `t_new`.
+    fn polynomial(&self, z: &[Vec<f64>], t_new: f64) -> Colloc {
+        let (y, n) = (self.y, self.y.len());
+        Colloc {
+            t: self.t,
+            h: t_new - self.t,
+            s: [0.0, self.tab.c[0], self.tab.c[1], 1.0],
+            y: [
+                y.to_vec(),
+                (0..n).map(|j| y[j] + z[0][j]).collect(),
+                (0..n).map(|j| y[j] + z[1][j]).collect(),
+                (0..n).map(|j| y[j] + z[2][j]).collect(),
+            ],
+        }
+    }
+
+    /// Stage `i`'s point `y + z_i` into `ytmp`; returns its time.
+    fn point(&self, i: usize, z: &[Vec<f64>], ytmp: &mut [f64]) -> f64 {
+        for j in 0..self.y.len() {
+            ytmp[j] = self.y[j] + z[i][j];
+        }
+        self.t + self.tab.c[i] * self.h
+    }
+
+    /// The residual `−Z + h (A ⊗ I) F(Z)` of the stage equations.
+    fn residual(&self, z: &[Vec<f64>], fz: &[Vec<f64>]) -> DVector<f64> {
+        let (n, tab, h) = (self.y.len(), self.tab, self.h);
+        DVector::from_fn(3 * n, |r, _| {
+            let (i, a) = (r / n, r % n);
+            -z[i][a] + h * (0..3).map(|k| tab.a[i][k] * fz[k][a]).sum::<f64>()
+        })
+    }
+}
+
+/// The Newton matrix `I − h A ⊗ J` of the stage equations.
+fn newton_matrix(tab: &RadauTableau, h: f64, jm: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = jm.nrows();
+    DMatrix::from_fn(3 * n, 3 * n, |r, c| {
+        let (i, a) = (r / n, r % n);
+        let (k, b) = (c / n, c % n);
+        let id = if r == c { 1.0 } else { 0.0 };
+        id - h * tab.a[i][k] * jm[(a, b)]
     })
+}
+
+/// How the simplified Newton iteration of a step ended.
+struct Newton {
+    converged: bool,
+    /// Iterations taken (solves with the Newton matrix).
+    iters: usize,
+    /// Sweeps of the three stage rates that completed.
+    rate_sweeps: usize,
+    /// Last contraction rate `‖ΔZ_k‖ / ‖ΔZ_{k−1}‖`.
+    theta: f64,
+    /// Where a stage rate was non-finite.
+    nonfinite: Option<(usize, f64)>,
+}
+
+/// Simplified Newton on the stage equations from the starting values `z`,
+/// stopped by Hairer's `θ/(1 − θ) ‖ΔZ‖ ≤ κ` test (`κ = fnewt`) or after
+/// [`NIT`] iterations; gives up when the iteration diverges (`θ ≥ 0.99`).
+fn simplified_newton(
+    f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+    stage: &Stage<'_>,
+    z: &mut [Vec<f64>],
+    lu_big: &LU<f64, Dyn, Dyn>,
+    (io, fnewt): (&SimOptions, f64),
+    faccon: &mut f64,
+) -> Newton {
+    let n = stage.y.len();
+    let mut res = Newton {
+        converged: false,
+        iters: 0,
+        rate_sweeps: 0,
+        theta: 1.0,
+        nonfinite: None,
+    };
+    let mut dn_old = 0.0;
+    let mut fz = vec![vec![0.0; n]; 3];
+    let mut ytmp = vec![0.0; n];
+    while res.iters < NIT {
+        if let Err(nf) = stage.rates(f, z, &mut fz, &mut ytmp) {
+            res.nonfinite = Some(nf);
+            break;
+        }
+        res.rate_sweeps += 1;
+        let g = stage.residual(z, &fz);
+        let Some(dz) = lu_big.solve(&g) else {
+            break;
+        };
+        res.iters += 1;
+        for r in 0..3 * n {
+            z[r / n][r % n] += dz[r];
+        }
+        let dzv: Vec<f64> = dz.iter().copied().collect();
+        let yy: Vec<f64> = (0..3 * n).map(|r| stage.y[r % n]).collect();
+        let dn = scaled_rms(&dzv, &yy, &yy, io);
+        if !dn.is_finite() {
+            break;
+        }
+        if res.iters >= 2 {
+            res.theta = dn / dn_old;
+            if res.theta >= 0.99 {
+                break;
+            }
+            *faccon = res.theta / (1.0 - res.theta);
+        }
+        if *faccon * dn <= fnewt {
+            res.converged = true;
+            break;
+        }
+        dn_old = dn;
+    }
+    res
+}
+
+/// The error estimate of a converged step (§IV.8, eq. 8.19–8.20),
+/// `(I − h γ0 J)^{-1} (γ0 h fv + Σ e_i Z_i)` with `fv = f(t, y)`, or with
+/// the rate at `y + err` for the filtered estimate; infinite where the
+/// error matrix is singular.
+fn error_vector(
+    stage: &Stage<'_>,
+    z: &[Vec<f64>],
+    fv: &[f64],
+    lu_e: &LU<f64, Dyn, Dyn>,
+) -> Vec<f64> {
+    let (tab, h, n) = (stage.tab, stage.h, stage.y.len());
+    let ez: Vec<f64> = (0..n)
+        .map(|j| (0..3).map(|i| tab.e[i] * z[i][j]).sum::<f64>())
+        .collect();
+    let raw = DVector::from_fn(n, |j, _| tab.gamma0 * h * fv[j] + ez[j]);
+    lu_e.solve(&raw)
+        .map(|v| v.iter().copied().collect())
+        .unwrap_or_else(|| vec![f64::INFINITY; n])
+}
+
+/// `∂f/∂x` at `(t, y)` into `jm`: the caller's closure, or forward
+/// differences from `f0 = f(t, y)`; an error if an entry is not finite.
+fn jacobian(
+    f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+    jac: &mut Option<JacobianFn<'_>>,
+    (t, y, f0): (f64, &[f64], &[f64]),
+    jm: &mut DMatrix<f64>,
+    stats: &mut SimStats,
+) -> Result<(), SimError> {
+    match jac.as_mut() {
+        Some(jf) => jf(t, y, jm),
+        None => fd_jacobian(f, t, y, f0, jm, stats),
+    }
+    stats.jac_evals += 1;
+    if let Some(k) = jm.iter().position(|v| !v.is_finite()) {
+        return Err(SimError::NonFinite {
+            what: "rate",
+            component: k % y.len().max(1),
+            t,
+        });
+    }
+    Ok(())
 }
 
 /// Forward-difference Jacobian (column j perturbs `x_j` by `√(ε max(1e-5, |x_j|))`).
@@ -381,13 +453,9 @@ pub fn integrate_fixed(
     t_end: f64,
     steps: usize,
 ) -> Result<Vec<f64>, SimError> {
-    check_input(t0, x0, &[t_end])?;
-    if steps == 0 {
-        return Err(SimError::InvalidInput("steps must be at least 1".into()));
-    }
+    let h = super::fixed_step(t0, x0, t_end, steps)?;
     let tab = radau_iia5_tableau();
     let n = x0.len();
-    let h = (t_end - t0) / steps as f64;
     let mut y = x0.to_vec();
     let mut f0 = vec![0.0; n];
     let mut jm = DMatrix::zeros(n, n);
@@ -396,25 +464,22 @@ pub fn integrate_fixed(
         let t = t0 + s as f64 * h;
         f(t, &y, &mut f0);
         fd_jacobian(&mut f, t, &y, &f0, &mut jm, &mut stats);
-        let big = DMatrix::from_fn(3 * n, 3 * n, |r, c| {
-            let id = if r == c { 1.0 } else { 0.0 };
-            id - h * tab.a[r / n][c / n] * jm[(r % n, c % n)]
-        });
-        let lu = big.lu();
+        let lu = newton_matrix(&tab, h, &jm).lu();
+        let stage = Stage {
+            tab: &tab,
+            t,
+            h,
+            y: &y,
+        };
         let mut z = vec![vec![0.0; n]; 3];
         let mut fz = vec![vec![0.0; n]; 3];
         let mut ytmp = vec![0.0; n];
         for _ in 0..50 {
-            for i in 0..3 {
-                for j in 0..n {
-                    ytmp[j] = y[j] + z[i][j];
-                }
-                f(t + tab.c[i] * h, &ytmp, &mut fz[i]);
+            for (i, fzi) in fz.iter_mut().enumerate() {
+                let ti = stage.point(i, &z, &mut ytmp);
+                f(ti, &ytmp, fzi);
             }
-            let g = DVector::from_fn(3 * n, |r, _| {
-                let (i, a) = (r / n, r % n);
-                -z[i][a] + h * (0..3).map(|k| tab.a[i][k] * fz[k][a]).sum::<f64>()
-            });
+            let g = stage.residual(&z, &fz);
             let dz = lu.solve(&g).ok_or(SimError::StepSizeUnderflow { t, h })?;
             let scale = y.iter().fold(1.0f64, |m, v| m.max(v.abs()));
             for r in 0..3 * n {

@@ -183,6 +183,16 @@ pub(crate) fn check_input(t0: f64, x0: &[f64], t_out: &[f64]) -> Result<(), SimE
     Ok(())
 }
 
+/// The input checks of a fixed-step integration of `steps` steps from `t0`
+/// to `t_end` (at least one), and its step size.
+pub(crate) fn fixed_step(t0: f64, x0: &[f64], t_end: f64, steps: usize) -> Result<f64, SimError> {
+    check_input(t0, x0, &[t_end])?;
+    if steps == 0 {
+        return Err(SimError::InvalidInput("steps must be at least 1".into()));
+    }
+    Ok((t_end - t0) / steps as f64)
+}
+
 /// Error if any entry of `v` is not finite.
 pub(crate) fn check_finite(v: &[f64], what: &'static str, t: f64) -> Result<(), SimError> {
     match v.iter().position(|x| !x.is_finite()) {
@@ -275,4 +285,138 @@ pub(crate) fn check_step(
         return Err(SimError::StepSizeUnderflow { t, h });
     }
     Ok(())
+}
+
+/// What both adaptive integrators keep between step attempts besides their
+/// own stages: the current time and step size, the output times still to
+/// be filled, the step budget and the counters.
+pub(crate) struct Run<'t> {
+    pub t: f64,
+    pub h: f64,
+    pub t_end: f64,
+    t0: f64,
+    t_out: &'t [f64],
+    out: Vec<Vec<f64>>,
+    idx: usize,
+    attempts: usize,
+    /// Where a stage rate was last non-finite (cleared by an accepted step),
+    /// reported if the step size then shrinks to round-off.
+    pub nonfinite: Option<(usize, f64)>,
+    pub stats: SimStats,
+}
+
+impl<'t> Run<'t> {
+    /// The start of an integration: validates the options and the input,
+    /// records the outputs at `t0`, evaluates `f(t0, x0)` (returned) and
+    /// picks the first step size (`opts.h0`, or [`initial_step`] for a
+    /// method of order `order` under the tolerances of `tol`). `None` when
+    /// there are no output times.
+    pub(crate) fn start(
+        f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+        t0: f64,
+        x0: &[f64],
+        t_out: &'t [f64],
+        opts: &SimOptions,
+        (order, tol): (i32, &SimOptions),
+    ) -> Result<Option<(Run<'t>, Vec<f64>)>, SimError> {
+        opts.validate()?;
+        check_input(t0, x0, t_out)?;
+        let mut stats = SimStats::default();
+        let mut out = Vec::with_capacity(t_out.len());
+        let mut idx = 0;
+        while idx < t_out.len() && t_out[idx] == t0 {
+            out.push(x0.to_vec());
+            idx += 1;
+        }
+        let Some(&t_end) = t_out.last() else {
+            return Ok(None);
+        };
+        let mut f0 = vec![0.0; x0.len()];
+        f(t0, x0, &mut f0);
+        stats.f_evals += 1;
+        check_finite(&f0, "rate", t0)?;
+        let h = match opts.h0 {
+            Some(h0) => h0.min(opts.h_max),
+            None => initial_step(f, (t0, t_end - t0), x0, &f0, order, tol, &mut stats),
+        };
+        let run = Run {
+            t: t0,
+            h,
+            t_end,
+            t0,
+            t_out,
+            out,
+            idx,
+            attempts: 0,
+            nonfinite: None,
+            stats,
+        };
+        Ok(Some((run, f0)))
+    }
+
+    /// The result of an integration without output times.
+    pub(crate) fn empty() -> SimResult {
+        SimResult {
+            t: vec![],
+            x: vec![],
+            stats: SimStats::default(),
+        }
+    }
+
+    /// Output times are left to fill.
+    pub(crate) fn pending(&self) -> bool {
+        self.idx < self.t_out.len()
+    }
+
+    /// Before each step attempt: the checks of [`check_step`], and the step
+    /// cut to end at `t_end` when it (nearly) reaches it; `true` for that
+    /// last step.
+    pub(crate) fn attempt(&mut self, max_steps: usize) -> Result<bool, SimError> {
+        let span = self.t_end - self.t0;
+        check_step(
+            self.attempts,
+            max_steps,
+            self.t,
+            self.h,
+            span,
+            self.nonfinite,
+        )?;
+        self.attempts += 1;
+        let last = self.t + 1.01 * self.h >= self.t_end;
+        if last {
+            self.h = self.t_end - self.t;
+        }
+        Ok(last)
+    }
+
+    /// The end of the step attempted (exactly `t_end` for the last one).
+    pub(crate) fn t_new(&self, last: bool) -> f64 {
+        if last {
+            self.t_end
+        } else {
+            self.t + self.h
+        }
+    }
+
+    /// Records the outputs in `(t, t_new]` of an accepted step: `y_new` at
+    /// `t_new` itself, the step's interpolant `dense` before it.
+    pub(crate) fn record(&mut self, t_new: f64, y_new: &[f64], dense: impl Fn(f64) -> Vec<f64>) {
+        while self.idx < self.t_out.len() && self.t_out[self.idx] <= t_new {
+            let tq = self.t_out[self.idx];
+            self.out.push(if tq == t_new {
+                y_new.to_vec()
+            } else {
+                dense(tq)
+            });
+            self.idx += 1;
+        }
+    }
+
+    pub(crate) fn finish(self) -> SimResult {
+        SimResult {
+            t: self.t_out.to_vec(),
+            x: self.out,
+            stats: self.stats,
+        }
+    }
 }

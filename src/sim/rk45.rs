@@ -6,9 +6,7 @@
 //! [0.2, 10]) and Dormand & Prince's continuous 4th-order extension (§II.6) for the
 //! output times.
 
-use super::{
-    check_finite, check_input, initial_step, scaled_rms, SimError, SimOptions, SimResult, SimStats,
-};
+use super::{check_finite, scaled_rms, Run, SimError, SimOptions, SimResult};
 
 const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
 const A: [[f64; 6]; 7] = [
@@ -90,6 +88,15 @@ fn step(
     }
 }
 
+/// The PI step-size controller (HNW I §IV.2): safety factor, bounds of
+/// the step-size quotient `h / h_new`, and `β`; the error's exponent is
+/// `0.2 − 0.75 β`.
+const SAFE: f64 = 0.9;
+const FACC1: f64 = 5.0;
+const FACC2: f64 = 0.1;
+const BETA: f64 = 0.04;
+const EXPO1: f64 = 0.2 - BETA * 0.75;
+
 /// Integrate `x' = f(t, x)` from `(t0, x0)`; returns the states at `t_out`
 /// (strictly increasing, `≥ t0`).
 pub fn integrate(
@@ -99,115 +106,66 @@ pub fn integrate(
     t_out: &[f64],
     opts: &SimOptions,
 ) -> Result<SimResult, SimError> {
-    opts.validate()?;
-    check_input(t0, x0, t_out)?;
-    let n = x0.len();
-    let mut stats = SimStats::default();
-    let mut out = Vec::with_capacity(t_out.len());
-    let mut idx = 0;
-    while idx < t_out.len() && t_out[idx] == t0 {
-        out.push(x0.to_vec());
-        idx += 1;
-    }
-    let Some(&t_end) = t_out.last() else {
-        return Ok(SimResult {
-            t: vec![],
-            x: vec![],
-            stats,
-        });
+    let Some((mut run, f0)) = Run::start(&mut f, t0, x0, t_out, opts, (5, opts))? else {
+        return Ok(Run::empty());
     };
-    let mut t = t0;
+    let n = x0.len();
     let mut y = x0.to_vec();
     let mut k: [Vec<f64>; 7] = std::array::from_fn(|_| vec![0.0; n]);
-    f(t, &y, &mut k[0]);
-    stats.f_evals += 1;
-    check_finite(&k[0], "rate", t)?;
-    let mut h = match opts.h0 {
-        Some(h0) => h0.min(opts.h_max),
-        None => initial_step(
-            &mut f,
-            (t0, t_end - t0),
-            x0,
-            &k[0].clone(),
-            5,
-            opts,
-            &mut stats,
-        ),
-    };
-    let (safe, facc1, facc2, beta) = (0.9, 5.0, 0.1, 0.04);
-    let expo1 = 0.2 - beta * 0.75;
+    k[0] = f0;
     let mut facold: f64 = 1e-4;
     let mut last_rejected = false;
     let mut y_new = vec![0.0; n];
     let mut err_v = vec![0.0; n];
-    let mut attempts = 0usize;
-    let mut nonfinite: Option<(usize, f64)> = None;
-    while idx < t_out.len() {
-        super::check_step(attempts, opts.max_steps, t, h, t_end - t0, nonfinite)?;
-        attempts += 1;
-        let last = t + 1.01 * h >= t_end;
-        if last {
-            h = t_end - t;
-        }
+    while run.pending() {
+        let last = run.attempt(opts.max_steps)?;
+        let (t, h) = (run.t, run.h);
         step(&mut f, t, &y, h, &mut k, &mut y_new);
-        stats.f_evals += 6;
+        run.stats.f_evals += 6;
         for j in 0..n {
             err_v[j] = h * (0..7).map(|s| E[s] * k[s][j]).sum::<f64>();
         }
         let err = scaled_rms(&err_v, &y, &y_new, opts);
         if !err.is_finite() {
             // A stage left the region where f is finite: retry much shorter.
-            nonfinite = (1..7).find_map(|s| {
+            run.nonfinite = (1..7).find_map(|s| {
                 k[s].iter()
                     .position(|v| !v.is_finite())
                     .map(|j| (j, t + C[s] * h))
             });
-            stats.rejected += 1;
+            run.stats.rejected += 1;
             last_rejected = true;
-            h *= 0.1;
+            run.h *= 0.1;
             continue;
         }
-        let fac11 = err.powf(expo1);
+        let fac11 = err.powf(EXPO1);
         if err <= 1.0 {
-            nonfinite = None;
-            stats.accepted += 1;
-            let t_new = if last { t_end } else { t + h };
-            // Dense output on (t, t_new].
-            while idx < t_out.len() && t_out[idx] <= t_new {
-                let theta = (t_out[idx] - t) / h;
-                out.push(if t_out[idx] == t_new {
-                    y_new.clone()
-                } else {
-                    dense(&y, &y_new, &k, h, theta)
-                });
-                idx += 1;
-            }
+            run.nonfinite = None;
+            run.stats.accepted += 1;
+            let t_new = run.t_new(last);
+            run.record(t_new, &y_new, |tq| dense(&y, &y_new, &k, h, (tq - t) / h));
             check_finite(&y_new, "state", t_new)?;
             check_finite(&k[6], "rate", t_new)?;
-            let mut fac = fac11 / facold.powf(beta);
-            fac = (fac / safe).clamp(facc2, facc1);
+            let mut fac = fac11 / facold.powf(BETA);
+            fac = (fac / SAFE).clamp(FACC2, FACC1);
             let mut h_new = (h / fac).min(opts.h_max);
             if last_rejected {
                 h_new = h_new.min(h);
             }
             facold = err.max(1e-4);
             last_rejected = false;
-            t = t_new;
+            run.t = t_new;
             std::mem::swap(&mut y, &mut y_new);
             let k7 = k[6].clone();
             k[0].copy_from_slice(&k7);
-            h = h_new;
+            run.h = h_new;
         } else {
-            stats.rejected += 1;
+            run.stats.rejected += 1;
             last_rejected = true;
-            h /= facc1.min(fac11 / safe);
+            run.h /= FACC1.min(fac11 / SAFE);
         }
     }
-    Ok(SimResult {
-        t: t_out.to_vec(),
-        x: out,
-        stats,
-    })
+    Ok(run.finish())
 }
 
 /// Continuous extension at `t + θh` (HNW I §II.6, eq. 6.12 form as in DOPRI5):
@@ -234,12 +192,8 @@ pub fn integrate_fixed(
     t_end: f64,
     steps: usize,
 ) -> Result<Vec<f64>, SimError> {
-    check_input(t0, x0, &[t_end])?;
-    if steps == 0 {
-        return Err(SimError::InvalidInput("steps must be at least 1".into()));
-    }
+    let h = super::fixed_step(t0, x0, t_end, steps)?;
     let n = x0.len();
-    let h = (t_end - t0) / steps as f64;
     let mut y = x0.to_vec();
     let mut y_new = vec![0.0; n];
     let mut k: [Vec<f64>; 7] = std::array::from_fn(|_| vec![0.0; n]);

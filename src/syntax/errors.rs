@@ -6,75 +6,11 @@
 //! [`super::codes`]: E001 unexpected token, E005 keyword used as a name,
 //! E006 unclosed bracket.
 
+use super::keywords::KEYWORDS;
 use super::lex;
 use super::parser::{Cx, Rule};
-use crate::diagnostics::Diagnostic;
+use crate::diagnostics::{Diagnostic, Span};
 use pest::error::{Error, ErrorVariant, InputLocation};
-
-/// Reserved words (docs/language.md, "Keywords").
-pub const KEYWORDS: &[&str] = &[
-    "model",
-    "import",
-    "as",
-    "const",
-    "param",
-    "design",
-    "let",
-    "fn",
-    "partial",
-    "table",
-    "using",
-    "extrapolate",
-    "csv",
-    "csv2d",
-    "data",
-    "history",
-    "results",
-    "study",
-    "with",
-    "solver",
-    "phase",
-    "time",
-    "state",
-    "control",
-    "algebraic",
-    "der",
-    "solve",
-    "from",
-    "path",
-    "initial",
-    "final",
-    "free",
-    "guess",
-    "to",
-    "ref",
-    "defect_ref",
-    "in",
-    "output",
-    "transcription",
-    "static",
-    "component",
-    "graph",
-    "vertex",
-    "edge",
-    "port",
-    "input",
-    "external",
-    "source",
-    "connect",
-    "capacitance",
-    "link",
-    "minimize",
-    "maximize",
-    "constraint",
-    "if",
-    "then",
-    "else",
-    "and",
-    "or",
-    "not",
-    "inf",
-];
 
 /// What is expected, in words; `None` for rules not worth naming.
 fn describe(r: Rule) -> Option<&'static str> {
@@ -300,8 +236,7 @@ pub(crate) fn translate(
         (Some(a), true) => a.max_position,
         _ => rel,
     };
-    let rel_at = token_pos;
-    let at = (base + rel_at).min(cx.text.len());
+    let at = (base + token_pos).min(cx.text.len());
     if cx.lex_issue_between(entry_start, at) {
         return None;
     }
@@ -309,57 +244,67 @@ pub(crate) fn translate(
         ErrorVariant::ParsingError { positives, .. } if token_pos == rel => positives.clone(),
         _ => Vec::new(),
     };
+    // The literal tokens tried at the error's place.
+    let tokens: Vec<String> = match &attempts {
+        Some(a) if a.max_position + base == at => {
+            a.expected_tokens().iter().map(|t| t.to_string()).collect()
+        }
+        _ => Vec::new(),
+    };
+    let expected = expected_words(&positives, &tokens, ctx);
+    let (found, len) = found_at(cx.text, at);
+    let span = cx.span_at(at, at + len);
+    let word = lex::word_at(cx.text, at);
+    let wants_name = positives
+        .iter()
+        .any(|r| matches!(r, Rule::ident | Rule::path | Rule::sized_name));
+    let open = lex::open_brackets(cx.text, entry_start, at);
+    if let Some(d) = unclosed_before(cx, &open, at, word, span) {
+        return Some(d);
+    }
+
+    // E005: a reserved word where a name is expected.
+    if wants_name && KEYWORDS.contains(&word) {
+        return Some(
+            Diagnostic::error(
+                "E005",
+                format!("`{word}` is a reserved word and cannot be used as a name"),
+            )
+            .with_primary(span, "reserved word")
+            .with_note(format!("expected {}", join_or(&expected)))
+            .with_hint(format!("choose another name, e.g. `{word}_` or `{word}1`")),
+        );
+    }
+    if let Some(d) = unclosed_here(cx, &open, at, (span, &found), &expected) {
+        return Some(d);
+    }
+    Some(unexpected(
+        cx,
+        (entry_start, at),
+        (span, &found),
+        expected,
+        ctx,
+    ))
+}
+
+/// What pest expected (the rules `positives`, the literal `tokens`), in words, the main expectation first
+/// (units, operators and the end of the line last), without whitespace,
+/// comment starters and forms another entry already covers.
+fn expected_words(positives: &[Rule], tokens: &[String], ctx: &str) -> Vec<String> {
     let mut expected: Vec<String> = Vec::new();
     let mut push = |s: String| {
         if !expected.contains(&s) {
             expected.push(s);
         }
     };
-    for r in &positives {
+    for r in positives {
         if let Some(d) = describe_start(*r, ctx).or_else(|| describe(*r)) {
             push(d.to_string());
         }
     }
-    if let Some(att) = attempts {
-        if att.max_position + base == at {
-            for t in att.expected_tokens() {
-                let token = t.to_string();
-                // Character ranges (`0..9`) and built-in rules are not worth naming.
-                let is_range = token.chars().count() == 4
-                    && token.chars().nth(1) == Some('.')
-                    && token.chars().nth(2) == Some('.');
-                if token != "BUILTIN_RULE" && !is_range {
-                    // Tokens inside named rules are already described.
-                    if token.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                        && token.len() > 1
-                    {
-                        continue;
-                    }
-                    if matches!(
-                        token.as_str(),
-                        "+" | "-"
-                            | "*"
-                            | "/"
-                            | "^"
-                            | "<"
-                            | ">"
-                            | "<="
-                            | ">="
-                            | "=="
-                            | "!="
-                            | "."
-                            | "e"
-                            | "E"
-                    ) {
-                        push("an operator".into());
-                        continue;
-                    }
-                    // Implicit whitespace and comments are never what is missing.
-                    if !matches!(token.as_str(), " " | "\t" | "\r" | "\u{feff}" | "//" | "/*") {
-                        push(describe_token(&token));
-                    }
-                }
-            }
+    for t in tokens {
+        if let Some(d) = describe_expected_token(t) {
+            push(d);
         }
     }
     // Whitespace and comment starters are never what is missing.
@@ -377,76 +322,103 @@ pub(crate) fn translate(
         // `(`, `[`, `.` after a name are postfix forms: covered by "an operator".
         expected.retain(|s| !matches!(s.as_str(), "`(`" | "`[`" | "`.`"));
     }
-    // The main expectation first; units, operators and the end of the line last.
     expected.sort_by_key(|s| match s.as_str() {
         "an operator" => 2,
         "the end of the line" => 3,
         x if x.starts_with("a unit") => 1,
         _ => 0,
     });
-    let (found, len) = found_at(cx.text, at);
-    let span = cx.span_at(at, at + len);
-    let word = lex::word_at(cx.text, at);
-    let wants_name = positives
-        .iter()
-        .any(|r| matches!(r, Rule::ident | Rule::path | Rule::sized_name));
+    expected
+}
 
-    // E006: a bracket left open on an earlier line, so that the parse ran
-    // into the next item or entry.
-    let open = lex::open_brackets(cx.text, entry_start, at);
-    if let Some(&(o, c)) = open.last() {
-        let line_of = |x: usize| cx.text[..x.min(cx.text.len())].matches('\n').count();
-        let next_starts = word.is_empty() && cx.text[at..].starts_with('}')
-            || super::parser::ITEM_KEYWORDS.contains(&word)
-            || super::parser::PHASE_KEYWORDS.contains(&word)
-            || super::parser::COMPONENT_KEYWORDS.contains(&word)
-            || ["connect", "external", "source"].contains(&word)
-            || at >= cx.text.len();
-        let where_ = if at >= cx.text.len() {
-            format!("the file ends here, still inside `{c}`")
-        } else {
-            format!("the next entry starts here, still inside `{c}`")
-        };
-        if line_of(o) < line_of(at) && next_starts {
-            let close = closer(c);
-            return Some(
-                Diagnostic::error("E006", format!("unclosed `{c}`"))
-                    .with_primary(cx.span_at(o, o + 1), format!("this `{c}` is never closed"))
-                    .with_label(span, where_)
-                    .with_hint(format!("add `{close}` at the end of the expression")),
-            );
-        }
+/// A literal token pest tried, in words; `None` for those not worth naming
+/// (character ranges, built-in rules, words inside named rules, implicit
+/// whitespace and comments).
+fn describe_expected_token(token: &str) -> Option<String> {
+    // Character ranges (`0..9`) and built-in rules are not worth naming.
+    let is_range = token.chars().count() == 4
+        && token.chars().nth(1) == Some('.')
+        && token.chars().nth(2) == Some('.');
+    if token == "BUILTIN_RULE" || is_range {
+        return None;
     }
-
-    // E005: a reserved word where a name is expected.
-    if wants_name && KEYWORDS.contains(&word) {
-        return Some(
-            Diagnostic::error(
-                "E005",
-                format!("`{word}` is a reserved word and cannot be used as a name"),
-            )
-            .with_primary(span, "reserved word")
-            .with_note(format!("expected {}", join_or(&expected)))
-            .with_hint(format!("choose another name, e.g. `{word}_` or `{word}1`")),
-        );
+    // Tokens inside named rules are already described.
+    if token.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') && token.len() > 1 {
+        return None;
     }
+    if matches!(
+        token,
+        "+" | "-" | "*" | "/" | "^" | "<" | ">" | "<=" | ">=" | "==" | "!=" | "." | "e" | "E"
+    ) {
+        return Some("an operator".into());
+    }
+    // Implicit whitespace and comments are never what is missing.
+    if matches!(token, " " | "\t" | "\r" | "\u{feff}" | "//" | "/*") {
+        return None;
+    }
+    Some(describe_token(token))
+}
 
-    // E006: an unclosed bracket at the end of a line or of the file.
-    let at_end =
-        at >= cx.text.len() || cx.text[at..].starts_with('\n') || cx.text[at..].starts_with("\r\n");
-    if let (true, Some(&(o, c))) = (at_end, open.last()) {
+/// E006: a bracket left open on an earlier line, so that the parse ran
+/// into the next item or entry (or the end of the file).
+fn unclosed_before(
+    cx: &Cx<'_>,
+    open: &[(usize, char)],
+    at: usize,
+    word: &str,
+    span: Span,
+) -> Option<Diagnostic> {
+    let &(o, c) = open.last()?;
+    let line_of = |x: usize| cx.text[..x.min(cx.text.len())].matches('\n').count();
+    let next_starts = word.is_empty() && cx.text[at..].starts_with('}')
+        || super::parser::ITEM_KEYWORDS.contains(&word)
+        || super::parser::PHASE_KEYWORDS.contains(&word)
+        || super::parser::COMPONENT_KEYWORDS.contains(&word)
+        || ["connect", "external", "source"].contains(&word)
+        || at >= cx.text.len();
+    if line_of(o) >= line_of(at) || !next_starts {
+        return None;
+    }
+    let where_ = if at >= cx.text.len() {
+        format!("the file ends here, still inside `{c}`")
+    } else {
+        format!("the next entry starts here, still inside `{c}`")
+    };
+    let close = closer(c);
+    Some(
+        Diagnostic::error("E006", format!("unclosed `{c}`"))
+            .with_primary(cx.span_at(o, o + 1), format!("this `{c}` is never closed"))
+            .with_label(span, where_)
+            .with_hint(format!("add `{close}` at the end of the expression")),
+    )
+}
+
+/// The error is at the end of a line (or of the file).
+fn at_line_end(text: &str, at: usize) -> bool {
+    at >= text.len() || text[at..].starts_with('\n') || text[at..].starts_with("\r\n")
+}
+
+/// E006: a bracket still open at the end of the line or of the file where
+/// the error is, or the unclosed `[` of a unit (the unit rule is atomic, so
+/// pest reports its start).
+fn unclosed_here(
+    cx: &Cx<'_>,
+    open: &[(usize, char)],
+    at: usize,
+    (span, found): (Span, &str),
+    expected: &[String],
+) -> Option<Diagnostic> {
+    if let (true, Some(&(o, c))) = (at_line_end(cx.text, at), open.last()) {
         let close = closer(c);
         let d = Diagnostic::error("E006", format!("unclosed `{c}`"))
             .with_primary(span, format!("expected `{close}` before {found}"))
             .with_label(cx.span_at(o, o + 1), format!("this `{c}` is not closed"))
-            .with_note(format!("expected {}", join_or(&expected)));
+            .with_note(format!("expected {}", join_or(expected)));
         let d = d.with_hint(format!(
             "add `{close}`; a line break inside brackets is allowed only after an operator or `,`"
         ));
         return Some(d);
     }
-
-    // An unclosed `[` of a unit (the unit rule is atomic, so pest reports its start).
     if cx.text[at..].starts_with('[') && expected.iter().any(|s| s.starts_with("a unit")) {
         let eol = at + cx.text[at..].find('\n').unwrap_or(cx.text.len() - at);
         if !cx.text[at..eol].contains(']') {
@@ -461,9 +433,20 @@ pub(crate) fn translate(
             );
         }
     }
+    None
+}
 
-    let at_line_end =
-        at >= cx.text.len() || cx.text[at..].starts_with('\n') || cx.text[at..].starts_with("\r\n");
+/// E001: an unexpected token, with what was expected (in the message when
+/// there are few expectations, in a note otherwise) and a hint where one
+/// is known.
+fn unexpected(
+    cx: &Cx<'_>,
+    (entry_start, at): (usize, usize),
+    (span, found): (Span, &str),
+    mut expected: Vec<String>,
+    ctx: &str,
+) -> Diagnostic {
+    let at_line_end = at_line_end(cx.text, at);
     if at_line_end || !lex::open_brackets(cx.text, entry_start, at).is_empty() {
         // The line does end here / cannot end inside brackets.
         expected.retain(|s| s != "the end of the line");
@@ -491,7 +474,7 @@ pub(crate) fn translate(
     if let Some(h) = hint(cx.text, at, &expected, ctx) {
         d = d.with_hint(h);
     }
-    Some(d)
+    d
 }
 
 /// A hint for a common mistake, where one is known.

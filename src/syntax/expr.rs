@@ -9,6 +9,7 @@
 //! the lowest precedence.
 
 use super::ast::*;
+use super::keywords::is_noise;
 use super::parser::{Cx, MdlParser, Rule};
 use crate::diagnostics::Diagnostic;
 use pest::iterators::Pair;
@@ -39,69 +40,6 @@ pub(crate) fn pratt() -> PrattParser<Rule> {
         .op(Op::prefix(Rule::neg))
         .op(Op::infix(Rule::pow, Assoc::Right))
         .op(Op::postfix(Rule::field) | Op::postfix(Rule::index))
-}
-
-/// Keyword tokens that carry no information once the rule is known.
-fn is_noise(r: Rule) -> bool {
-    use Rule::*;
-    matches!(
-        r,
-        kw_model
-            | kw_import
-            | kw_as
-            | kw_const
-            | kw_param
-            | kw_design
-            | kw_let
-            | kw_fn
-            | kw_partial
-            | kw_table
-            | kw_using
-            | kw_csv
-            | kw_csv2d
-            | kw_data
-            | kw_history
-            | kw_results
-            | kw_study
-            | kw_with
-            | kw_solver
-            | kw_phase
-            | kw_time
-            | kw_state
-            | kw_control
-            | kw_algebraic
-            | kw_der
-            | kw_solve
-            | kw_from
-            | kw_path
-            | kw_initial
-            | kw_final
-            | kw_duration
-            | kw_guess
-            | kw_to
-            | kw_ref
-            | kw_defect_ref
-            | kw_in
-            | kw_output
-            | kw_transcription
-            | kw_static
-            | kw_component
-            | kw_graph
-            | kw_vertex
-            | kw_edge
-            | kw_port
-            | kw_input
-            | kw_external
-            | kw_source
-            | kw_connect
-            | kw_capacitance
-            | kw_link
-            | kw_constraint
-            | kw_if
-            | kw_then
-            | kw_else
-            | kw_d
-    )
 }
 
 /// The meaningful children of a pair (keyword tokens dropped).

@@ -33,8 +33,9 @@ mod blocks;
 mod errors;
 mod expr;
 mod items;
+mod keywords;
 pub mod lex;
 pub mod parser;
 
-pub use errors::KEYWORDS;
+pub use keywords::KEYWORDS;
 pub use parser::{parse, parse_text, MdlParser, Rule};

@@ -634,7 +634,7 @@ pub fn simulate(
 ) -> Result<crate::driver::simulate::SimReport, String> {
     let tr = crate::ocp::transcribe::transcribe(model, &driver::grid_of(sol))
         .map_err(|e| e.to_string())?;
-    let n = tr.nlp.reduction.free_index.len();
+    let n = tr.nlp.reduction().free_index.len();
     if sol.variables.len() != n {
         return Err(format!(
             "the solution has {} variables but the model transcribes to {n}: was it written for this model and grid?",

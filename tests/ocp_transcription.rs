@@ -269,7 +269,7 @@ fn hessian_matches_finite_differences_of_the_lagrangian_gradient() {
     for kind in [TranscriptionKind::Radau, TranscriptionKind::GaussLobatto] {
         let model = rich_model(kind);
         let mut tr = transcribe(&model, &GridOverride::default()).expect("transcribes");
-        tr.nlp.convexify = mdl::ocp::structured::Convexify::None;
+        tr.nlp.set_convexify(mdl::ocp::structured::Convexify::None);
         let nlp = &mut tr.nlp;
         let (n, m) = (nlp.n(), nlp.m());
         let x = test_point(nlp);
@@ -333,7 +333,7 @@ fn final_error(kind: TranscriptionKind, segments: usize, order: usize) -> f64 {
         "{kind:?} {segments}x{order}: {:?}",
         sol.status
     );
-    let full = tr.nlp.reduction.expand(&sol.x);
+    let full = tr.nlp.reduction().expand(&sol.x);
     let last = tr.phases[0].nodes.len() - 1;
     let xf = mdl::ocp::transcribe::eval_map(&tr.phases[0].states[0][last], &full);
     (xf - (2.0f64).sin().exp()).abs()
@@ -387,7 +387,7 @@ fn brachistochrone_from_hand_built_ir() {
         };
         let sol = Sqp::new(settings).expect("settings").solve(&mut tr.nlp);
         assert!(sol.status.is_success(), "{kind:?}: {:?}", sol.status);
-        let full = tr.nlp.reduction.expand(&sol.x);
+        let full = tr.nlp.reduction().expand(&sol.x);
         let tf = mdl::ocp::transcribe::eval_map(&tr.phases[0].duration, &full);
         eprintln!(
             "{kind:?}: tf = {tf:.6} in {} iterations, {:.1} ms; {:?}",

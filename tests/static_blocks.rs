@@ -195,10 +195,10 @@ fn nlp_jacobian_shape_columns_match_fd_with_z_eliminated() {
     };
     let mut tr = transcribe(&m, &grid).expect("transcribe");
     let ev = StaticEvaluator::new(&m.statics[0].eval).expect("evaluator");
-    let red = tr.nlp.reduction.clone();
+    let red = tr.nlp.reduction().clone();
     let nlp = &mut tr.nlp;
     let (n, mrows) = (nlp.n(), nlp.m());
-    let x0 = nlp.asm.var_init.clone();
+    let x0 = nlp.initial_guess().to_vec();
     let free = |a: usize| red.free_index[a];
     // Rows of z: label ends with "vlm/wing value".
     let z_rows: Vec<usize> = (0..mrows)
@@ -446,7 +446,7 @@ fn block_threads_do_not_change_derivatives() {
         let nlp = &mut tr.nlp;
         nlp.set_threads(threads);
         let (n, mrows) = (nlp.n(), nlp.m());
-        let x0 = nlp.asm.var_init.clone();
+        let x0 = nlp.initial_guess().to_vec();
         let lambda: Vec<f64> = (0..mrows).map(|r| 0.1 + 1e-3 * r as f64).collect();
         let mut out = Vec::new();
         for k in 0..2 {

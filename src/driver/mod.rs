@@ -304,9 +304,9 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
     }
     let mut sqp = Sqp::new(settings).map_err(|e| DriverError::Settings(e.to_string()))?;
     let mut tr = transcribe(model, &opts.grid)?;
-    tr.nlp.convexify = tset.convexify;
+    tr.nlp.set_convexify(tset.convexify);
     // Starting point: the transcription's guess, or an earlier solution.
-    let mut x_full = tr.nlp.reduction.expand(&tr.nlp.asm.var_init);
+    let mut x_full = tr.nlp.initial_full();
     let mut warm = WarmStart::default();
     let mut exact_restart = false;
     match opts.init.as_slice() {
@@ -341,19 +341,12 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
     if !exact_restart && tset.consistent_algebraics {
         crate::ocp::consistent::make_algebraics_consistent(&tr, model, &mut x_full);
     }
-    let mut x0 = tr.nlp.reduction.reduce(&x_full);
     // Keep the start inside the bounds.
-    for ((x, lo), hi) in x0
-        .iter_mut()
-        .zip(&tr.nlp.asm.var_lower)
-        .zip(&tr.nlp.asm.var_upper)
-    {
-        *x = x.clamp(*lo, *hi);
-    }
+    let x0 = tr.nlp.reduce_into_bounds(&x_full);
     let transcription_s = start.elapsed().as_secs_f64();
     warm.x = x0;
     let solution = sqp.solve_from(&mut tr.nlp, &warm);
-    let x_full = tr.nlp.reduction.expand(&solution.x);
+    let x_full = tr.nlp.reduction().expand(&solution.x);
     let file = summarise(model, &tr, &solution, &x_full, transcription_s);
     Ok(SolveOutcome {
         file,
@@ -503,7 +496,7 @@ fn summarise(
             transcription_s,
             solve_s: st.time_total,
             derivatives_s: st.time_derivatives,
-            static_blocks_s: nlp.stats.time_external,
+            static_blocks_s: nlp.stats().time_external,
             qp_s: st.time_qp,
             regularisation_s: st.time_regularisation,
             other_s: (st.time_total - st.time_derivatives - st.time_qp - st.time_regularisation)

@@ -17,7 +17,7 @@ pub fn simulate(
     stiff: bool,
 ) -> Result<SimReport, AppError> {
     let tr = crate::ocp::transcribe::transcribe(model, &driver::grid_of(sol))?;
-    let n = tr.nlp.reduction.free_index.len();
+    let n = tr.nlp.reduction().free_index.len();
     if sol.variables.len() != n {
         return Err(AppError::GridMismatch {
             variables: sol.variables.len(),

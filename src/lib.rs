@@ -12,6 +12,20 @@
 //! `driver` ties the stages together; `app` holds the commands that `api`
 //! (the embedding interface) and `cli` (the `mdl` command) share.
 
+// Lints whose advice the crate declines, each for a reason:
+// - index loops over parallel arrays read like the formulas they implement;
+// - `!(a >= b)` is how a NaN is rejected along with the out-of-range values;
+// - dual-number arithmetic has `+` in its `Mul` (the product rule) and `*`
+//   in its `Div`;
+// - the AST's and the NLP blocks' enums keep their largest variant inline:
+//   they are built once per model, not moved in hot loops.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::neg_cmp_op_on_partial_ord,
+    clippy::suspicious_arithmetic_impl,
+    clippy::large_enum_variant
+)]
+
 pub mod ad;
 pub mod aero;
 pub mod api;

@@ -17,15 +17,15 @@
 //!    Rows with more than `max_row_nnz` entries are left out (their `JᵀJ`
 //!    would be dense).
 //! 3. If that fails up to `ρ_max`, a shift `δI`, either
-//!    a. at a moderate ρ (the remembered one): δ must then also cover the
-//!       range-space directions (δ ≈ 1e2–1e4 on the Explorer climb), or
-//!    b. IPOPT's inertia correction transposed to a convex QP: the smallest
-//!       δ of the sequence for which *some* ρ ≤ ρ_max makes
-//!       `H + ρ J_AᵀJ_A + δI` positive definite, with the smallest such ρ.
-//!       δ then corrects only the reduced Hessian, as IPOPT's would, and ρ
-//!       stays as small as the problem allows: at ρ_max a Cholesky of
-//!       `H + ρ JᵀJ` fails on round-off (so δ would have to grow), and a QP
-//!       with so large a ρ is badly conditioned for the QP solver.
+//!    - at a moderate ρ (the remembered one): δ must then also cover the
+//!      range-space directions (δ ≈ 1e2–1e4 on the Explorer climb), or
+//!    - IPOPT's inertia correction transposed to a convex QP: the smallest
+//!      δ of the sequence for which *some* ρ ≤ ρ_max makes
+//!      `H + ρ J_AᵀJ_A + δI` positive definite, with the smallest such ρ.
+//!      δ then corrects only the reduced Hessian, as IPOPT's would, and ρ
+//!      stays as small as the problem allows: at ρ_max a Cholesky of
+//!      `H + ρ JᵀJ` fails on round-off (so δ would have to grow), and a QP
+//!      with so large a ρ is badly conditioned for the QP solver.
 //!
 //! The δ sequence is IPOPT's inertia-correction heuristic (Wächter & Biegler
 //! 2006, §3.1, Algorithm IC), with "Cholesky succeeds" in place of "the KKT

@@ -3,6 +3,14 @@
 //! fit and its accuracy sweep, bad input; static blocks in the language and the NLP, and
 //! the paper's wing drag minimisation.
 
+// Index loops over parallel arrays read like the formulas; ranges are
+// written as the tolerances are stated.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::manual_range_contains,
+    clippy::inconsistent_digit_grouping
+)]
+
 #[path = "../common/mod.rs"]
 mod common;
 

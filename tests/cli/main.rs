@@ -2,6 +2,14 @@
 //! subcommand, sequential studies (`mdl run`), and the three Explorer studies on a coarse
 //! grid.
 
+// Index loops over parallel arrays read like the formulas; ranges are
+// written as the tolerances are stated.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::manual_range_contains,
+    clippy::inconsistent_digit_grouping
+)]
+
 mod commands;
 mod explorer_studies;
 mod sequence;

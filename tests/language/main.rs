@@ -2,6 +2,14 @@
 //! checking and lowering (`mdl::semantic`) of items, expressions and the benchmark models,
 //! and the broken-model corpus. Rendered diagnostics are insta snapshots in `snapshots/`.
 
+// Index loops over parallel arrays read like the formulas; ranges are
+// written as the tolerances are stated.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::manual_range_contains,
+    clippy::inconsistent_digit_grouping
+)]
+
 #[path = "../common/mod.rs"]
 mod common;
 

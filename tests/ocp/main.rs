@@ -3,6 +3,14 @@
 //! hand-built IR, and benchmarks B1 (brachistochrone) and B2 (minimum time to climb)
 //! solved from their model files.
 
+// Index loops over parallel arrays read like the formulas; ranges are
+// written as the tolerances are stated.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::manual_range_contains,
+    clippy::inconsistent_digit_grouping
+)]
+
 mod brachistochrone;
 mod controls;
 mod convergence;

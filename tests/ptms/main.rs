@@ -2,6 +2,14 @@
 //! graphs, thermal RC networks against closed forms, the Explorer PTMS from the graph
 //! builder, and graphs written in the language.
 
+// Index loops over parallel arrays read like the formulas; ranges are
+// written as the tolerances are stated.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::manual_range_contains,
+    clippy::inconsistent_digit_grouping
+)]
+
 #[path = "../common/mod.rs"]
 mod common;
 

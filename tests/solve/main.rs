@@ -3,6 +3,14 @@
 //! brachistochrone NLP. Test problems are written once in [`support`], generic over the
 //! number type.
 
+// Index loops over parallel arrays read like the formulas; ranges are
+// written as the tolerances are stated.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::manual_range_contains,
+    clippy::inconsistent_digit_grouping
+)]
+
 mod support;
 
 mod brachistochrone;

@@ -157,7 +157,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     let s = sqp.settings.clone();
     let (mut p, b, mut it) = match setup::start(nlp, start, &s) {
         Ok(v) => v,
-        Err(sol) => return sol,
+        Err(sol) => return *sol,
     };
     let Some(mut mem) = Memory::new(&p, &b, &it, &s) else {
         return finish(&mut p, Status::NumericalError, 0, &it, Kkt::default());

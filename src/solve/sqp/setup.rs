@@ -17,7 +17,7 @@ pub(crate) fn start<'a>(
     nlp: &'a mut dyn Nlp,
     start: &WarmStart,
     s: &SqpSettings,
-) -> Result<(Scaled<'a>, Bounds, Iterate), Solution> {
+) -> Result<(Scaled<'a>, Bounds, Iterate), Box<Solution>> {
     let (n, m) = (nlp.n(), nlp.m());
     check_warm_start(start, n, m)?;
     let mut xl = vec![0.0; n];
@@ -33,7 +33,7 @@ pub(crate) fn start<'a>(
             xl[i],
             xu[i]
         );
-        return Err(invalid(n, m, message));
+        return Err(Box::new(invalid(n, m, message)));
     }
     if let Some(j) = (0..m).find(|&j| gl[j].is_nan() || gu[j].is_nan() || gl[j] > gu[j]) {
         let message = format!(
@@ -42,9 +42,9 @@ pub(crate) fn start<'a>(
             gl[j],
             gu[j]
         );
-        return Err(invalid(n, m, message));
+        return Err(Box::new(invalid(n, m, message)));
     }
-    let mut p = Scaled::new(nlp).map_err(|e| invalid(n, m, e))?;
+    let mut p = Scaled::new(nlp).map_err(|e| Box::new(invalid(n, m, e)))?;
     let x = scaled_start(&p, &start.x, &mut xl, &mut xu);
     let mut b = Bounds {
         xl,
@@ -64,10 +64,10 @@ pub(crate) fn start<'a>(
 }
 
 /// The warm start's lengths.
-fn check_warm_start(start: &WarmStart, n: usize, m: usize) -> Result<(), Solution> {
+fn check_warm_start(start: &WarmStart, n: usize, m: usize) -> Result<(), Box<Solution>> {
     if start.x.len() != n {
         let message = format!("starting point has {} entries, expected {n}", start.x.len());
-        return Err(invalid(n, m, message));
+        return Err(Box::new(invalid(n, m, message)));
     }
     for (name, v, len) in [
         ("lambda", &start.lambda, m),
@@ -77,7 +77,7 @@ fn check_warm_start(start: &WarmStart, n: usize, m: usize) -> Result<(), Solutio
         if let Some(v) = v {
             if v.len() != len {
                 let message = format!("warm-start {name} has {} entries, expected {len}", v.len());
-                return Err(invalid(n, m, message));
+                return Err(Box::new(invalid(n, m, message)));
             }
         }
     }

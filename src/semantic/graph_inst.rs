@@ -4,6 +4,7 @@
 
 use super::codes;
 use super::graph::POWER;
+use super::graph_lower::GraphParts;
 use super::scope::{Checker, Ctx, Scope, Sym, Symbol};
 use super::suggest::did_you_mean;
 use crate::diagnostics::{Diagnostic, Span};
@@ -75,16 +76,12 @@ impl<'a> Checker<'a> {
             if !sound {
                 continue;
             }
-            if let Some(b) = self.instantiate(
-                p,
-                ii,
-                &names,
-                ast_inst.span,
-                &args,
-                &slots,
-                &port_targets,
-                &externals,
-            ) {
+            let graph = GraphParts {
+                slots: &slots,
+                targets: &port_targets,
+                externals: &externals,
+            };
+            if let Some(b) = self.instantiate((p, ii), &names, ast_inst.span, &args, &graph) {
                 built.push(b);
             }
         }

@@ -26,6 +26,14 @@ use crate::ptms::{assemble, compile_exprs, Domain, PtmsGraph};
 use crate::syntax::ast;
 use std::collections::HashMap;
 
+/// What every instance of one graph reads: the vertex slots of all
+/// instances, the targets of their ports and the graph's external vertices.
+pub(super) struct GraphParts<'a> {
+    pub slots: &'a [Vec<VSlot>],
+    pub targets: &'a [Vec<Option<End>>],
+    pub externals: &'a [(String, String, ir::ExternalDef)],
+}
+
 /// One vertex of one instance, as a phase variable.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct VSlot {
@@ -390,18 +398,15 @@ impl<'a> Checker<'a> {
 
     /// Instantiates instance `ii` (component `names[ii].1`): its outputs become
     /// graph members `inst.name` of phase `p`; returns its vertices and edges.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn instantiate(
         &mut self,
-        p: usize,
-        ii: usize,
+        (p, ii): (usize, usize),
         names: &[(String, usize)],
         span: Span,
         args: &[(usize, ExprId)],
-        slots: &[Vec<VSlot>],
-        targets: &[Vec<Option<End>>],
-        externals: &[(String, String, ir::ExternalDef)],
+        graph: &GraphParts,
     ) -> Option<Built> {
+        let (slots, targets, externals) = (graph.slots, graph.targets, graph.externals);
         let (iname, comp) = (&names[ii].0, names[ii].1);
         let c = self.model.components[comp].clone();
         let out_dims: Vec<Dim> = self

@@ -239,8 +239,15 @@ constraint A_hx = 0.5
 #[test]
 fn every_top_level_item() {
     let f = parse_ok(ITEMS);
-    let src = ITEMS;
     let mut it = f.items.iter();
+    declarations(&mut it, ITEMS);
+    tables_to_constraints(&mut it, ITEMS);
+    assert!(it.next().is_none());
+}
+
+/// The model, imports, constants, parameters, design variables, `let`,
+/// functions and partials of [`ITEMS`], in order.
+fn declarations(it: &mut std::slice::Iter<'_, Item>, src: &str) {
     let mut next = || it.next().expect("more items");
 
     let Item::Model(m) = next() else { panic!() };
@@ -311,7 +318,12 @@ fn every_top_level_item() {
     );
     let Item::Partial(p) = next() else { panic!() };
     assert_eq!((p.of.name.as_str(), p.wrt.name.as_str()), ("drag", "v"));
+}
 
+/// The tables, solver settings, links, objectives and constraints of
+/// [`ITEMS`], in order.
+fn tables_to_constraints(it: &mut std::slice::Iter<'_, Item>, src: &str) {
+    let mut next = || it.next().expect("more items");
     let Item::Table(t) = next() else { panic!() };
     assert_eq!(
         (t.name.name.as_str(), t.method.name.as_str(), t.extrapolate),
@@ -421,7 +433,6 @@ fn every_top_level_item() {
         &c.constraint.kind,
         ConstraintKind::Compare { op: CmpOp::Eq, .. }
     ));
-    assert!(it.next().is_none());
 }
 
 const CLIMB: &str = r#"

@@ -459,10 +459,7 @@ impl Qp {
     /// Solves the QP with the current data, by Clarabel.
     pub fn solve(&mut self) -> QpStatus {
         self.on_working_set = false;
-        let prepared = self.clarabel.prepare(&self.cq);
-        self.rebuilt = self.clarabel.rebuilt;
-        if !prepared {
-            self.last_status = self.clarabel.last_status.clone();
+        if !self.prepare_clarabel() {
             return QpStatus::Failed;
         }
         self.clarabel.run();
@@ -482,10 +479,7 @@ impl Qp {
             return self.solve();
         }
         self.on_working_set = false;
-        let prepared = self.clarabel.prepare(&self.cq);
-        self.rebuilt = self.clarabel.rebuilt;
-        if !prepared {
-            self.last_status = self.clarabel.last_status.clone();
+        if !self.prepare_clarabel() {
             return QpStatus::Failed;
         }
         let (cq, ws, clarabel) = (&self.cq, &mut self.ws, &mut self.clarabel);
@@ -507,6 +501,17 @@ impl Qp {
         } else {
             self.clarabel_result()
         }
+    }
+
+    /// Hands the current data to Clarabel (in place, or by building its
+    /// problem); `false` on a setup error, whose text is `last_status`.
+    fn prepare_clarabel(&mut self) -> bool {
+        let prepared = self.clarabel.prepare(&self.cq);
+        self.rebuilt = self.clarabel.rebuilt;
+        if !prepared {
+            self.last_status = self.clarabel.last_status.clone();
+        }
+        prepared
     }
 
     /// The outcome of Clarabel's last run, its solution unpacked and its

@@ -28,7 +28,7 @@
 //!    ([`super::trefftz_grad`]).
 //!
 //! Compared with [`super::vlm::Vlm`] over `DualSVec64<n>` the result is the same to rounding
-//! (tested in `tests/aero_fast.rs`), and the derivative work per matrix entry is one local
+//! (tested in `tests/aero/fast.rs`), and the derivative work per matrix entry is one local
 //! gradient whatever `n` is.
 //!
 //! Cost: the `f64` value sweep (scalar) and the LU are those of the `f64` analysis; on top

@@ -26,8 +26,8 @@
 //!   by the kernels of its row ([`super::kernel_grad::End`]).
 //!
 //! Exact up to rounding; checked against central differences of the exact gradient in
-//! `tests/aero_hessian.rs` (agreement 1e-10 relative) and, for the static block, in
-//! `tests/static_blocks.rs` (1e-6). The sweep runs the kernel gradients in `K`-direction
+//! `tests/aero/hessian.rs` (agreement 1e-10 relative) and, for the static block, in
+//! `tests/aero/static_blocks.rs` (1e-6). The sweep runs the kernel gradients in `K`-direction
 //! tangent arithmetic ([`super::tangent::Tan`]) for all `N²` entries, which dominates the
 //! cost.
 

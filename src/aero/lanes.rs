@@ -602,7 +602,7 @@ mod tests {
 
     /// `RowSweep::row` against the scalar kernels of `super::super::kernel_grad` (the
     /// reference; the whole derivative path is checked against dual numbers in
-    /// `tests/aero_fast.rs`) on a small swept, cambered lattice (3 strips × 2 panels, 6
+    /// `tests/aero/fast.rs`) on a small swept, cambered lattice (3 strips × 2 panels, 6
     /// panels: the lane groups are partly padding), at field points in general position, on
     /// the downstream extension of a trailing leg, on the line of a bound segment and at a
     /// leg point itself (the masked lanes: zero gradient, as the scalar kernels). Both

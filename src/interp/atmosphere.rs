@@ -54,7 +54,7 @@ impl Us1976 {
 pub fn us1976() -> &'static Us1976 {
     static TABLES: OnceLock<Us1976> = OnceLock::new();
     TABLES.get_or_init(|| {
-        // The embedded file is part of the crate and checked by tests/interp_atmosphere.rs;
+        // The embedded file is part of the crate and checked by tests/interp/atmosphere.rs;
         // failing here is a build defect, not bad user input.
         Us1976::from_csv(US1976_CSV).expect("embedded US 1976 table is valid")
     })

@@ -22,11 +22,6 @@
 //!   relative, symmetrised, `n` extra Jacobians): more than [`MAX_EXACT_HESSIAN_INPUTS`]
 //!   inputs, or a near-field drag primitive in the block. The tensor of every output is
 //!   computed once per `x` and cached, so any weighting costs only a contraction.
-//! - Measured (`tests/static_blocks.rs`, `--nocapture`, 2 shared cores, tests in
-//!   parallel), before (dual Jacobian, forward differences of it) → after:
-//!   `wing_drag_min.mdl` (15 inputs, one 20×2 analysis): Jacobian 6.9–13 → 0.5 ms,
-//!   Hessian 112–228 → 11–20 ms; `vehicle.mdl` (10 inputs, two analyses sharing one
-//!   second-order sweep): Jacobian 3.8 → 0.5 ms, Hessian 40–100 → 11 ms; values 0.11 ms.
 //! - Values, Jacobian and tensor are cached for the last `x`.
 
 use super::structured::External;

@@ -26,6 +26,8 @@ pub struct Interpreter {
     pub sources: SourceMap,
     pub model: Model,
     pub warnings: Vec<Diagnostic>,
+    /// The evaluators of the model's static blocks, built when it was loaded.
+    pub statics: crate::aero::Statics,
 }
 
 /// A model that failed to check: its diagnostics as data, and the sources to
@@ -56,6 +58,7 @@ impl Interpreter {
             sources: l.sources,
             model: l.model,
             warnings: l.warnings,
+            statics: l.statics,
         })
         .map_err(|f| LoadError {
             sources: f.sources,
@@ -133,7 +136,14 @@ impl Interpreter {
 
     /// Transcribes and solves the model.
     pub fn solve(&self, opts: &SolveOptions) -> Result<SolveOutcome, DriverError> {
-        driver::solve_model(&self.model, opts)
+        if opts.statics.is_some() {
+            return driver::solve_model(&self.model, opts);
+        }
+        let opts = SolveOptions {
+            statics: Some(self.statics.clone()),
+            ..opts.clone()
+        };
+        driver::solve_model(&self.model, &opts)
     }
 }
 

@@ -9,10 +9,11 @@
 //!   points;
 //! - Jacobian: central finite differences, `|J_ad − J_fd| <= 1e-6 max(1, |J_ad|)`.
 
+use mdl::ad::{compile_exprs, LeafCompiled};
 use mdl::ir::{ExprArena, Table, VarRef};
 use mdl::ptms::dot::{to_dot, to_svg};
 use mdl::ptms::explorer::{explorer_ptms, ocv_table, ExplorerLeaves, ExplorerParams};
-use mdl::ptms::{assemble, compile_exprs, Assembled, EnergyBook, LeafCompiled, PtmsGraph};
+use mdl::ptms::{assemble, Assembled, EnergyBook, PtmsGraph};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 

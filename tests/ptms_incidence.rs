@@ -3,9 +3,10 @@
 //! −1 head; eq. 29: sources +1, sinks −1), exact; the assembled net power against
 //! `−M̄ P + D Pᵉ` computed with nalgebra from those hand matrices (1e-12 relative).
 
+use mdl::ad::compile_exprs;
 use mdl::ir::{ExprArena, VarRef};
 use mdl::ptms::dot::{layer_columns, to_dot, to_svg};
-use mdl::ptms::{assemble, compile_exprs, Domain, GraphError, GraphWarning, PtmsGraph, VertexKind};
+use mdl::ptms::{assemble, Domain, GraphError, GraphWarning, PtmsGraph, VertexKind};
 use nalgebra::{DMatrix, DVector};
 
 /// a (dynamic) → b (algebraic) → c (dynamic) → amb (external) → a; heater at a, loss at c.

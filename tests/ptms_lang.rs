@@ -5,8 +5,8 @@
 //!
 //! References and tolerances are stated per test.
 
+use mdl::ad::{compile_exprs, LeafCompiled};
 use mdl::ir::{ExprId, Model, VarRef};
-use mdl::ptms::{compile_exprs, LeafCompiled};
 use std::path::Path;
 
 fn load_text(text: &str) -> Model {

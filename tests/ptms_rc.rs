@@ -8,8 +8,9 @@
 //! for the DAE, also with `mdl::sim::rk45` at rtol = atol = 1e-12.
 //! Tolerance: 1e-8 K on the temperatures.
 
+use mdl::ad::compile_exprs;
 use mdl::ir::{ExprArena, Table, VarRef};
-use mdl::ptms::{assemble, compile_exprs, Domain, EnergyBook, PtmsGraph};
+use mdl::ptms::{assemble, Domain, EnergyBook, PtmsGraph};
 
 /// `θ(t) = θ_ss + V e^{Λ t} V⁻¹ (θ0 − θ_ss)` for `θ' = A θ + b`, with the eigenvalues and
 /// eigenvectors of the 2×2 `A` by hand (real, distinct: `A` is similar to a symmetric matrix).

@@ -1,8 +1,9 @@
 //! Lowering checks: exact unit conversion, constant folding, shared `let`s,
 //! inlined user functions, tables in SI, builtins. Values are checked with a
-//! small recursive f64 evaluator of the IR written here (independent of `ad`).
+//! small recursive f64 evaluator of the IR written here with the IR's op table
+//! (`ir::ops`, independent of `ad`).
 
-use mdl::ir::{self, BinOp, ExprId, ExprNode, Model, UnOp, VarRef};
+use mdl::ir::{self, BinOp, ExprId, ExprNode, Model, VarRef};
 use std::path::Path;
 
 fn load(src: &str) -> Model {
@@ -33,47 +34,8 @@ fn eval(m: &Model, id: ExprId, env: &dyn Fn(VarRef) -> f64) -> f64 {
     match m.exprs.get(id) {
         ExprNode::Const(v) => *v,
         ExprNode::Var(v) => env(*v),
-        ExprNode::Unary(op, a) => {
-            let a = e(*a);
-            match op {
-                UnOp::Neg => -a,
-                UnOp::Sqrt => a.sqrt(),
-                UnOp::Exp => a.exp(),
-                UnOp::Log => a.ln(),
-                UnOp::Sin => a.sin(),
-                UnOp::Cos => a.cos(),
-                UnOp::Tan => a.tan(),
-                UnOp::Asin => a.asin(),
-                UnOp::Acos => a.acos(),
-                UnOp::Atan => a.atan(),
-                UnOp::Sinh => a.sinh(),
-                UnOp::Cosh => a.cosh(),
-                UnOp::Tanh => a.tanh(),
-                UnOp::Abs => a.abs(),
-                UnOp::Not => f64::from(a == 0.0),
-            }
-        }
-        ExprNode::Binary(op, a, b) => {
-            let (a, b) = (e(*a), e(*b));
-            match op {
-                BinOp::Add => a + b,
-                BinOp::Sub => a - b,
-                BinOp::Mul => a * b,
-                BinOp::Div => a / b,
-                BinOp::Pow => a.powf(b),
-                BinOp::Atan2 => a.atan2(b),
-                BinOp::Min => a.min(b),
-                BinOp::Max => a.max(b),
-                BinOp::Lt => f64::from(a < b),
-                BinOp::Le => f64::from(a <= b),
-                BinOp::Gt => f64::from(a > b),
-                BinOp::Ge => f64::from(a >= b),
-                BinOp::Eq => f64::from(a == b),
-                BinOp::Ne => f64::from(a != b),
-                BinOp::And => f64::from(a != 0.0 && b != 0.0),
-                BinOp::Or => f64::from(a != 0.0 || b != 0.0),
-            }
-        }
+        ExprNode::Unary(op, a) => ir::ops::unary(*op, e(*a)),
+        ExprNode::Binary(op, a, b) => ir::ops::binary(*op, e(*a), e(*b)),
         ExprNode::Powi(a, n) => e(*a).powi(*n),
         ExprNode::Select(c, a, b) => {
             if e(*c) != 0.0 {

@@ -11,9 +11,9 @@
 //!   exact Jacobian, 1e-6 relative; timings of both paths printed (`--nocapture`);
 //! - the blocks evaluated on 1 and on 2 threads: bitwise-equal values and derivatives.
 
-use mdl::aero::{Planform, PolarFit, Spacing, Vlm, EXPLORER_CD_PAR};
+use mdl::aero::{Planform, PolarFit, Spacing, StaticEvaluator, Vlm, EXPLORER_CD_PAR};
 use mdl::ir::Model;
-use mdl::ocp::external::{static_output_values, StaticEvaluator};
+use mdl::ocp::external::{static_output_values, StaticExternal};
 use mdl::ocp::structured::External;
 use mdl::ocp::transcribe::{transcribe, GridOverride};
 use mdl::solve::Nlp;
@@ -89,9 +89,10 @@ fn values_match_direct_aero_calls() {
     );
 }
 
-fn evaluator_and_x(path: &str) -> (StaticEvaluator, Vec<f64>) {
+fn evaluator_and_x(path: &str) -> (StaticExternal, Vec<f64>) {
     let m = load(path);
     let ev = StaticEvaluator::new(&m.statics[0].eval).expect("evaluator");
+    let ev = StaticExternal::new(std::sync::Arc::new(ev));
     let x: Vec<f64> = ev.inputs().iter().map(|&i| m.designs[i].init).collect();
     (ev, x)
 }
@@ -157,7 +158,7 @@ fn external_hessian_matches_second_differences() {
         t_j * 1e3,
         t_h * 1e3
     );
-    let f = |ev: &mut StaticEvaluator, x: &[f64]| {
+    let f = |ev: &mut StaticExternal, x: &[f64]| {
         let mut y = vec![0.0; no];
         ev.values(x, &mut y);
         y.iter().zip(&w).map(|(a, b)| a * b).sum::<f64>()

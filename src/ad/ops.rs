@@ -1,21 +1,23 @@
-//! The scalar semantics of every operation, written once and generic over the
-//! number type (`f64` for values and constant folding, num-dual types for
-//! derivatives). The tape's evaluation loops and the graph's constant folder
-//! both call these functions, so a folded constant and an evaluated node can
-//! never disagree.
+//! The scalar operations of the tape, generic over the number type (`f64` for values and
+//! constant folding, num-dual types for derivatives). The meaning of each operation is
+//! [`crate::ir::ops`]'s: every branch (`abs`, `min`, `max`, comparisons, logic, `select`)
+//! is decided there on the real part, so on `f64` these functions give exactly
+//! `ir::ops`'s values, and a constant folded by `semantic` and a node evaluated by the
+//! tape cannot disagree. The tape's evaluation loops and the graph's constant folder both
+//! call these functions.
 //!
-//! Conventions (the language reference's): comparisons and logic give exactly
-//! 1.0 or 0.0 with zero derivative; `min`, `max` and `abs` choose a branch by
-//! the real part (at a tie `min`/`max` take the first operand, `abs` the
-//! positive branch, so `d|x|/dx = 1` at 0); `select` chooses by the real part
-//! of the condition (non-zero = true).
+//! Derivatives: comparisons and logic have a zero derivative; `min`, `max`, `abs` and
+//! `select` carry the derivative of the branch they choose.
 
+use crate::ir::ops as scalar;
 use crate::ir::{BinOp, UnOp};
 use num_dual::DualNum;
 
+pub use crate::ir::ops::{commutative, is_logical_bin};
+
 #[inline(always)]
 fn truth<D: AdScalar>(b: bool) -> D {
-    D::from(if b { 1.0 } else { 0.0 })
+    D::from(scalar::truth(b))
 }
 
 /// `op(a)`.
@@ -36,13 +38,13 @@ pub fn unary<D: AdScalar>(op: UnOp, a: D) -> D {
         UnOp::Cosh => a.cosh(),
         UnOp::Tanh => a.tanh(),
         UnOp::Abs => {
-            if a.re() >= 0.0 {
+            if scalar::abs_positive(a.re()) {
                 a
             } else {
                 -a
             }
         }
-        UnOp::Not => truth(a.re() == 0.0),
+        UnOp::Not => truth(scalar::not(a.re())),
     }
 }
 
@@ -62,27 +64,20 @@ pub fn binary<D: AdScalar>(op: BinOp, a: D, b: D) -> D {
         BinOp::Pow => a.powd(b),
         BinOp::Atan2 => a.atan2(b),
         BinOp::Min => {
-            if a.re() <= b.re() {
+            if scalar::min_first(a.re(), b.re()) {
                 a
             } else {
                 b
             }
         }
         BinOp::Max => {
-            if a.re() >= b.re() {
+            if scalar::max_first(a.re(), b.re()) {
                 a
             } else {
                 b
             }
         }
-        BinOp::Lt => truth(a.re() < b.re()),
-        BinOp::Le => truth(a.re() <= b.re()),
-        BinOp::Gt => truth(a.re() > b.re()),
-        BinOp::Ge => truth(a.re() >= b.re()),
-        BinOp::Eq => truth(a.re() == b.re()),
-        BinOp::Ne => truth(a.re() != b.re()),
-        BinOp::And => truth(a.re() != 0.0 && b.re() != 0.0),
-        BinOp::Or => truth(a.re() != 0.0 || b.re() != 0.0),
+        _ => truth(scalar::logical(op, a.re(), b.re()).unwrap_or(false)),
     }
 }
 
@@ -126,34 +121,11 @@ pub fn powf<D: AdScalar>(a: D, p: f64) -> D {
 /// `if c then a else b`, by the real part of `c`.
 #[inline(always)]
 pub fn select<D: AdScalar>(c: D, a: D, b: D) -> D {
-    if c.re() != 0.0 {
+    if scalar::selects_first(c.re()) {
         a
     } else {
         b
     }
-}
-
-/// Whether `op` is commutative (its operands may be swapped when hash-consing).
-pub fn commutative(op: BinOp) -> bool {
-    matches!(
-        op,
-        BinOp::Add | BinOp::Mul | BinOp::Eq | BinOp::Ne | BinOp::And | BinOp::Or
-    )
-}
-
-/// Whether `op`'s result has a zero derivative everywhere (comparison/logic).
-pub fn is_logical_bin(op: BinOp) -> bool {
-    matches!(
-        op,
-        BinOp::Lt
-            | BinOp::Le
-            | BinOp::Gt
-            | BinOp::Ge
-            | BinOp::Eq
-            | BinOp::Ne
-            | BinOp::And
-            | BinOp::Or
-    )
 }
 
 /// The number types the tape evaluates: any num-dual number over `f64`

@@ -8,7 +8,8 @@
 //! Thermal Constraints" (eqs. 5–13), as specified in the project's `spec/explorer.md` §§1–2.
 //! The linear solve differentiates through one real factorisation (see [`linsolve`]).
 //!
-//! This module knows nothing about the modelling language.
+//! This module knows nothing about the modelling language: [`static_eval`], the evaluator
+//! of a model's static blocks, reads only their plain IR data (`ir::statics`).
 
 pub mod error;
 pub mod fast_vlm;
@@ -22,6 +23,7 @@ pub mod mesh;
 pub mod planform;
 pub mod polar;
 mod split_lattice;
+pub mod static_eval;
 pub mod svg;
 pub mod sweep;
 pub mod tangent;
@@ -41,6 +43,7 @@ pub use planform::{
     EXPLORER_KNOTS, EXPLORER_TWIST_TIP, EXPLORER_Y,
 };
 pub use polar::{PolarFit, EXPLORER_CD_PAR};
+pub use static_eval::{StaticError, StaticEvaluator, StaticFailure, Statics};
 pub use svg::{lift_distribution_svg, planform_svg};
 pub use sweep::{sweep, Sweep, SweepRow, SweepSettings};
 pub use vlm::{StripLoad, Vlm, VlmSolution};

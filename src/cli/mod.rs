@@ -278,6 +278,7 @@ fn run_sequence(
                 ..GridOverride::default()
             },
             overrides: overrides.clone(),
+            statics: Some(l.statics.clone()),
             ..SolveOptions::default()
         };
         opts.settings.print_level = if quiet {
@@ -379,6 +380,7 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
                     segments,
                     order,
                 },
+                statics: Some(l.statics.clone()),
                 ..SolveOptions::default()
             };
             opts.settings.print_level = if quiet {
@@ -418,9 +420,7 @@ fn run(cmd: Command, color: bool) -> Result<i32, String> {
                 }
             }
             let mut found = None;
-            for b in &m.statics {
-                let ev = crate::ocp::external::StaticEvaluator::new(&b.eval)
-                    .map_err(|e| e.to_string())?;
+            for ev in l.statics.blocks() {
                 for (name, mesh) in ev
                     .wing_meshes_at_designs(&designs)
                     .map_err(|e| e.to_string())?

@@ -7,7 +7,9 @@ pub mod simulate;
 
 use crate::ocp::solution::{histories, seed_from, PhaseHistory};
 use crate::ocp::structured::Convexify;
-use crate::ocp::transcribe::{transcribe, GridOverride, RowKind, TranscribeError, Transcribed};
+use crate::ocp::transcribe::{
+    transcribe, transcribe_with, GridOverride, RowKind, TranscribeError, Transcribed,
+};
 use crate::solve::{
     HessianMode, LineSearch, Nlp, PrintLevel, Solution, Sqp, SqpSettings, Status, WarmStart,
 };
@@ -28,6 +30,9 @@ pub struct SolveOptions {
     /// Earlier solutions to start from: one on the same grid is used as
     /// it is (with its multipliers); otherwise each seeds by name.
     pub init: Vec<SolutionFile>,
+    /// The evaluators of the model's static blocks built when it was loaded
+    /// (`semantic::Loaded::statics`), shared by the transcription; `None` builds them.
+    pub statics: Option<crate::aero::Statics>,
 }
 
 /// Settings that belong to the transcription rather than the optimiser.
@@ -303,7 +308,10 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
         apply_setting(&mut settings, &mut tset, name, value)?;
     }
     let mut sqp = Sqp::new(settings).map_err(|e| DriverError::Settings(e.to_string()))?;
-    let mut tr = transcribe(model, &opts.grid)?;
+    let mut tr = match &opts.statics {
+        Some(statics) => transcribe_with(model, statics, &opts.grid)?,
+        None => transcribe(model, &opts.grid)?,
+    };
     tr.nlp.convexify = tset.convexify;
     // Starting point: the transcription's guess, or an earlier solution.
     let mut x_full = tr.nlp.reduction.expand(&tr.nlp.asm.var_init);

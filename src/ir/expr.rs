@@ -1,6 +1,7 @@
 //! The expression arena of the IR: a plain tree/DAG of operations over
 //! [`VarRef`] leaves, in SI units. `ad` compiles it (via `ocp` or the embedding
-//! API) into a hash-consed graph and a tape; nothing here evaluates.
+//! API) into a hash-consed graph and a tape; the meaning of each operation is
+//! in [`super::ops`].
 
 use super::VarRef;
 use serde::Serialize;

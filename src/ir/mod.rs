@@ -1,6 +1,8 @@
 //! The checked model as plain data: what `semantic` produces and `ocp`, `solve`
 //! and the CLI consume. Everything here is in SI units; the unit a user wrote is
-//! kept only as a display string. Nothing in this module evaluates anything.
+//! kept only as a display string. The one piece of evaluation here is [`ops`], the
+//! scalar meaning of each operation on `f64`, which folds constants and which `ad`'s
+//! evaluation builds on.
 //!
 //! Expressions live in one arena ([`ExprArena`]) shared by the whole model, so
 //! a phase's equations, a constraint and the objective can refer to the same
@@ -8,7 +10,9 @@
 //! variable or a phase variable.
 
 pub mod expr;
+pub mod ops;
 pub mod ptms;
+pub mod ptms_graph;
 pub mod statics;
 
 pub use expr::{BinOp, ExprArena, ExprId, ExprNode, UnOp};

@@ -137,7 +137,7 @@ pub struct GraphDef {
     pub external_connections: Vec<(usize, (usize, usize))>,
     /// The assembled graph, its expressions in the phase's leaves: vertices
     /// named `inst.vertex` (externals by their own name), edges `inst.edge`.
-    pub ptms: Option<crate::ptms::PtmsGraph>,
+    pub ptms: Option<super::ptms_graph::PtmsGraph>,
     /// The source text of each edge's power flow, in the order of `ptms.edges`.
     pub flow_text: Vec<String>,
     /// The phase states and algebraic variables the graph adds, in the order of
@@ -162,6 +162,9 @@ pub struct StaticBlock {
     /// The outputs as expressions (same order as `outputs`).
     pub output_exprs: Vec<super::Output>,
     pub eval: super::statics::StaticEval,
+    /// The block's name where it is declared.
+    #[serde(skip)]
+    pub name_span: Span,
     #[serde(skip)]
     pub span: Span,
 }

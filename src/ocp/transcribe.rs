@@ -17,11 +17,12 @@
 //! reference (`defect_ref`, `ref`), and every variable by its reference.
 
 use super::controls::{node_controls, SparseMatrix};
-use super::external::StaticEvaluator;
+use super::external::StaticExternal;
 use super::grid::{Grid, SegmentScheme};
 use super::node_fn::{NodeFnError, NodeFunction};
 use super::structured::{Assembly, Block, InputMap, StructuredNlp, OBJECTIVE};
 use crate::ad::{Graph, Tape};
+use crate::aero::Statics;
 use crate::interp::bspline::BSplineBasis;
 use crate::ir::{
     Bounds, ControlParam, ExprId, Model, ObjectiveTerm, Phase, Transcription, TranscriptionKind,
@@ -194,8 +195,19 @@ fn guess_at(g: (f64, f64), s: f64) -> f64 {
 }
 
 /// Transcribes every phase of `model`, its model-level constraints and its
-/// objective.
+/// objective, with evaluators of its static blocks built for this transcription.
 pub fn transcribe(model: &Model, grid: &GridOverride) -> Result<Transcribed, TranscribeError> {
+    let statics = Statics::new(model).map_err(|f| TranscribeError::Model(f.error.0))?;
+    transcribe_with(model, &statics, grid)
+}
+
+/// [`transcribe`] with the evaluators of the static blocks built already (shared, e.g.
+/// those of the loaded model, [`crate::aero::Statics::prepare`]).
+pub fn transcribe_with(
+    model: &Model,
+    statics: &Statics,
+    grid: &GridOverride,
+) -> Result<Transcribed, TranscribeError> {
     let objective = model.objective.as_ref().ok_or_else(|| {
         TranscribeError::Model("the model has no objective (`minimize` or `maximize`)".into())
     })?;
@@ -386,7 +398,14 @@ pub fn transcribe(model: &Model, grid: &GridOverride) -> Result<Transcribed, Tra
         }
     }
 
-    add_static_blocks(model, &design_vars, &design_maps, &mut asm, &mut row_groups)?;
+    add_static_blocks(
+        model,
+        statics,
+        &design_vars,
+        &design_maps,
+        &mut asm,
+        &mut row_groups,
+    )?;
 
     Ok(Transcribed {
         nlp: StructuredNlp::new(asm),
@@ -402,16 +421,19 @@ pub fn transcribe(model: &Model, grid: &GridOverride) -> Result<Transcribed, Tra
 /// per primitive (`ir::statics`).
 fn add_static_blocks(
     model: &Model,
+    statics: &Statics,
     design_vars: &[usize],
     design_maps: &[InputMap],
     asm: &mut Assembly,
     groups: &mut Vec<RowGroup>,
 ) -> Result<(), TranscribeError> {
-    for s in &model.statics {
+    for (k, s) in model.statics.iter().enumerate() {
         if s.eval.uses.is_empty() {
             continue;
         }
-        let ev = StaticEvaluator::new(&s.eval).map_err(|e| TranscribeError::Model(e.0))?;
+        let ev = statics.block(k).cloned().ok_or_else(|| {
+            TranscribeError::Model(format!("static block `{}` has no evaluator", s.name))
+        })?;
         let inputs: Vec<InputMap> = ev
             .inputs()
             .iter()
@@ -420,7 +442,7 @@ fn add_static_blocks(
         let block = asm.blocks.len();
         asm.blocks.push(Block::external(
             format!("static {}", s.name),
-            Box::new(ev),
+            Box::new(StaticExternal::new(ev)),
             1,
             inputs,
         ));

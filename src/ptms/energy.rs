@@ -14,13 +14,25 @@
 //! where `r_i` is the residual of algebraic vertex `i` (zero on a solved point, so for the
 //! quasi-static electrical side the balance *is* the residual). The left side is evaluated
 //! from the assembled rate and residual expressions, the right side from the graph's edge,
-//! source and sink expressions directly, both through the `ad` tape; the difference is the
+//! source and sink expressions directly, both in `f64` by the IR's op table
+//! ([`crate::ir::ops::Folder`], the values the `ad` tape gives); the difference is the
 //! imbalance, which is round-off when the assembly is right.
 
 use super::assemble::Assembled;
-use super::compile::{compile_exprs, CompileError, LeafCompiled};
 use super::graph::PtmsGraph;
+use crate::ir::ops::{leaves, Folder};
 use crate::ir::{BinOp, ExprArena, ExprId, Table, VarRef};
+use std::collections::HashMap;
+use thiserror::Error;
+
+/// Why the terms of a balance cannot be evaluated (IR that no checked model contains).
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum EnergyError {
+    #[error("expression {0} is not in the arena (it has {1} nodes)")]
+    NoSuchExpr(u32, usize),
+    #[error("the balance terms refer to a table that does not exist or has the wrong number of arguments")]
+    BadTable,
+}
 
 /// The terms of the power balance at one point, all in W.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,10 +65,17 @@ impl EnergyBalance {
     }
 }
 
-/// The balance terms of one graph compiled once, to evaluate at many points.
+/// The balance terms of one graph, collected once, to evaluate at many points.
 #[derive(Clone, Debug)]
 pub struct EnergyBook {
-    tape: LeafCompiled,
+    /// The arena holding the terms, and the model's tables.
+    arena: ExprArena,
+    tables: Vec<Table>,
+    /// The terms: stored powers, residuals, edge flows, sources, sinks.
+    outs: Vec<ExprId>,
+    /// The leaves the terms depend on, in order of first appearance, and their positions.
+    inputs: Vec<VarRef>,
+    position: HashMap<VarRef, usize>,
     n_dyn: usize,
     n_alg: usize,
     n_edges: usize,
@@ -67,14 +86,14 @@ pub struct EnergyBook {
 }
 
 impl EnergyBook {
-    /// Compiles the terms of the balance. `arena` gains one product node per dynamic vertex
+    /// Collects the terms of the balance. `arena` gains one product node per dynamic vertex
     /// (`C_i · x_i'`).
     pub fn new(
         graph: &PtmsGraph,
         assembled: &Assembled,
         arena: &mut ExprArena,
         tables: &[Table],
-    ) -> Result<EnergyBook, CompileError> {
+    ) -> Result<EnergyBook, EnergyError> {
         let mut outs: Vec<ExprId> = Vec::new();
         for &(v, rate) in &assembled.rates {
             let c = graph.vertex(v).capacitance;
@@ -97,32 +116,60 @@ impl EnergyBook {
                 }
             })
             .collect();
-        Ok(EnergyBook {
-            tape: compile_exprs(arena, tables, &outs, None)?,
+        let inputs = leaves(arena, &outs).map_err(|id| EnergyError::NoSuchExpr(id, arena.len()))?;
+        let book = EnergyBook {
+            arena: arena.clone(),
+            tables: tables.to_vec(),
+            position: inputs.iter().enumerate().map(|(i, v)| (*v, i)).collect(),
+            inputs,
+            outs,
             n_dyn: assembled.rates.len(),
             n_alg: assembled.residuals.len(),
             n_edges: graph.edges.len(),
             n_sources: graph.sources.len(),
             n_sinks: graph.sinks.len(),
             edge_sign,
-        })
+        };
+        // Every table reference must be valid: evaluate once, every leaf at 0.
+        match book.values(&vec![0.0; book.inputs.len()]) {
+            Some(_) => Ok(book),
+            None => Err(EnergyError::BadTable),
+        }
+    }
+
+    /// The terms with leaf values in the order of [`inputs`](Self::inputs).
+    fn values(&self, x: &[f64]) -> Option<Vec<f64>> {
+        let mut f = Folder::new(&self.arena, &self.tables);
+        let mut leaf = |v: VarRef| self.position.get(&v).map(|&i| x[i]);
+        self.outs.iter().map(|&o| f.value(o, &mut leaf)).collect()
+    }
+
+    /// The terms, NaN where they cannot be evaluated (see [`EnergyBook::new`]).
+    fn terms(&self, x: &[f64]) -> Vec<f64> {
+        self.values(x)
+            .unwrap_or_else(|| vec![f64::NAN; self.outs.len()])
     }
 
     /// The leaves the balance depends on, in the order [`evaluate_slice`](Self::evaluate_slice) takes.
     pub fn inputs(&self) -> &[VarRef] {
-        &self.tape.inputs
+        &self.inputs
     }
 
     /// The balance with each leaf's value given by `value`.
     pub fn evaluate(&self, value: &dyn Fn(VarRef) -> f64) -> EnergyBalance {
-        let x: Vec<f64> = self.tape.inputs.iter().map(|v| value(*v)).collect();
-        self.balance(&self.tape.compiled.value(&x))
+        let x: Vec<f64> = self.inputs.iter().map(|v| value(*v)).collect();
+        self.balance(&self.terms(&x))
     }
 
     /// The balance with leaf values in the order of [`inputs`](Self::inputs).
     /// Panics if `x` has the wrong length.
     pub fn evaluate_slice(&self, x: &[f64]) -> EnergyBalance {
-        self.balance(&self.tape.compiled.value(x))
+        assert_eq!(
+            x.len(),
+            self.inputs.len(),
+            "one value per input of the balance"
+        );
+        self.balance(&self.terms(x))
     }
 
     fn balance(&self, y: &[f64]) -> EnergyBalance {

@@ -3,8 +3,7 @@
 //! the energy bookkeeping check ([`EnergyBook`]) at random points of the phase's variables.
 
 use super::assemble::assemble;
-use super::compile::CompileError;
-use super::energy::{EnergyBalance, EnergyBook};
+use super::energy::{EnergyBalance, EnergyBook, EnergyError};
 use super::graph::{PtmsGraph, VertexKind};
 use super::incidence::Incidence;
 use crate::ir::{BinOp, ExprArena, ExprId, ExprNode, GraphDef, Model, UnOp, VarRef};
@@ -204,7 +203,7 @@ pub fn energy_check(
     ptms: &PtmsGraph,
     points: usize,
     seed: u64,
-) -> Result<Vec<EnergyBalance>, CompileError> {
+) -> Result<Vec<EnergyBalance>, EnergyError> {
     let mut arena = model.exprs.clone();
     let asm = assemble(ptms, &mut arena);
     let book = EnergyBook::new(ptms, &asm, &mut arena, &model.tables)?;

@@ -1,8 +1,9 @@
 //! Building IR expressions with constant folding: an operation whose operands
-//! are all constants becomes one `Const` node (evaluated in `f64` here, the
-//! same IEEE operations the evaluator uses). Constants and leaves are cached
-//! so that repeated uses share one node.
+//! are all constants becomes one `Const` node, its value from the IR's op table
+//! ([`crate::ir::ops`], the operations the `ad` tape evaluates). Constants and
+//! leaves are cached so that repeated uses share one node.
 
+use crate::ir::ops;
 use crate::ir::{BinOp, ExprArena, ExprId, ExprNode, UnOp, VarRef};
 use std::collections::HashMap;
 
@@ -11,50 +12,6 @@ pub struct Builder {
     pub arena: ExprArena,
     consts: HashMap<u64, ExprId>,
     vars: HashMap<VarRef, ExprId>,
-}
-
-/// `f64` value of a unary operation.
-pub fn eval_unary(op: UnOp, a: f64) -> f64 {
-    match op {
-        UnOp::Neg => -a,
-        UnOp::Sqrt => a.sqrt(),
-        UnOp::Exp => a.exp(),
-        UnOp::Log => a.ln(),
-        UnOp::Sin => a.sin(),
-        UnOp::Cos => a.cos(),
-        UnOp::Tan => a.tan(),
-        UnOp::Asin => a.asin(),
-        UnOp::Acos => a.acos(),
-        UnOp::Atan => a.atan(),
-        UnOp::Sinh => a.sinh(),
-        UnOp::Cosh => a.cosh(),
-        UnOp::Tanh => a.tanh(),
-        UnOp::Abs => a.abs(),
-        UnOp::Not => f64::from(a == 0.0),
-    }
-}
-
-/// `f64` value of a binary operation.
-pub fn eval_binary(op: BinOp, a: f64, b: f64) -> f64 {
-    let t = |c: bool| f64::from(c);
-    match op {
-        BinOp::Add => a + b,
-        BinOp::Sub => a - b,
-        BinOp::Mul => a * b,
-        BinOp::Div => a / b,
-        BinOp::Pow => a.powf(b),
-        BinOp::Atan2 => a.atan2(b),
-        BinOp::Min => a.min(b),
-        BinOp::Max => a.max(b),
-        BinOp::Lt => t(a < b),
-        BinOp::Le => t(a <= b),
-        BinOp::Gt => t(a > b),
-        BinOp::Ge => t(a >= b),
-        BinOp::Eq => t(a == b),
-        BinOp::Ne => t(a != b),
-        BinOp::And => t(a != 0.0 && b != 0.0),
-        BinOp::Or => t(a != 0.0 || b != 0.0),
-    }
 }
 
 impl Builder {
@@ -83,14 +40,14 @@ impl Builder {
     }
     pub fn unary(&mut self, op: UnOp, a: ExprId) -> ExprId {
         match self.as_const(a) {
-            Some(x) => self.konst(eval_unary(op, x)),
+            Some(x) => self.konst(ops::unary(op, x)),
             None => self.arena.unary(op, a),
         }
     }
     pub fn binary(&mut self, op: BinOp, a: ExprId, b: ExprId) -> ExprId {
         let (ca, cb) = (self.as_const(a), self.as_const(b));
         if let (Some(x), Some(y)) = (ca, cb) {
-            return self.konst(eval_binary(op, x, y));
+            return self.konst(ops::binary(op, x, y));
         }
         // Identities that keep the tree small and are exact in IEEE arithmetic
         // for finite operands: x*1, 1*x, x/1, x+0, 0+x, x-0.
@@ -114,7 +71,7 @@ impl Builder {
     }
     pub fn select(&mut self, c: ExprId, a: ExprId, b: ExprId) -> ExprId {
         match self.as_const(c) {
-            Some(v) if v != 0.0 => a,
+            Some(v) if ops::selects_first(v) => a,
             Some(_) => b,
             None => self.arena.push(ExprNode::Select(c, a, b)),
         }

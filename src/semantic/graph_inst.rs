@@ -4,6 +4,7 @@
 
 use super::codes;
 use super::graph::POWER;
+use super::graph_lower::GraphParts;
 use super::scope::{Checker, Ctx, Scope, Sym, Symbol};
 use super::suggest::did_you_mean;
 use crate::diagnostics::{Diagnostic, Span};
@@ -181,6 +182,13 @@ impl<'a> Checker<'a> {
         let port_targets = self.port_targets(&names, &connections, &external_connections);
         // After an error in the structure, instantiating would only report its consequences.
         let sound = self.diags.iter().filter(|d| d.is_error()).count() == errors_before;
+        let parts = GraphParts {
+            phase: p,
+            names: &names,
+            slots: &slots,
+            targets: &port_targets,
+            externals: &externals,
+        };
         let mut built = vec![];
         let mut inst_defs = vec![];
         for (ii, (name, comp, ast_inst)) in instances.iter().enumerate() {
@@ -196,16 +204,7 @@ impl<'a> Checker<'a> {
             if !sound {
                 continue;
             }
-            if let Some(b) = self.instantiate(
-                p,
-                ii,
-                &names,
-                ast_inst.span,
-                &args,
-                &slots,
-                &port_targets,
-                &externals,
-            ) {
+            if let Some(b) = self.instantiate(&parts, ii, ast_inst.span, &args) {
                 built.push(b);
             }
         }

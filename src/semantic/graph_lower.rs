@@ -22,7 +22,7 @@ use super::suggest::did_you_mean;
 use super::units::Dim;
 use crate::diagnostics::{Diagnostic, Span};
 use crate::ir::{self, Bounds, ExprId, ExprNode, VarRef};
-use crate::ptms::{assemble, compile_exprs, Domain, PtmsGraph};
+use crate::ptms::{assemble, Domain, PtmsGraph};
 use crate::syntax::ast;
 use std::collections::HashMap;
 
@@ -31,6 +31,20 @@ use std::collections::HashMap;
 pub(super) struct VSlot {
     pub leaf: ExprId,
     pub dynamic: bool,
+}
+
+/// What every instance of one graph is instantiated against.
+pub(super) struct GraphParts<'g> {
+    /// The phase the graph belongs to.
+    pub phase: usize,
+    /// `(instance name, component)` of each instance.
+    pub names: &'g [(String, usize)],
+    /// The phase variable of each vertex of each instance.
+    pub slots: &'g [Vec<VSlot>],
+    /// What each port of each instance is connected to.
+    pub targets: &'g [Vec<Option<End>>],
+    /// `(name, domain, definition)` of each external vertex.
+    pub externals: &'g [(String, String, ir::ExternalDef)],
 }
 
 /// The end of an edge or the target of a port: a vertex of an instance
@@ -376,33 +390,25 @@ impl<'a> Checker<'a> {
         if let Some(v) = self.b.as_const(e) {
             return Some(v);
         }
-        let c = compile_exprs(&self.b.arena, &self.model.tables, &[e], None).ok()?;
-        if !c.inputs.iter().all(|v| matches!(v, VarRef::Param(_))) {
-            return None;
-        }
         let params = &self.model.params;
-        let v = c.value_with(&|v| match v {
-            VarRef::Param(i) => params.get(i).map_or(f64::NAN, |p| p.value),
-            _ => f64::NAN,
-        });
-        v.first().copied().filter(|x| x.is_finite())
+        let mut folder = ir::ops::Folder::new(&self.b.arena, &self.model.tables);
+        let v = folder.value(e, &mut |v| match v {
+            VarRef::Param(i) => Some(params.get(i).map_or(f64::NAN, |p| p.value)),
+            _ => None,
+        })?;
+        Some(v).filter(|x| x.is_finite())
     }
 
-    /// Instantiates instance `ii` (component `names[ii].1`): its outputs become
-    /// graph members `inst.name` of phase `p`; returns its vertices and edges.
-    #[allow(clippy::too_many_arguments)]
+    /// Instantiates instance `ii` of graph `g` (component `g.names[ii].1`): its outputs
+    /// become graph members `inst.name` of phase `g.phase`; returns its vertices and edges.
     pub(super) fn instantiate(
         &mut self,
-        p: usize,
+        g: &GraphParts,
         ii: usize,
-        names: &[(String, usize)],
         span: Span,
         args: &[(usize, ExprId)],
-        slots: &[Vec<VSlot>],
-        targets: &[Vec<Option<End>>],
-        externals: &[(String, String, ir::ExternalDef)],
     ) -> Option<Built> {
-        let (iname, comp) = (&names[ii].0, names[ii].1);
+        let (iname, comp) = (&g.names[ii].0, g.names[ii].1);
         let c = self.model.components[comp].clone();
         let out_dims: Vec<Dim> = self
             .comp_infos
@@ -410,20 +416,81 @@ impl<'a> Checker<'a> {
             .find(|x| x.ir == comp)
             .map(|x| x.outputs.iter().map(|o| o.1).collect())
             .unwrap_or_default();
-        let value_of = |end: End| match end {
-            End::Vertex(i, v) => slots[i][v].leaf,
-            End::External(k) => externals[k].2.value,
-        };
         let mut map: Vec<Option<ExprId>> = vec![None; c.symbols.len()];
         for &(j, e) in args {
             map[j] = Some(e);
         }
         for (vi, v) in c.vertices.iter().enumerate() {
-            map[v.symbol] = Some(slots[ii][vi].leaf);
+            map[v.symbol] = Some(g.slots[ii][vi].leaf);
         }
+        if !self.bind_ports(g, ii, &c, span, &mut map) {
+            return None;
+        }
+        // Parameter defaults, in declaration order (a default may use earlier parameters).
+        let mut memo = HashMap::new();
+        for (j, s) in c.symbols.iter().enumerate() {
+            if map[j].is_none() && s.kind == ir::SymbolKind::Param {
+                if let Some(d) = s.default {
+                    memo.clear();
+                    map[j] = self.subst(d, &map, &mut memo);
+                }
+            }
+        }
+        memo.clear();
+        let vertices = self.build_vertices(g, ii, &c, span, &map, &mut memo)?;
+        let end_of = |name: &str| -> Option<End> {
+            if let Some(vi) = c.vertices.iter().position(|v| v.name == name) {
+                return Some(End::Vertex(ii, vi));
+            }
+            let pi = c.ports.iter().position(|p| p.name == name)?;
+            g.targets[ii][pi]
+        };
+        let mut edges = vec![];
+        for e in &c.edges {
+            let (Some(tail), Some(head)) = (end_of(&e.from), end_of(&e.to)) else {
+                return None;
+            };
+            let flow = self.subst(e.flow, &map, &mut memo)?;
+            edges.push(BuiltEdge {
+                name: format!("{iname}.{}", e.name),
+                tail,
+                head,
+                flow,
+                text: e.flow_text.clone(),
+                span: e.span,
+            });
+        }
+        for (k, (oname, e)) in c.outputs.iter().enumerate() {
+            let x = self.subst(*e, &map, &mut memo)?;
+            let dim = out_dims.get(k).copied().unwrap_or(Dim::NONE);
+            self.graph_members
+                .insert((g.phase, format!("{iname}.{oname}")), Typed::scalar(x, dim));
+        }
+        Some(Built {
+            vertices,
+            edges,
+            span,
+        })
+    }
+
+    /// Binds each port symbol of instance `ii` to the value of the vertex its port is
+    /// connected to; `false` (after reporting it) when a port is unconnected.
+    fn bind_ports(
+        &mut self,
+        g: &GraphParts,
+        ii: usize,
+        c: &ir::Component,
+        span: Span,
+        map: &mut [Option<ExprId>],
+    ) -> bool {
+        let iname = &g.names[ii].0;
+        let value_of = |end: End| match end {
+            End::Vertex(i, v) => g.slots[i][v].leaf,
+            End::External(k) => g.externals[k].2.value,
+        };
         let mut ok = true;
         for (pi, port) in c.ports.iter().enumerate() {
-            match (port.symbol, targets[ii][pi]) {
+            match (port.symbol, g.targets[ii][pi]) {
                 (Some(s), Some(t)) => map[s] = Some(value_of(t)),
                 (Some(_), None) => {
                     self.emit(
@@ -446,24 +513,26 @@ impl<'a> Checker<'a> {
                 _ => {}
             }
         }
-        if !ok {
-            return None;
-        }
-        // Parameter defaults, in declaration order (a default may use earlier parameters).
-        let mut memo = HashMap::new();
-        for (j, s) in c.symbols.iter().enumerate() {
-            if map[j].is_none() && s.kind == ir::SymbolKind::Param {
-                if let Some(d) = s.default {
-                    memo.clear();
-                    map[j] = self.subst(d, &map, &mut memo);
-                }
-            }
-        }
-        memo.clear();
+        ok
+    }
+
+    /// The vertices of instance `ii` with their capacitances and initial values
+    /// instantiated (a dynamic vertex must not get a zero capacitance, an initial value
+    /// must be a constant).
+    fn build_vertices(
+        &mut self,
+        g: &GraphParts,
+        ii: usize,
+        c: &ir::Component,
+        span: Span,
+        map: &[Option<ExprId>],
+        memo: &mut HashMap<ExprId, Option<ExprId>>,
+    ) -> Option<Vec<BuiltVertex>> {
+        let iname = &g.names[ii].0;
         let mut vertices = vec![];
         for (vi, v) in c.vertices.iter().enumerate() {
             let cap = match v.capacitance {
-                Some(e) if slots[ii][vi].dynamic => Some(self.subst(e, &map, &mut memo)?),
+                Some(e) if g.slots[ii][vi].dynamic => Some(self.subst(e, map, memo)?),
                 _ => None,
             };
             if cap.is_some_and(|e| self.b.as_const(e) == Some(0.0)) {
@@ -483,7 +552,7 @@ impl<'a> Checker<'a> {
             }
             let initial = match v.initial {
                 Some(e) => {
-                    let x = self.subst(e, &map, &mut memo)?;
+                    let x = self.subst(e, map, memo)?;
                     match self.constant_value(x) {
                         Some(val) => Some(val),
                         None => {
@@ -509,39 +578,7 @@ impl<'a> Checker<'a> {
                 span: v.span,
             });
         }
-        let end_of = |name: &str| -> Option<End> {
-            if let Some(vi) = c.vertices.iter().position(|v| v.name == name) {
-                return Some(End::Vertex(ii, vi));
-            }
-            let pi = c.ports.iter().position(|p| p.name == name)?;
-            targets[ii][pi]
-        };
-        let mut edges = vec![];
-        for e in &c.edges {
-            let (Some(tail), Some(head)) = (end_of(&e.from), end_of(&e.to)) else {
-                return None;
-            };
-            let flow = self.subst(e.flow, &map, &mut memo)?;
-            edges.push(BuiltEdge {
-                name: format!("{iname}.{}", e.name),
-                tail,
-                head,
-                flow,
-                text: e.flow_text.clone(),
-                span: e.span,
-            });
-        }
-        for (k, (oname, e)) in c.outputs.iter().enumerate() {
-            let x = self.subst(*e, &map, &mut memo)?;
-            let dim = out_dims.get(k).copied().unwrap_or(Dim::NONE);
-            self.graph_members
-                .insert((p, format!("{iname}.{oname}")), Typed::scalar(x, dim));
-        }
-        Some(Built {
-            vertices,
-            edges,
-            span,
-        })
+        Some(vertices)
     }
 
     /// Builds the [`PtmsGraph`] of a checked graph, assembles it and records

@@ -5,6 +5,13 @@
 //! [`ir::Model`](crate::ir::Model) in SI units: constants folded, `let`s
 //! shared, user functions inlined, tables loaded. Diagnostic codes are listed
 //! in [`codes`].
+//!
+//! The checker evaluates nothing. Loading ends after it by evaluating the static
+//! blocks at the initial design with their evaluators
+//! ([`Statics::prepare`](crate::aero::Statics::prepare), built once here and
+//! handed on in [`Loaded::statics`]): that gives the primitives' initial values
+//! and scaling references, and a block that cannot be evaluated there is an
+//! error like any other.
 
 mod atmosphere;
 mod builder;
@@ -42,6 +49,8 @@ pub struct Loaded {
     pub sources: SourceMap,
     pub model: crate::ir::Model,
     pub warnings: Vec<Diagnostic>,
+    /// The evaluators of the model's static blocks, shared by every later stage.
+    pub statics: crate::aero::Statics,
 }
 
 /// A model with errors: every diagnostic (errors and warnings), sorted by position.
@@ -101,14 +110,28 @@ fn run(
         let mut ck = Checker::new(&sources);
         ck.load_options = opts.clone();
         ck.check(&modules);
-        let (model, mut d) = ck.finish();
+        let (mut model, mut d) = ck.finish();
         diags.append(&mut d);
+        let statics = match crate::aero::Statics::prepare(&mut model) {
+            Ok(st) => st,
+            Err(failures) => {
+                for f in failures {
+                    let msg = f.error.0;
+                    diags.push(static_block::static_eval_failed(
+                        &model.statics[f.block],
+                        msg,
+                    ));
+                }
+                crate::aero::Statics::default()
+            }
+        };
         if !diags.iter().any(Diagnostic::is_error) {
             sort_dedup(&mut diags);
             return Ok(Loaded {
                 sources,
                 model,
                 warnings: diags,
+                statics,
             });
         }
     }

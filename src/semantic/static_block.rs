@@ -10,8 +10,11 @@
 //!   written out as expressions: `CL_alpha = (CL2 − CL1)/(α2 − α1)`,
 //!   `CL0 = CL1 − α1 CL_alpha`, `k = (CDi2 − CDi1)/(CL2² − CL1²)`, `CD0 = CDi1 − k CL1²`.
 //! - Blocks are lowered on first use of one of their outputs (from anywhere) or in file order.
-//! - The block is evaluated at the initial design at check time: a wing that cannot be
-//!   meshed there (a negative chord, …) is an error naming its line.
+//! - Checking evaluates nothing: the primitives' variables are declared with initial value 0
+//!   and reference 1. Loading then evaluates each block at the initial design with its
+//!   evaluator ([`crate::aero::static_eval`], see [`super::load_file`]): the primitives start
+//!   at their values, and a wing that cannot be meshed there (a negative chord, …) is the
+//!   error [`static_eval_failed`], naming its line.
 
 use super::codes;
 use super::scope::{Checker, Ctx, Scope, Typed};
@@ -27,6 +30,20 @@ pub enum StaticState {
     InProgress,
     /// Outputs by name (`None` when the block had errors).
     Done(Option<HashMap<String, Typed>>),
+}
+
+/// The error of a static block that cannot be evaluated at the initial design (`msg` from
+/// its evaluator, naming the model line), reported where loading evaluates the blocks.
+pub(super) fn static_eval_failed(block: &ir::StaticBlock, msg: String) -> Diagnostic {
+    Diagnostic::error(
+        codes::STATIC_EVAL,
+        format!(
+            "static block `{}` cannot be evaluated at the initial design",
+            block.name
+        ),
+    )
+    .with_primary(block.name_span, "evaluated here")
+    .with_note(msg)
 }
 
 /// A declared static block.
@@ -192,6 +209,8 @@ impl<'a> Checker<'a> {
         }
         let label = format!("{}.{base}.{}", frame.name, field.name);
         let design = self.model.designs.len();
+        // Initial value and reference are the primitive's value at the initial design,
+        // set when loading evaluates the block.
         self.model.designs.push(ir::DesignVar {
             name: label.clone(),
             group: label.clone(),
@@ -229,22 +248,6 @@ impl<'a> Checker<'a> {
         let r = self.lower_static_entries(s, scope);
         let frame = self.static_frames.pop()?;
         let (mut outputs, output_exprs, objects) = r?;
-        // Evaluate at the initial design: initial values and references of the primitives.
-        let ev = match crate::ocp::external::StaticEvaluator::new(&frame.eval) {
-            Ok(ev) => ev,
-            Err(e) => return self.static_failed(s, e.0),
-        };
-        let init: Vec<f64> = self.model.designs.iter().map(|d| d.init).collect();
-        match ev.values_at_designs(&init) {
-            Ok(v) => {
-                for (u, val) in frame.eval.uses.iter().zip(v) {
-                    let d = &mut self.model.designs[u.design];
-                    d.init = val;
-                    d.reference = if val.abs() > 1e-8 { val.abs() } else { 1.0 };
-                }
-            }
-            Err(e) => return self.static_failed(s, e.0),
-        }
         let names: Vec<String> = output_exprs
             .iter()
             .map(|o: &ir::Output| o.name.clone())
@@ -255,29 +258,11 @@ impl<'a> Checker<'a> {
             outputs: names,
             output_exprs,
             eval: frame.eval,
+            name_span: s.name.span,
             span: s.span,
         });
         outputs.shrink_to_fit();
         Some(outputs)
-    }
-
-    fn static_failed(
-        &mut self,
-        s: &ast::StaticBlock,
-        msg: String,
-    ) -> Option<HashMap<String, Typed>> {
-        self.emit(
-            Diagnostic::error(
-                codes::STATIC_EVAL,
-                format!(
-                    "static block `{}` cannot be evaluated at the initial design",
-                    s.name.name
-                ),
-            )
-            .with_primary(s.name.span, "evaluated here")
-            .with_note(msg),
-        );
-        None
     }
 
     #[allow(clippy::type_complexity)]

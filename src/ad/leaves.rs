@@ -1,13 +1,14 @@
-//! Compiling PTMS expressions through the `ad` engine (`Graph::try_import`, then a
-//! [`Compiled`] tape with its Jacobian plan), with the IR leaves ([`VarRef`]s) mapped to
-//! tape inputs in an order the caller gives or in order of first appearance.
+//! Compiling IR expressions by their leaves (`Graph::try_import`, then a [`Compiled`]
+//! tape with its Jacobian plan), with the IR leaves ([`VarRef`]s) mapped to tape inputs in
+//! an order the caller gives or in order of first appearance: the PTMS right-hand sides
+//! and residuals with their Jacobians, outside a phase's transcription.
 
-use crate::ad::{Compiled, Graph, ImportError, NodeId, TapeError};
-use crate::ir::{ExprArena, ExprId, ExprNode, Table, VarRef};
+use super::{Compiled, Graph, ImportError, NodeId, TapeError};
+use crate::ir::{ExprArena, ExprId, Table, VarRef};
 use std::collections::HashMap;
 use thiserror::Error;
 
-/// Why PTMS expressions could not be compiled.
+/// Why expressions could not be compiled.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum CompileError {
     #[error("invalid table reference: {0}")]
@@ -45,34 +46,19 @@ pub fn compile_exprs(
     outputs: &[ExprId],
     inputs: Option<&[VarRef]>,
 ) -> Result<LeafCompiled, CompileError> {
-    // Collect the leaves of every output (iterative walk), in order of first appearance.
+    // The leaves of every output in order of first appearance, after the given ones.
+    let met = crate::ir::ops::leaves(arena, outputs)
+        .map_err(|id| CompileError::NoSuchExpr(id, arena.len()))?;
     let mut order: Vec<VarRef> = inputs.map(|s| s.to_vec()).unwrap_or_default();
     let mut index: HashMap<VarRef, usize> =
         order.iter().enumerate().map(|(i, v)| (*v, i)).collect();
-    let mut seen = vec![false; arena.len()];
-    for &o in outputs {
-        let mut stack = vec![o];
-        while let Some(id) = stack.pop() {
-            let k = id.0 as usize;
-            if k >= arena.len() {
-                return Err(CompileError::NoSuchExpr(id.0, arena.len()));
+    for v in met {
+        if !index.contains_key(&v) {
+            if inputs.is_some() {
+                return Err(CompileError::MissingInput(v));
             }
-            if seen[k] {
-                continue;
-            }
-            seen[k] = true;
-            match arena.get(id) {
-                ExprNode::Var(v) => {
-                    if !index.contains_key(v) {
-                        if inputs.is_some() {
-                            return Err(CompileError::MissingInput(*v));
-                        }
-                        order.push(*v);
-                        index.insert(*v, order.len() - 1);
-                    }
-                }
-                node => stack.extend(children(node).into_iter().rev()),
-            }
+            order.push(v);
+            index.insert(v, order.len() - 1);
         }
     }
     let mut graph = Graph::new();
@@ -87,14 +73,4 @@ pub fn compile_exprs(
         compiled,
         inputs: order,
     })
-}
-
-fn children(node: &ExprNode) -> Vec<ExprId> {
-    use ExprNode as N;
-    match node {
-        N::Const(_) | N::Var(_) => vec![],
-        N::Unary(_, a) | N::Powi(a, _) | N::Table1(_, a) => vec![*a],
-        N::Binary(_, a, b) | N::Table2(_, a, b) => vec![*a, *b],
-        N::Select(c, a, b) => vec![*c, *a, *b],
-    }
 }

@@ -5,6 +5,7 @@
 
 use super::{Compiled, Graph, ImportError, NodeId, TapeError};
 use crate::ir::{ExprArena, ExprId, Table, VarRef};
+use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 use thiserror::Error;
 
@@ -53,12 +54,12 @@ pub fn compile_exprs(
     let mut index: HashMap<VarRef, usize> =
         order.iter().enumerate().map(|(i, v)| (*v, i)).collect();
     for v in met {
-        if !index.contains_key(&v) {
+        if let Entry::Vacant(slot) = index.entry(v) {
             if inputs.is_some() {
                 return Err(CompileError::MissingInput(v));
             }
             order.push(v);
-            index.insert(v, order.len() - 1);
+            slot.insert(order.len() - 1);
         }
     }
     let mut graph = Graph::new();

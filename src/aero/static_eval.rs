@@ -26,8 +26,9 @@
 //!   arithmetic on those. Not covered, so finite differences of the exact Jacobian
 //!   (`H e_k ≈ (J(x + h e_k) − J(x)) / h`, `h = 1e-6 max(1, |x_k|)`, about 1e-6 relative,
 //!   symmetrised, `n` extra Jacobians): more than [`MAX_EXACT_HESSIAN_INPUTS`] inputs, or
-//!   a near-field drag primitive in the block. The exact path is the default because it
-//!   costs about one Jacobian's work per output tensor, where the differences cost `n`.
+//!   a near-field drag primitive in the block. The exact path is the default: one
+//!   second-order sweep gives every output's tensor exactly, where the differences need
+//!   `n` more Jacobians and are accurate to about 1e-6.
 
 use super::{
     AeroError, FastVlm, LinearSolveDual, Mesh, SecondOrderVlm, Sections, Spacing, Vlm, VlmSolution,

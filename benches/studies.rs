@@ -14,9 +14,10 @@
 //!   `coupled_wing_fixed` is study 3 with the wing fixed at the baseline
 //!   (the independent CasADi + IPOPT implementation's second case).
 
+use mdl::app::load_file_with;
 use mdl::driver::{solve_model, SolveOptions};
 use mdl::ocp::transcribe::GridOverride;
-use mdl::semantic::{load_file_with, LoadOptions};
+use mdl::semantic::LoadOptions;
 use mdl::solve::PrintLevel;
 use std::path::{Path, PathBuf};
 

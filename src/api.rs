@@ -30,23 +30,26 @@ pub struct Interpreter {
     pub sources: SourceMap,
     pub model: Model,
     pub warnings: Vec<Diagnostic>,
+    /// The evaluators of the model's static blocks, built when it was loaded.
+    pub statics: crate::aero::Statics,
 }
 
 impl Interpreter {
     fn from_loaded(
-        r: Result<semantic::Loaded, semantic::Failed>,
+        r: Result<crate::app::Loaded, semantic::Failed>,
     ) -> Result<Interpreter, LoadError> {
         r.map(|l| Interpreter {
             sources: l.sources,
             model: l.model,
             warnings: l.warnings,
+            statics: l.statics,
         })
         .map_err(LoadError::from)
     }
 
     /// Loads and checks a model file (and its imports).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Interpreter, LoadError> {
-        Self::from_loaded(semantic::load_file(path.as_ref()))
+        Self::from_loaded(crate::app::load_file(path.as_ref()))
     }
 
     /// Loads and checks a model from text; imports and tables are resolved
@@ -56,7 +59,7 @@ impl Interpreter {
         text: &str,
         base_dir: impl AsRef<Path>,
     ) -> Result<Interpreter, LoadError> {
-        Self::from_loaded(semantic::load_str(name, text, base_dir.as_ref()))
+        Self::from_loaded(crate::app::load_str(name, text, base_dir.as_ref()))
     }
 
     /// The model's functions (user `fn`s and phase right-hand sides).
@@ -106,6 +109,13 @@ impl Interpreter {
 
     /// Transcribes and solves the model.
     pub fn solve(&self, opts: &SolveOptions) -> Result<SolveOutcome, DriverError> {
-        driver::solve_model(&self.model, opts)
+        if opts.statics.is_some() {
+            return driver::solve_model(&self.model, opts);
+        }
+        let opts = SolveOptions {
+            statics: Some(self.statics.clone()),
+            ..opts.clone()
+        };
+        driver::solve_model(&self.model, &opts)
     }
 }

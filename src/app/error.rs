@@ -81,7 +81,7 @@ pub enum AppError {
     #[error(transparent)]
     Aero(#[from] AeroError),
     #[error(transparent)]
-    Ptms(#[from] crate::ptms::compile::CompileError),
+    Energy(#[from] crate::ptms::energy::EnergyError),
     /// A static block could not be built or evaluated.
     #[error("{0}")]
     StaticBlock(String),

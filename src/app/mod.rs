@@ -19,7 +19,7 @@ pub mod sweep;
 pub use derivs::{check_derivatives, DerivEntry, DerivReport};
 pub use error::{AppError, LoadError};
 pub use functions::{compile, set_param, CompiledFunction};
-pub use load::{load_model, load_sequence};
+pub use load::{load_file, load_file_with, load_model, load_sequence, load_str, Loaded};
 pub use sequence::{run_sequence, Progress, RunOptions, SequenceOutcome};
 pub use simulate::{simulate, solve_silently, write_simulation};
 pub use solve::{solve_and_write, Written};

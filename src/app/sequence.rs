@@ -4,11 +4,12 @@
 
 use super::solve::{solve_and_write, Written};
 use super::AppError;
+use super::Loaded;
 use crate::driver::SolveOptions;
 use crate::ir::SettingValue;
 use crate::ocp::transcribe::GridOverride;
 use crate::results::{write_atomic, SolutionFile};
-use crate::semantic::{LoadOptions, Loaded, Sequence, Study};
+use crate::semantic::{LoadOptions, Sequence, Study};
 use crate::solve::PrintLevel;
 use std::path::{Path, PathBuf};
 
@@ -70,6 +71,7 @@ pub fn run_sequence(
                 ..GridOverride::default()
             },
             overrides: opts.overrides.clone(),
+            statics: Some(l.statics.clone()),
             ..SolveOptions::default()
         };
         solve.settings.print_level = opts.print_level;

@@ -3,7 +3,7 @@
 //! two-point fit.
 
 use super::AppError;
-use crate::aero::{Sweep, SweepSettings};
+use crate::aero::{Statics, Sweep, SweepSettings};
 use crate::ir::Model;
 use std::path::{Path, PathBuf};
 
@@ -28,7 +28,12 @@ pub struct SweepRequest {
 
 /// Sweeps a wing of `model` (read from `path`, which the messages name);
 /// returns the wing's name and the sweep.
-pub fn sweep(path: &Path, model: &Model, req: &SweepRequest) -> Result<(String, Sweep), AppError> {
+pub fn sweep(
+    path: &Path,
+    model: &Model,
+    statics: &Statics,
+    req: &SweepRequest,
+) -> Result<(String, Sweep), AppError> {
     let m = model;
     let mut designs: Vec<f64> = m.designs.iter().map(|d| d.init).collect();
     if let Some(p) = &req.solution {
@@ -41,9 +46,7 @@ pub fn sweep(path: &Path, model: &Model, req: &SweepRequest) -> Result<(String, 
     }
     let wing = &req.wing;
     let mut found = None;
-    for b in &m.statics {
-        let ev = crate::ocp::external::StaticEvaluator::new(&b.eval)
-            .map_err(|e| AppError::StaticBlock(e.to_string()))?;
+    for ev in statics.blocks() {
         for (name, mesh) in ev
             .wing_meshes_at_designs(&designs)
             .map_err(|e| AppError::StaticBlock(e.to_string()))?

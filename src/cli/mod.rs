@@ -2,12 +2,13 @@
 //! calls one function of the application layer (`crate::app`) and prints
 //! its result; diagnostics are rendered with the source line and a caret.
 
+use crate::app::Loaded;
 use crate::app::{self, AppError};
 use crate::diagnostics::render::render;
 use crate::driver::SolveOptions;
 use crate::ir::{SettingValue, TranscriptionKind};
 use crate::ocp::transcribe::GridOverride;
-use crate::semantic::{self, Loaded};
+use crate::semantic;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -357,6 +358,7 @@ fn solve_command(a: SolveArgs, color: bool) -> Result<i32, CliError> {
     }
     let mut opts = SolveOptions {
         grid: a.grid,
+        statics: Some(l.statics.clone()),
         ..SolveOptions::default()
     };
     opts.settings.print_level = print_level(a.quiet);
@@ -481,7 +483,7 @@ fn sweep_command(
     color: bool,
 ) -> Result<i32, CliError> {
     let l = load(file, color)?;
-    let (name, sw) = app::sweep(file, &l.model, req)?;
+    let (name, sw) = app::sweep(file, &l.model, &l.statics, req)?;
     let (csv, svg) = app::write_sweep(&sw, out)?;
     out!("{}", sw.summary(&name));
     out!("wrote {}\nwrote {}\n", csv.display(), svg.display());

@@ -7,7 +7,9 @@ pub mod simulate;
 
 use crate::ocp::solution::{histories, seed_from, PhaseHistory};
 use crate::ocp::structured::Convexify;
-use crate::ocp::transcribe::{transcribe, GridOverride, RowKind, TranscribeError, Transcribed};
+use crate::ocp::transcribe::{
+    transcribe, transcribe_with, GridOverride, RowKind, TranscribeError, Transcribed,
+};
 use crate::results::{ConstraintReport, Multipliers, PhaseSummary, Timings};
 use crate::solve::{
     reference_markdown, settings_table, Nlp, RangeValue, SettingInfo, SettingType,
@@ -33,6 +35,9 @@ pub struct SolveOptions {
     /// Earlier solutions to start from: one on the same grid is used as
     /// it is (with its multipliers); otherwise each seeds by name.
     pub init: Vec<SolutionFile>,
+    /// The evaluators of the model's static blocks built when it was loaded
+    /// (`app::Loaded::statics`), shared by the transcription; `None` builds them.
+    pub statics: Option<crate::aero::Statics>,
 }
 
 settings_table! {
@@ -166,7 +171,10 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
         apply_setting(&mut settings, &mut tset, name, value)?;
     }
     let mut sqp = Sqp::new(settings).map_err(|e| DriverError::Settings(e.to_string()))?;
-    let mut tr = transcribe(model, &opts.grid)?;
+    let mut tr = match &opts.statics {
+        Some(statics) => transcribe_with(model, statics, &opts.grid)?,
+        None => transcribe(model, &opts.grid)?,
+    };
     tr.nlp.set_convexify(tset.hessian_blocks);
     // Starting point: the transcription's guess, or an earlier solution.
     let mut x_full = tr.nlp.initial_full();
@@ -279,7 +287,7 @@ fn summarise(
         (Some(m), Some(e)) => Some(format!("{m}; last static-block error: {e}")),
     };
     let phases = phase_summaries(tr, hist);
-    let st = &sol.stats;
+    let st = &sol.info;
     let violated = if sol.status.is_success() {
         vec![]
     } else {
@@ -292,7 +300,7 @@ fn summarise(
         status: sol.status,
         message,
         objective: sol.objective,
-        iterations: sol.iterations,
+        iterations: sol.info.iterations,
         solve_time_s: transcription_s + st.time_total,
         timings: Timings {
             transcription_s,
@@ -306,8 +314,8 @@ fn summarise(
         },
         n_variables: nlp.n(),
         n_constraints: m,
-        constraint_violation: sol.constraint_violation,
-        dual_infeasibility: sol.inf_du,
+        constraint_violation: sol.info.constraint_violation,
+        dual_infeasibility: sol.info.inf_du,
         design,
         statics,
         phases,

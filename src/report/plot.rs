@@ -1,6 +1,6 @@
 //! SVG plots with the `plotters` crate (SVG backend only, no fonts needed).
 
-use crate::ocp::solution::{PhaseHistory, Series};
+use crate::results::{PhaseHistory, Series};
 use plotters::prelude::*;
 
 /// A grid of small plots: every state, control and algebraic variable of a

@@ -13,6 +13,8 @@ pub mod io;
 pub mod simulation;
 mod status;
 
+/// The time histories a solution holds (read back from the transcription by `ocp`).
+pub use crate::ocp::solution::{PhaseHistory, Series};
 pub use file::{ConstraintReport, Multipliers, PhaseSummary, SolutionFile, Timings};
 pub use io::{read_solution, timeseries_csv, write_atomic, write_solution, ReadError};
 pub use simulation::{PhaseSimulation, SimReport};

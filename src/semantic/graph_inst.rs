@@ -61,6 +61,13 @@ impl<'a> Checker<'a> {
         // After an error in the structure, instantiating would only report its consequences.
         let sound = self.diags.iter().filter(|d| d.is_error()).count() == errors_before;
         let externals = decls.externals;
+        let parts = GraphParts {
+            phase: p,
+            names: &names,
+            slots: &slots,
+            targets: &port_targets,
+            externals: &externals,
+        };
         let mut built = vec![];
         let mut inst_defs = vec![];
         for (ii, (name, comp, ast_inst)) in decls.instances.iter().enumerate() {
@@ -76,12 +83,7 @@ impl<'a> Checker<'a> {
             if !sound {
                 continue;
             }
-            let graph = GraphParts {
-                slots: &slots,
-                targets: &port_targets,
-                externals: &externals,
-            };
-            if let Some(b) = self.instantiate((p, ii), &names, ast_inst.span, &args, &graph) {
+            if let Some(b) = self.instantiate(&parts, ii, ast_inst.span, &args) {
                 built.push(b);
             }
         }

@@ -5,6 +5,11 @@
 //! [`ir::Model`](crate::ir::Model) in SI units: constants folded, `let`s
 //! shared, user functions inlined, tables loaded. Diagnostic codes are listed
 //! in [`codes`].
+//!
+//! The checker evaluates nothing: no tape, no vortex lattice. The static blocks'
+//! primitives get their initial values and scaling references after the check,
+//! where loading builds their evaluators ([`crate::app::load_file`]); a block that
+//! cannot be evaluated there is reported with [`static_eval_failed`].
 
 mod atmosphere;
 mod builder;
@@ -24,6 +29,7 @@ mod results;
 mod scope;
 mod sequence;
 mod static_block;
+pub use static_block::static_eval_failed;
 mod static_wing;
 mod suggest;
 mod tables;
@@ -38,7 +44,7 @@ pub use sequence::{load_sequence, Sequence, Study};
 use std::path::Path;
 
 /// A model that checked without errors.
-pub struct Loaded {
+pub struct Checked {
     pub sources: SourceMap,
     pub model: crate::ir::Model,
     pub warnings: Vec<Diagnostic>,
@@ -51,12 +57,12 @@ pub struct Failed {
 }
 
 /// Reads, parses and checks a model file and the files it imports.
-pub fn load_file(path: &Path) -> Result<Loaded, Failed> {
-    load_file_with(path, &LoadOptions::default())
+pub fn check_file(path: &Path) -> Result<Checked, Failed> {
+    check_file_with(path, &LoadOptions::default())
 }
 
-/// [`load_file`] with `results` directories rebound (sequential studies).
-pub fn load_file_with(path: &Path, opts: &LoadOptions) -> Result<Loaded, Failed> {
+/// [`check_file`] with `results` directories rebound (sequential studies).
+pub fn check_file_with(path: &Path, opts: &LoadOptions) -> Result<Checked, Failed> {
     let mut sources = SourceMap::new();
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
@@ -81,7 +87,7 @@ pub fn load_file_with(path: &Path, opts: &LoadOptions) -> Result<Loaded, Failed>
 }
 
 /// Checks a model given as text; imports and data files are relative to `base_dir`.
-pub fn load_str(name: &str, text: &str, base_dir: &Path) -> Result<Loaded, Failed> {
+pub fn check_str(name: &str, text: &str, base_dir: &Path) -> Result<Checked, Failed> {
     let mut sources = SourceMap::new();
     let root = sources.add(name, text.to_string());
     run(sources, root, base_dir, &LoadOptions::default())
@@ -92,7 +98,7 @@ fn run(
     root: FileId,
     dir: &Path,
     opts: &LoadOptions,
-) -> Result<Loaded, Failed> {
+) -> Result<Checked, Failed> {
     let mut diags = vec![];
     let modules = imports::collect(&mut sources, &mut diags, root, dir);
     // Syntax errors stop here: checking a partial tree would report
@@ -105,7 +111,7 @@ fn run(
         diags.append(&mut d);
         if !diags.iter().any(Diagnostic::is_error) {
             sort_dedup(&mut diags);
-            return Ok(Loaded {
+            return Ok(Checked {
                 sources,
                 model,
                 warnings: diags,
@@ -125,7 +131,8 @@ fn run(
     })
 }
 
-fn sort_dedup(d: &mut Vec<Diagnostic>) {
+/// Sorts diagnostics by position and drops repeats (same code, message and place).
+pub fn sort_dedup(d: &mut Vec<Diagnostic>) {
     d.sort_by_key(|x| x.primary_span().map(|s| (s.file, s.start, s.end)));
     let mut seen = std::collections::HashSet::new();
     d.retain(|x| {

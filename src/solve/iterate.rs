@@ -5,7 +5,7 @@
 use super::kkt::{kkt, Kkt, KktInput};
 use super::qp::QpData;
 use super::scaled::Scaled;
-use super::solution::{Solution, SolveStats, Status};
+use super::solution::{Info, Solution, Status};
 use super::vecops::{all_finite, grad_lagrangian};
 
 /// Variable and constraint bounds and the Jacobian pattern of the scaled
@@ -111,12 +111,14 @@ pub(crate) fn finish(
         z_upper,
         constraints,
         objective: it.f / p.sf,
-        iterations,
-        constraint_violation: r.inf_pr_unscaled,
-        inf_du: r.inf_du_unscaled,
-        kkt_error: r.error,
         message: None,
-        stats: p.stats.clone(),
+        info: Info {
+            iterations,
+            constraint_violation: r.inf_pr_unscaled,
+            inf_du: r.inf_du_unscaled,
+            kkt_error: r.error,
+            ..p.info.clone()
+        },
     }
 }
 
@@ -130,11 +132,12 @@ pub(crate) fn invalid(n: usize, m: usize, message: String) -> Solution {
         z_upper: vec![0.0; n],
         constraints: vec![f64::NAN; m],
         objective: f64::NAN,
-        iterations: 0,
-        constraint_violation: f64::NAN,
-        inf_du: f64::NAN,
-        kkt_error: f64::NAN,
         message: Some(message),
-        stats: SolveStats::default(),
+        info: Info {
+            constraint_violation: f64::NAN,
+            inf_du: f64::NAN,
+            kkt_error: f64::NAN,
+            ..Info::default()
+        },
     }
 }

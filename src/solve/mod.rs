@@ -6,7 +6,7 @@
 //!   ℓ1 merit function, second-order correction, elastic mode, exact
 //!   (regularised) or BFGS Hessians and IPOPT-style scaling and termination
 //!   (Nocedal & Wright ch. 18).
-//! - [`Solution`], [`Status`], [`SolveStats`]: outcomes are statuses.
+//! - [`Solution`], [`Status`], [`Info`]: outcomes are statuses.
 //!
 //! This module knows nothing about the modelling language.
 
@@ -44,5 +44,5 @@ pub use settings::{
     reference_markdown, HessianMode, LineSearch, PrintLevel, Range, RangeValue, SetError,
     SettingInfo, SettingType, SettingValue, SettingsError, SqpSettings,
 };
-pub use solution::{Solution, SolveStats, Status};
+pub use solution::{Info, Solution, Status};
 pub use sqp::{Sqp, WarmStart};

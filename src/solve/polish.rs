@@ -34,15 +34,22 @@ pub(crate) struct ActiveSet<'a> {
     pub bound_side: &'a [i8],
 }
 
+/// The first derivatives at the iterate: `n` variables, the constraint Jacobian as
+/// triplets and the objective gradient `g`.
+#[derive(Clone, Copy)]
+pub(crate) struct Gradients<'a> {
+    pub n: usize,
+    pub jac_rows: &'a [usize],
+    pub jac_cols: &'a [usize],
+    pub jac: &'a [f64],
+    pub g: &'a [f64],
+}
+
 /// Polished `(λ, z_L, z_U)`, or `None` (no active rows, a failed
 /// factorisation, more active rows than free variables, wrong signs left
 /// after [`MAX_DROP_ROUNDS`] rounds).
 pub(crate) fn polish_multipliers(
-    n: usize,
-    jac_rows: &[usize],
-    jac_cols: &[usize],
-    jac: &[f64],
-    g: &[f64],
+    d: &Gradients,
     set: &ActiveSet,
 ) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     let mut row_side = set.row_side.to_vec();
@@ -52,7 +59,7 @@ pub(crate) fn polish_multipliers(
             row_side: &row_side,
             bound_side: &bound_side,
         };
-        match polish_on(n, jac_rows, jac_cols, jac, g, &set)? {
+        match polish_on(d, &set)? {
             Polished::Done(l, zl, zu) => return Some((l, zl, zu)),
             Polished::WrongSign { rows, bounds } => {
                 for j in rows {
@@ -84,14 +91,14 @@ enum Polished {
     },
 }
 
-fn polish_on(
-    n: usize,
-    jac_rows: &[usize],
-    jac_cols: &[usize],
-    jac: &[f64],
-    g: &[f64],
-    set: &ActiveSet,
-) -> Option<Polished> {
+fn polish_on(d: &Gradients, set: &ActiveSet) -> Option<Polished> {
+    let Gradients {
+        n,
+        jac_rows,
+        jac_cols,
+        jac,
+        g,
+    } = *d;
     let m = set.row_side.len();
     // Free variables and active rows, renumbered.
     let mut col_of = vec![usize::MAX; n];
@@ -192,7 +199,7 @@ fn polish_on(
 
 #[cfg(test)]
 mod tests {
-    use super::{polish_multipliers, ActiveSet};
+    use super::{polish_multipliers, ActiveSet, Gradients};
 
     /// min x0 + 2 x1 s.t. x0 + x1 = 1 (λ free), x1 ≥ 0 active (bound):
     /// ∇f + Jᵀλ − z = 0 gives λ = −1 from the free x0 and z_1 = 2 − 1 = 1
@@ -201,11 +208,18 @@ mod tests {
     fn recovers_the_analytic_multipliers() {
         let (rows, cols, jac) = (vec![0, 0], vec![0, 1], vec![1.0, 1.0]);
         let g = [1.0, 2.0];
+        let d = Gradients {
+            n: 2,
+            jac_rows: &rows,
+            jac_cols: &cols,
+            jac: &jac,
+            g: &g,
+        };
         let set = ActiveSet {
             row_side: &[2],
             bound_side: &[0, -1],
         };
-        let (lam, zl, zu) = polish_multipliers(2, &rows, &cols, &jac, &g, &set).expect("polish");
+        let (lam, zl, zu) = polish_multipliers(&d, &set).expect("polish");
         assert!((lam[0] + 1.0).abs() < 1e-12, "{lam:?}");
         assert!((zl[1] - 1.0).abs() < 1e-12 && zu[1] == 0.0, "{zl:?} {zu:?}");
         // The wrong side (an upper bound on x1) gives a sign error: the bound
@@ -215,8 +229,7 @@ mod tests {
             row_side: &[2],
             bound_side: &[0, 1],
         };
-        let (lam, zl, zu) =
-            polish_multipliers(2, &rows, &cols, &jac, &g, &wrong).expect("second round");
+        let (lam, zl, zu) = polish_multipliers(&d, &wrong).expect("second round");
         assert!((lam[0] + 1.5).abs() < 1e-12, "{lam:?}");
         assert!(zl.iter().chain(&zu).all(|&z| z == 0.0), "{zl:?} {zu:?}");
         // A set with no active row gives None.
@@ -224,6 +237,6 @@ mod tests {
             row_side: &[0],
             bound_side: &[0, 0],
         };
-        assert!(polish_multipliers(2, &rows, &cols, &jac, &g, &empty).is_none());
+        assert!(polish_multipliers(&d, &empty).is_none());
     }
 }

@@ -6,7 +6,7 @@
 //! down to `g_max`; none is scaled up. Evaluations are counted and timed.
 
 use super::nlp::Nlp;
-use super::solution::SolveStats;
+use super::solution::Info;
 use std::time::Instant;
 
 /// Scaled view of an [`Nlp`].
@@ -29,7 +29,7 @@ pub(crate) struct Scaled<'a> {
     pub hess_convexified: Option<(Vec<usize>, Vec<usize>)>,
     xbuf: Vec<f64>,
     lbuf: Vec<f64>,
-    pub stats: SolveStats,
+    pub info: Info,
 }
 
 impl<'a> Scaled<'a> {
@@ -97,7 +97,7 @@ impl<'a> Scaled<'a> {
             hess_convexified,
             xbuf: vec![0.0; n],
             lbuf: vec![0.0; m],
-            stats: SolveStats::default(),
+            info: Info::default(),
         })
     }
 
@@ -119,8 +119,8 @@ impl<'a> Scaled<'a> {
         self.unscale(xs);
         let t = Instant::now();
         let f = self.nlp.objective(&self.xbuf);
-        self.stats.time_derivatives += t.elapsed().as_secs_f64();
-        self.stats.n_obj += 1;
+        self.info.time_derivatives += t.elapsed().as_secs_f64();
+        self.info.n_obj += 1;
         self.sf * f
     }
 
@@ -129,8 +129,8 @@ impl<'a> Scaled<'a> {
         self.unscale(xs);
         let t = Instant::now();
         self.nlp.gradient(&self.xbuf, g);
-        self.stats.time_derivatives += t.elapsed().as_secs_f64();
-        self.stats.n_grad += 1;
+        self.info.time_derivatives += t.elapsed().as_secs_f64();
+        self.info.n_grad += 1;
         for i in 0..self.n {
             g[i] *= self.sf * self.dx[i];
         }
@@ -141,8 +141,8 @@ impl<'a> Scaled<'a> {
         self.unscale(xs);
         let t = Instant::now();
         self.nlp.constraints(&self.xbuf, c);
-        self.stats.time_derivatives += t.elapsed().as_secs_f64();
-        self.stats.n_con += 1;
+        self.info.time_derivatives += t.elapsed().as_secs_f64();
+        self.info.n_con += 1;
         for j in 0..self.m {
             c[j] *= self.sc[j];
         }
@@ -153,8 +153,8 @@ impl<'a> Scaled<'a> {
         self.unscale(xs);
         let t = Instant::now();
         self.nlp.jacobian_values(&self.xbuf, vals);
-        self.stats.time_derivatives += t.elapsed().as_secs_f64();
-        self.stats.n_jac += 1;
+        self.info.time_derivatives += t.elapsed().as_secs_f64();
+        self.info.n_jac += 1;
         for (k, v) in vals.iter_mut().enumerate() {
             *v *= self.sc[self.jac_rows[k]] * self.dx[self.jac_cols[k]];
         }
@@ -169,8 +169,8 @@ impl<'a> Scaled<'a> {
         let t = Instant::now();
         self.nlp
             .hessian_values(&self.xbuf, obj_factor * self.sf, &self.lbuf, vals);
-        self.stats.time_derivatives += t.elapsed().as_secs_f64();
-        self.stats.n_hess += 1;
+        self.info.time_derivatives += t.elapsed().as_secs_f64();
+        self.info.n_hess += 1;
         for (k, v) in vals.iter_mut().enumerate() {
             *v *= self.dx[self.hess_rows[k]] * self.dx[self.hess_cols[k]];
         }
@@ -193,9 +193,9 @@ impl<'a> Scaled<'a> {
         let ok =
             self.nlp
                 .hessian_values_convexified(&self.xbuf, obj_factor * self.sf, &self.lbuf, vals);
-        self.stats.time_derivatives += t.elapsed().as_secs_f64();
+        self.info.time_derivatives += t.elapsed().as_secs_f64();
         if ok {
-            self.stats.n_hess += 1;
+            self.info.n_hess += 1;
             let (rows, cols) = match &self.hess_convexified {
                 Some((r, c)) => (r, c),
                 None => (&self.hess_rows, &self.hess_cols),

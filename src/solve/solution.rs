@@ -1,5 +1,6 @@
-//! The outcome of a solve: a [`Status`] (never an error), the last iterate
-//! and its multipliers, and evaluation counts and timings.
+//! The outcome of a solve: a [`Solution`] (a [`Status`], never an error, the last
+//! iterate and its multipliers) and, apart from it, an [`Info`]: how the solve went
+//! (iterations, final residuals, evaluation counts and timings).
 
 use super::nlp::Nlp;
 
@@ -39,9 +40,18 @@ impl Status {
     }
 }
 
-/// Evaluation counts and times (seconds).
+/// How a solve went: iterations, the final residuals, evaluation counts and times
+/// (seconds). The counts and times run during the solve; the rest is set at its end.
 #[derive(Debug, Clone, Default)]
-pub struct SolveStats {
+pub struct Info {
+    /// Iterations taken.
+    pub iterations: usize,
+    /// Largest unscaled violation of a constraint or bound at the last iterate.
+    pub constraint_violation: f64,
+    /// Unscaled dual infeasibility `‖∇f + Jᵀλ − z_L + z_U‖∞` at the last iterate.
+    pub inf_du: f64,
+    /// Final scaled KKT error.
+    pub kkt_error: f64,
     /// Objective evaluations.
     pub n_obj: usize,
     /// Gradient evaluations.
@@ -91,18 +101,10 @@ pub struct Solution {
     pub constraints: Vec<f64>,
     /// Objective at `x`.
     pub objective: f64,
-    /// SQP iterations taken.
-    pub iterations: usize,
-    /// Largest unscaled violation of a constraint or bound at `x`.
-    pub constraint_violation: f64,
-    /// Unscaled dual infeasibility `‖∇f + Jᵀλ − z_L + z_U‖∞` at `x`.
-    pub inf_du: f64,
-    /// Final scaled KKT error.
-    pub kkt_error: f64,
     /// Why the problem was rejected, for [`Status::InvalidProblem`].
     pub message: Option<String>,
-    /// Counts and timings.
-    pub stats: SolveStats,
+    /// How the solve went: iterations, residuals, counts and timings.
+    pub info: Info,
 }
 
 impl Solution {

@@ -3,14 +3,14 @@
 //! Each binary includes this file as `mod common` and uses only part of it.
 #![allow(dead_code)]
 
+use mdl::app::Loaded;
 use mdl::ir::Model;
-use mdl::semantic::Loaded;
 use std::path::Path;
 
 /// Checks and lowers `src` as the file `test.mdl`, imports resolved in `dir`; panics with
 /// the rendered diagnostics if it does not load.
 pub fn load_text(src: &str, dir: &Path) -> Loaded {
-    match mdl::semantic::load_str("test.mdl", src, dir) {
+    match mdl::app::load_str("test.mdl", src, dir) {
         Ok(l) => l,
         Err(f) => panic!(
             "{}",
@@ -27,7 +27,7 @@ pub fn load(src: &str) -> Model {
 /// Checks and lowers the model file at `path`; panics with the path and the rendered
 /// diagnostics if it does not load.
 pub fn load_file(path: &str) -> Loaded {
-    match mdl::semantic::load_file(Path::new(path)) {
+    match mdl::app::load_file(Path::new(path)) {
         Ok(l) => l,
         Err(f) => panic!(
             "{path}: {}",

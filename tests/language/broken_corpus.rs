@@ -29,7 +29,7 @@ fn expected(path: &Path) -> Vec<String> {
 /// Loads a file, catching panics: (codes, rendered diagnostics).
 fn check(path: &Path) -> Result<(Vec<String>, String), String> {
     let p = path.to_path_buf();
-    let r = std::panic::catch_unwind(move || match mdl::semantic::load_file(&p) {
+    let r = std::panic::catch_unwind(move || match mdl::app::load_file(&p) {
         Ok(l) => (l.warnings, l.sources),
         Err(f) => (f.diagnostics, f.sources),
     });

@@ -5,8 +5,8 @@ use crate::common::load;
 use mdl::ir::{Bounds, ObjectiveTerm, SettingValue, Where};
 use std::path::{Path, PathBuf};
 
-fn load_in(dir: &Path, src: &str) -> Result<mdl::semantic::Loaded, Vec<&'static str>> {
-    mdl::semantic::load_str("test.mdl", src, dir)
+fn load_in(dir: &Path, src: &str) -> Result<mdl::app::Loaded, Vec<&'static str>> {
+    mdl::app::load_str("test.mdl", src, dir)
         .map_err(|f| f.diagnostics.iter().map(|d| d.code).collect())
 }
 

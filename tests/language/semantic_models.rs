@@ -91,7 +91,7 @@ fn design_sketch_lowers() {
     state   y [m]      initial 10   final 5\n    state   v [m/s]    initial 0\n\
     control theta [rad] in [0.01, 3.13]\n\n    der x = v * sin(theta)\n    der y = -v * cos(theta)\n\
     der v = g * cos(theta)\n\n    transcription radau(segments = 10, order = 3)\n}\n\nminimize descent.duration\n";
-    let l = mdl::semantic::load_str("sketch.mdl", src, Path::new("models")).unwrap_or_else(|f| {
+    let l = mdl::app::load_str("sketch.mdl", src, Path::new("models")).unwrap_or_else(|f| {
         panic!(
             "{}",
             mdl::diagnostics::render::render(&f.sources, &f.diagnostics, false)
@@ -164,7 +164,7 @@ fn ptms_sizing_without_results_reports_only_the_cause() {
         .into_iter()
         .collect(),
     };
-    let Err(f) = mdl::semantic::load_file_with(
+    let Err(f) = mdl::app::load_file_with(
         std::path::Path::new("models/explorer/ptms_sizing.mdl"),
         &opts,
     ) else {

@@ -391,9 +391,9 @@ fn brachistochrone_from_hand_built_ir() {
         let tf = mdl::ocp::transcribe::eval_map(&tr.phases[0].duration, &full);
         eprintln!(
             "{kind:?}: tf = {tf:.6} in {} iterations, {:.1} ms; {:?}",
-            sol.iterations,
-            1e3 * sol.stats.time_total,
-            sol.stats
+            sol.info.iterations,
+            1e3 * sol.info.time_total,
+            sol.info
         );
         assert!((tf - 1.80162).abs() < 1e-4, "{kind:?}: tf = {tf}");
     }

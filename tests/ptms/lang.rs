@@ -7,8 +7,8 @@
 
 use crate::closed_form;
 use crate::common::param;
+use mdl::ad::{compile_exprs, LeafCompiled};
 use mdl::ir::{ExprId, Model, VarRef};
-use mdl::ptms::{compile_exprs, LeafCompiled};
 use std::path::Path;
 
 /// The model of `text` (imports resolved in the crate root), which loads without warnings.
@@ -285,7 +285,7 @@ fn zero_capacitance_vertex_is_an_algebraic_variable() {
 // ───────────────────────────── the Explorer PTMS ─────────────────────────────
 
 fn explorer() -> Model {
-    match mdl::semantic::load_file(Path::new("models/explorer/ptms.mdl")) {
+    match mdl::app::load_file(Path::new("models/explorer/ptms.mdl")) {
         Ok(l) => {
             assert!(l.warnings.is_empty(), "warnings: {:?}", l.warnings);
             l.model

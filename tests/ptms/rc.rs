@@ -9,8 +9,9 @@
 //! Tolerance: 1e-8 K on the temperatures.
 
 use crate::closed_form;
+use mdl::ad::compile_exprs;
 use mdl::ir::{ExprArena, Table, VarRef};
-use mdl::ptms::{assemble, compile_exprs, Domain, EnergyBook, PtmsGraph};
+use mdl::ptms::{assemble, Domain, EnergyBook, PtmsGraph};
 
 fn rk4(f: &dyn Fn(&[f64; 2]) -> [f64; 2], x0: [f64; 2], dt: f64, steps: usize) -> [f64; 2] {
     let mut x = x0;

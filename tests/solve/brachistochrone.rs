@@ -206,14 +206,14 @@ fn brachistochrone_trapezoidal_301_nodes() {
     }
     let mut sqp = Sqp::new(settings).expect("valid settings");
     let sol = sqp.solve(&mut nlp);
-    let st = &sol.stats;
+    let st = &sol.info;
     eprintln!(
         "brachistochrone n={} m={}: {:?}, {} iterations, t_f = {:.8}, {} QPs / {} IP its, total {:.3} s \
          (QP {:.3} s, convexification {:.3} s, callbacks {:.3} s), {} elastic, {} SOC",
         nlp.n(),
         nlp.m(),
         sol.status,
-        sol.iterations,
+        sol.info.iterations,
         sol.objective,
         st.n_qp,
         st.qp_iterations,

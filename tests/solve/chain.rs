@@ -153,12 +153,12 @@ fn solve_chain(links: usize, hessian: HessianMode) -> (mdl::solve::Solution, Cha
     }
     let mut sqp = Sqp::new(settings).expect("valid settings");
     let sol = sqp.solve(&mut chain);
-    let st = &sol.stats;
+    let st = &sol.info;
     eprintln!(
         "chain N={links}: {:?}, {} iterations, f = {:.10}, {} QPs / {} IP iterations, \
          total {:.3} s (QP {:.3} s, convexification {:.3} s, callbacks {:.3} s), {} elastic, {} SOC",
         sol.status,
-        sol.iterations,
+        sol.info.iterations,
         sol.objective,
         st.n_qp,
         st.qp_iterations,
@@ -178,7 +178,7 @@ fn hanging_chain_500_links_matches_catenary() {
     let (sol, chain) = solve_chain(links, HessianMode::Exact);
     assert_eq!(sol.status, Status::Solved);
     // Every link has length h to the constraint tolerance.
-    assert!(sol.constraint_violation <= 1e-8);
+    assert!(sol.info.constraint_violation <= 1e-8);
     // Discrete vs continuous catenary: O(h²) with h = 3e-3; checked
     // at every point to 1e-5 (vertical distance to the curve at the same x).
     let a = catenary_a(1.5);

@@ -236,7 +236,7 @@ fn hs013_degenerate() {
     let sol = sqp.solve(&mut nlp);
     eprintln!(
         "hs013: {:?}, {} iterations, f = {:.10}",
-        sol.status, sol.iterations, sol.objective
+        sol.status, sol.info.iterations, sol.objective
     );
     assert!(
         matches!(
@@ -249,7 +249,7 @@ fn hs013_degenerate() {
         "status {:?}",
         sol.status
     );
-    assert!(sol.constraint_violation <= 1e-6);
+    assert!(sol.info.constraint_violation <= 1e-6);
     assert!((sol.objective - 1.0).abs() <= 2e-3, "f = {}", sol.objective);
     assert!(
         (sol.x[0] - 1.0).abs() <= 1e-2 && sol.x[1].abs() <= 1e-2,

@@ -41,7 +41,7 @@ fn disk_and_halfplane_is_infeasible() {
     let sol = sqp.solve(&mut nlp);
     eprintln!(
         "disk: {:?} after {} iterations, x = {:?}",
-        sol.status, sol.iterations, sol.x
+        sol.status, sol.info.iterations, sol.x
     );
     assert_eq!(sol.status, Status::Infeasible);
     let violated = sol.violated_constraints(&nlp as &dyn Nlp);

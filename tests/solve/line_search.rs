@@ -50,9 +50,9 @@ fn maratos_example_both_line_searches() {
             sol.lambda[0]
         );
         assert!(
-            sol.iterations <= 20,
+            sol.info.iterations <= 20,
             "{ls:?}: {} iterations",
-            sol.iterations
+            sol.info.iterations
         );
     }
 }

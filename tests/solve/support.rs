@@ -123,12 +123,12 @@ pub fn check<P: Problem + 'static>(
         "{}: {:?}, {} iterations, f = {:.10}, inf_pr = {:.1e}, inf_du = {:.1e}, qp its = {}, soc = {}",
         P::NAME,
         sol.status,
-        sol.iterations,
+        sol.info.iterations,
         sol.objective,
-        sol.constraint_violation,
-        sol.inf_du,
-        sol.stats.qp_iterations,
-        sol.stats.n_soc_accepted
+        sol.info.constraint_violation,
+        sol.info.inf_du,
+        sol.info.qp_iterations,
+        sol.info.n_soc_accepted
     );
     let ok_status = sol.status == Status::Solved
         || (accept_acceptable && sol.status == Status::SolvedToAcceptableLevel);

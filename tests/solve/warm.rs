@@ -46,11 +46,15 @@ fn warm_start_from_solution_converges_at_once() {
     let warm = sqp.solve_from(&mut nlp, &start);
     eprintln!(
         "cold {} iterations, warm {} iterations",
-        cold.iterations, warm.iterations
+        cold.info.iterations, warm.info.iterations
     );
     assert_eq!(warm.status, Status::Solved);
     // Started at a KKT point with its multipliers: at most one step.
-    assert!(warm.iterations <= 1, "{} iterations", warm.iterations);
+    assert!(
+        warm.info.iterations <= 1,
+        "{} iterations",
+        warm.info.iterations
+    );
     assert!((warm.objective - 17.014_017_3).abs() / 17.014_017_3 < 1e-7);
     // Multiplier signs (IPOPT convention): x1 = 1 sits on its lower bound
     // and the product constraint (>= 25) is active at its lower side.
@@ -72,14 +76,14 @@ fn counts_and_log_lines() {
     assert_eq!(sol.status, Status::Solved);
     let lines = lines.lock().expect("lock");
     // Header, one line per iterate (0..=iterations), summary.
-    assert_eq!(lines.len(), sol.iterations + 3, "{lines:?}");
+    assert_eq!(lines.len(), sol.info.iterations + 3, "{lines:?}");
     assert!(lines[0].contains("inf_pr") && lines[0].contains("inf_du"));
-    let st = &sol.stats;
+    let st = &sol.info;
     // One Hessian and one Jacobian per iteration (plus the start); at least
     // one objective per iteration.
-    assert_eq!(st.n_hess, sol.iterations);
-    assert_eq!(st.n_jac, sol.iterations + 1);
-    assert!(st.n_obj > sol.iterations && st.n_qp >= sol.iterations);
+    assert_eq!(st.n_hess, sol.info.iterations);
+    assert_eq!(st.n_jac, sol.info.iterations + 1);
+    assert!(st.n_obj > sol.info.iterations && st.n_qp >= sol.info.iterations);
     assert!(st.time_total >= st.time_qp);
 }
 

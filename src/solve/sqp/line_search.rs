@@ -213,13 +213,13 @@ fn second_order_correction(
     let on_working_set = s.qp_working_set && {
         let t = Instant::now();
         let ok = active_qp.solve_as_is_on_working_set();
-        p.stats.time_qp += t.elapsed().as_secs_f64();
+        p.info.time_qp += t.elapsed().as_secs_f64();
         ok
     };
     let status = if on_working_set {
         QpStatus::Solved
     } else {
-        let status = solve_qp(active_qp, &mut p.stats, false);
+        let status = solve_qp(active_qp, &mut p.info, false);
         st.qp_iters += active_qp.iterations;
         status
     };
@@ -243,7 +243,7 @@ fn second_order_correction(
             m.accepts(phis, viol_s, 1.0, s.armijo)
         };
     if ok {
-        p.stats.n_soc_accepted += 1;
+        p.info.n_soc_accepted += 1;
         Some(fs)
     } else {
         None

@@ -138,14 +138,14 @@ impl Sqp {
         let t0 = Instant::now();
         let (n, m) = (nlp.n(), nlp.m());
         let mut sol = run(self, nlp, start, t0);
-        sol.stats.time_total = t0.elapsed().as_secs_f64();
+        sol.info.time_total = t0.elapsed().as_secs_f64();
         debug_assert!(
             sol.x.len() == n && sol.lambda.len() == m || sol.status == Status::InvalidProblem
         );
         let summary = format!(
             "SQP: {:?} after {} iterations, objective {:.10e}, inf_pr {:.2e}, inf_du {:.2e}, {:.3} s",
-            sol.status, sol.iterations, sol.objective, sol.constraint_violation, sol.inf_du,
-            sol.stats.time_total
+            sol.status, sol.info.iterations, sol.objective, sol.info.constraint_violation, sol.info.inf_du,
+            sol.info.time_total
         );
         self.emit(PrintLevel::Summary, &summary);
         sol

@@ -4,7 +4,7 @@
 
 use super::super::iterate::{Bounds, Iterate, Multipliers};
 use super::super::kkt::Kkt;
-use super::super::polish::{polish_multipliers, ActiveSet};
+use super::super::polish::{polish_multipliers, ActiveSet, Gradients};
 use super::super::scaled::Scaled;
 use super::super::settings::SqpSettings;
 use super::super::solution::Status;
@@ -46,7 +46,7 @@ pub(crate) fn residuals(
         it.zl = zl2;
         it.zu = zu2;
         *gradl = gl2;
-        p.stats.polished += 1;
+        p.info.polished += 1;
         r2
     } else {
         r
@@ -99,7 +99,14 @@ fn polished(b: &Bounds, it: &Iterate, tol: f64) -> Option<(Vec<f64>, Vec<f64>, V
         row_side: &row_side,
         bound_side: &bound_side,
     };
-    polish_multipliers(x.len(), &b.jr, &b.jc, &it.jac, &it.g, &set)
+    let d = Gradients {
+        n: x.len(),
+        jac_rows: &b.jr,
+        jac_cols: &b.jc,
+        jac: &it.jac,
+        g: &it.g,
+    };
+    polish_multipliers(&d, &set)
 }
 
 /// The status that ends the solve at these residuals, if any: converged,

@@ -10,7 +10,7 @@ use super::super::qp::{Qp, QpStatus};
 use super::super::regularise::RhoParams;
 use super::super::scaled::Scaled;
 use super::super::settings::{HessianMode, SqpSettings};
-use super::super::solution::{SolveStats, Status};
+use super::super::solution::{Info, Status};
 use super::super::vecops::{dot, jac_times, l1_violation, norm_inf};
 use super::memory::Memory;
 use std::time::Instant;
@@ -173,7 +173,7 @@ fn exact_hessian(
             reg.set_memory(m);
         }
     }
-    p.stats.time_regularisation += t.elapsed().as_secs_f64() - t_hessian;
+    p.info.time_regularisation += t.elapsed().as_secs_f64() - t_hessian;
     let (rho_aug, delta) = found?;
     augment(b, it, mem, s, cur, rho_aug);
     mem.fams[cur].qp.add_diagonal(delta);
@@ -290,7 +290,7 @@ fn solve_plain_or_elastic(
         ..
     } = &mut mem.fams[st.cur];
     if !mem.pen.elastic {
-        match solve_qp(qp, &mut p.stats, s.qp_working_set) {
+        match solve_qp(qp, &mut p.info, s.qp_working_set) {
             // Huge multipliers mean nearly inconsistent linearised
             // constraints: treat as inconsistent (as SNOPT does).
             QpStatus::Solved if norm_inf(&qp.lambda) <= s.elastic_lambda_max => {}
@@ -313,7 +313,7 @@ fn solve_plain_or_elastic(
         w.zu_hat.copy_from_slice(&qp.z_upper);
         return Ok(());
     }
-    p.stats.n_elastic += 1;
+    p.info.n_elastic += 1;
     // The elastic QP (rare: degenerate or inconsistent linearisations)
     // always refines its KKT solves, which degenerate problems need.
     let e = eqp.get_or_insert_with(|| {
@@ -369,7 +369,7 @@ impl ElasticQp<'_> {
         let (b, it, s) = (self.b, self.it, self.s);
         loop {
             e.set_gradient(self.gq, pen.rho);
-            let status = solve_qp(e, &mut p.stats, s.qp_working_set);
+            let status = solve_qp(e, &mut p.info, s.qp_working_set);
             st.qp_iters += e.iterations;
             if status != QpStatus::Solved {
                 return Err(Failure {
@@ -414,12 +414,12 @@ impl ElasticQp<'_> {
 /// `working_set`, then by Clarabel, rebuilding it once (fresh
 /// equilibration) on failure. With a second core the working set and
 /// Clarabel run at once ([`Qp::solve_concurrently`]; same result).
-pub(crate) fn solve_qp(qp: &mut Qp, stats: &mut SolveStats, working_set: bool) -> QpStatus {
+pub(crate) fn solve_qp(qp: &mut Qp, info: &mut Info, working_set: bool) -> QpStatus {
     // Concurrently while the working sets fail; once one has solved its QP
     // the next is tried on its own first, since Clarabel stops only at its
     // next interior-point iteration and would outlast it.
     let concurrently = working_set && parallel() && !qp.working_set_solved_last;
-    if working_set && !concurrently && solve_qp_on_working_set(qp, stats) == QpStatus::Solved {
+    if working_set && !concurrently && solve_qp_on_working_set(qp, info) == QpStatus::Solved {
         return QpStatus::Solved;
     }
     let t = Instant::now();
@@ -429,20 +429,20 @@ pub(crate) fn solve_qp(qp: &mut Qp, stats: &mut SolveStats, working_set: bool) -
         qp.solve()
     };
     if qp.on_working_set {
-        stats.n_qp += 1;
-        stats.n_qp_working_set += 1;
-        stats.time_qp += t.elapsed().as_secs_f64();
+        info.n_qp += 1;
+        info.n_qp_working_set += 1;
+        info.time_qp += t.elapsed().as_secs_f64();
         return status;
     }
-    stats.qp_iterations += qp.iterations;
-    stats.n_qp += 1;
+    info.qp_iterations += qp.iterations;
+    info.n_qp += 1;
     if status == QpStatus::Failed {
         qp.reset();
         status = qp.solve();
-        stats.qp_iterations += qp.iterations;
-        stats.n_qp += 1;
+        info.qp_iterations += qp.iterations;
+        info.n_qp += 1;
     }
-    stats.time_qp += t.elapsed().as_secs_f64();
+    info.time_qp += t.elapsed().as_secs_f64();
     status
 }
 
@@ -455,13 +455,13 @@ fn parallel() -> bool {
 
 /// Solves `qp` on the previous solution's working set only (no Clarabel):
 /// `Failed` if that does not give the QP's solution.
-fn solve_qp_on_working_set(qp: &mut Qp, stats: &mut SolveStats) -> QpStatus {
+fn solve_qp_on_working_set(qp: &mut Qp, info: &mut Info) -> QpStatus {
     let t = Instant::now();
     let solved = qp.solve_on_working_set();
-    stats.time_qp += t.elapsed().as_secs_f64();
+    info.time_qp += t.elapsed().as_secs_f64();
     if solved {
-        stats.n_qp += 1;
-        stats.n_qp_working_set += 1;
+        info.n_qp += 1;
+        info.n_qp_working_set += 1;
         QpStatus::Solved
     } else {
         QpStatus::Failed

@@ -480,8 +480,12 @@ impl<'a> Checker<'a> {
         }
         match self.lookup(ctx, &id.name) {
             Some(s) => self.sym_value(ctx, s, &id.name, id.span),
+            // The one built-in constant; a model's own `pi` (found above) shadows it.
+            None if id.name == "pi" => {
+                Some(Typed::scalar(self.b.konst(std::f64::consts::PI), Dim::NONE))
+            }
             None => {
-                self.unknown_name(ctx, &id.name, id.span, &[]);
+                self.unknown_name(ctx, &id.name, id.span, &["pi"]);
                 None
             }
         }

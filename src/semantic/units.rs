@@ -133,6 +133,90 @@ pub struct Unit {
 const G_N: f64 = 9.80665;
 const FT: f64 = 0.3048;
 const LB: f64 = 0.453_592_37;
+const INCH: f64 = 0.0254;
+const NMI: f64 = 1852.0;
+/// The International Table British thermal unit, J (NIST SP 811, B.8).
+const BTU: f64 = 1055.055_852_62;
+const PI: f64 = std::f64::consts::PI;
+
+const FORCE: Dim = Dim([1, 1, -2, 0, 0, 0, 0]);
+const PRESSURE: Dim = Dim([-1, 1, -2, 0, 0, 0, 0]);
+const ENERGY: Dim = Dim([2, 1, -2, 0, 0, 0, 0]);
+const POWER: Dim = Dim([2, 1, -3, 0, 0, 0, 0]);
+const VOLT: Dim = Dim([2, 1, -3, -1, 0, 0, 0]);
+const OHM: Dim = Dim([2, 1, -3, -2, 0, 0, 0]);
+const CHARGE: Dim = Dim([0, 0, 1, 1, 0, 0, 0]);
+const FREQUENCY: Dim = Dim([0, 0, -1, 0, 0, 0, 0]);
+const SPEED: Dim = Dim([1, 0, -1, 0, 0, 0, 0]);
+
+/// Every named unit, in the order of the table in `docs/language.md`. Exact factors
+/// from the definitions (NIST SP 811, appendix B): `ft` = 0.3048 m, `lb` = 0.453 592 37 kg,
+/// `lbf` = `lb` × g_n, `slug` = `lbf`·s²/ft, `psi` = `lbf`/in², `knot` = `nmi`/h.
+const UNITS: &[(&str, Unit)] = &[
+    ("m", Unit::new(Dim::LENGTH, 1.0)),
+    ("km", Unit::new(Dim::LENGTH, 1e3)),
+    ("cm", Unit::new(Dim::LENGTH, 1e-2)),
+    ("mm", Unit::new(Dim::LENGTH, 1e-3)),
+    ("ft", Unit::new(Dim::LENGTH, FT)),
+    ("in", Unit::new(Dim::LENGTH, INCH)),
+    ("mi", Unit::new(Dim::LENGTH, 1609.344)),
+    ("nmi", Unit::new(Dim::LENGTH, NMI)),
+    ("s", Unit::new(Dim::TIME, 1.0)),
+    ("min", Unit::new(Dim::TIME, 60.0)),
+    ("h", Unit::new(Dim::TIME, 3600.0)),
+    ("kg", Unit::new(Dim::MASS, 1.0)),
+    ("g", Unit::new(Dim::MASS, 1e-3)),
+    ("lb", Unit::new(Dim::MASS, LB)),
+    ("lbm", Unit::new(Dim::MASS, LB)),
+    ("slug", Unit::new(Dim::MASS, LB * G_N / FT)),
+    ("N", Unit::new(FORCE, 1.0)),
+    ("kN", Unit::new(FORCE, 1e3)),
+    ("lbf", Unit::new(FORCE, LB * G_N)),
+    ("Pa", Unit::new(PRESSURE, 1.0)),
+    ("kPa", Unit::new(PRESSURE, 1e3)),
+    ("bar", Unit::new(PRESSURE, 1e5)),
+    ("psi", Unit::new(PRESSURE, LB * G_N / (INCH * INCH))),
+    ("J", Unit::new(ENERGY, 1.0)),
+    ("kJ", Unit::new(ENERGY, 1e3)),
+    ("MJ", Unit::new(ENERGY, 1e6)),
+    ("BTU", Unit::new(ENERGY, BTU)),
+    ("W", Unit::new(POWER, 1.0)),
+    ("kW", Unit::new(POWER, 1e3)),
+    ("MW", Unit::new(POWER, 1e6)),
+    ("hp", Unit::new(POWER, 550.0 * FT * LB * G_N)),
+    ("A", Unit::new(Dim::CURRENT, 1.0)),
+    ("mA", Unit::new(Dim::CURRENT, 1e-3)),
+    ("V", Unit::new(VOLT, 1.0)),
+    ("ohm", Unit::new(OHM, 1.0)),
+    ("C", Unit::new(CHARGE, 1.0)),
+    ("Ah", Unit::new(CHARGE, 3600.0)),
+    ("K", Unit::new(Dim::TEMPERATURE, 1.0)),
+    (
+        "degC",
+        Unit {
+            dim: Dim::TEMPERATURE,
+            scale: 1.0,
+            offset: 273.15,
+        },
+    ),
+    (
+        "degF",
+        Unit {
+            dim: Dim::TEMPERATURE,
+            scale: 5.0 / 9.0,
+            offset: 459.67 * 5.0 / 9.0,
+        },
+    ),
+    ("degR", Unit::new(Dim::TEMPERATURE, 5.0 / 9.0)),
+    ("mol", Unit::new(Dim::AMOUNT, 1.0)),
+    ("rad", Unit::ONE),
+    ("deg", Unit::new(Dim::NONE, PI / 180.0)),
+    ("rpm", Unit::new(FREQUENCY, 2.0 * PI / 60.0)),
+    ("Hz", Unit::new(FREQUENCY, 1.0)),
+    ("knot", Unit::new(SPEED, NMI / 3600.0)),
+    ("kt", Unit::new(SPEED, NMI / 3600.0)),
+    ("1", Unit::ONE),
+];
 
 #[allow(clippy::should_implement_trait)]
 impl Unit {
@@ -152,80 +236,14 @@ impl Unit {
 
     /// A named unit of the table in `docs/language.md`, `None` if unknown.
     pub fn named(name: &str) -> Option<Unit> {
-        let l = Dim::LENGTH;
-        let m = Dim::MASS;
-        let t = Dim::TIME;
-        let force = Dim([1, 1, -2, 0, 0, 0, 0]);
-        let pressure = Dim([-1, 1, -2, 0, 0, 0, 0]);
-        let energy = Dim([2, 1, -2, 0, 0, 0, 0]);
-        let power = Dim([2, 1, -3, 0, 0, 0, 0]);
-        let volt = Dim([2, 1, -3, -1, 0, 0, 0]);
-        let ohm = Dim([2, 1, -3, -2, 0, 0, 0]);
-        let charge = Dim([0, 0, 1, 1, 0, 0, 0]);
-        let freq = Dim([0, 0, -1, 0, 0, 0, 0]);
-        let u = match name {
-            "1" => Unit::ONE,
-            "m" => Unit::new(l, 1.0),
-            "km" => Unit::new(l, 1e3),
-            "cm" => Unit::new(l, 1e-2),
-            "mm" => Unit::new(l, 1e-3),
-            "ft" => Unit::new(l, FT),
-            "in" => Unit::new(l, 0.0254),
-            "mi" => Unit::new(l, 1609.344),
-            "nmi" => Unit::new(l, 1852.0),
-            "s" => Unit::new(t, 1.0),
-            "min" => Unit::new(t, 60.0),
-            "h" => Unit::new(t, 3600.0),
-            "kg" => Unit::new(m, 1.0),
-            "g" => Unit::new(m, 1e-3),
-            "lb" => Unit::new(m, LB),
-            "N" => Unit::new(force, 1.0),
-            "kN" => Unit::new(force, 1e3),
-            "lbf" => Unit::new(force, LB * G_N),
-            "Pa" => Unit::new(pressure, 1.0),
-            "kPa" => Unit::new(pressure, 1e3),
-            "bar" => Unit::new(pressure, 1e5),
-            "J" => Unit::new(energy, 1.0),
-            "kJ" => Unit::new(energy, 1e3),
-            "MJ" => Unit::new(energy, 1e6),
-            "W" => Unit::new(power, 1.0),
-            "kW" => Unit::new(power, 1e3),
-            "MW" => Unit::new(power, 1e6),
-            "hp" => Unit::new(power, 550.0 * FT * LB * G_N),
-            "A" => Unit::new(Dim::CURRENT, 1.0),
-            "mA" => Unit::new(Dim::CURRENT, 1e-3),
-            "V" => Unit::new(volt, 1.0),
-            "ohm" => Unit::new(ohm, 1.0),
-            "C" => Unit::new(charge, 1.0),
-            "Ah" => Unit::new(charge, 3600.0),
-            "K" => Unit::new(Dim::TEMPERATURE, 1.0),
-            "degC" => Unit {
-                dim: Dim::TEMPERATURE,
-                scale: 1.0,
-                offset: 273.15,
-            },
-            "degF" => Unit {
-                dim: Dim::TEMPERATURE,
-                scale: 5.0 / 9.0,
-                offset: 459.67 * 5.0 / 9.0,
-            },
-            "mol" => Unit::new(Dim::AMOUNT, 1.0),
-            "rad" => Unit::ONE,
-            "deg" => Unit::new(Dim::NONE, std::f64::consts::PI / 180.0),
-            "rpm" => Unit::new(freq, 2.0 * std::f64::consts::PI / 60.0),
-            "Hz" => Unit::new(freq, 1.0),
-            _ => return None,
-        };
-        Some(u)
+        UNITS.iter().find(|(n, _)| *n == name).map(|(_, u)| *u)
     }
 
     /// All unit names, for "did you mean" suggestions.
     pub fn names() -> &'static [&'static str] {
-        &[
-            "m", "km", "cm", "mm", "ft", "in", "mi", "nmi", "s", "min", "h", "kg", "g", "lb", "N",
-            "kN", "lbf", "Pa", "kPa", "bar", "J", "kJ", "MJ", "W", "kW", "MW", "hp", "A", "mA",
-            "V", "ohm", "C", "Ah", "K", "degC", "degF", "mol", "rad", "deg", "rpm", "Hz", "1",
-        ]
+        static NAMES: std::sync::LazyLock<Vec<&'static str>> =
+            std::sync::LazyLock::new(|| UNITS.iter().map(|(n, _)| *n).collect());
+        &NAMES
     }
 
     /// The same unit as a difference (offset dropped): what `degC` means
@@ -261,6 +279,42 @@ mod tests {
 
     fn u(name: &str) -> Unit {
         Unit::named(name).expect("known unit")
+    }
+
+    /// The aerospace units against NIST SP 811 (2008), appendix B.9, whose factors have
+    /// 7 significant digits: tolerance 5e-7 relative. `lbm` is `lb`, `kt` is `knot`, and
+    /// the Rankine scale is absolute (0 degR = 0 K, 491.67 degR = 273.15 K).
+    #[test]
+    fn aerospace_units_match_nist() {
+        let close = |name: &str, si: f64| {
+            let s = u(name).scale;
+            assert!((s - si).abs() <= 5e-7 * si, "{name}: {s} against {si}");
+        };
+        close("slug", 1.459_390e1);
+        close("psi", 6.894_757e3);
+        close("BTU", 1.055_056e3);
+        close("knot", 5.144_444e-1);
+        close("kt", 5.144_444e-1);
+        close("lbm", 4.535_924e-1);
+        assert_eq!(u("lbm"), u("lb"));
+        assert_eq!(u("degR").to_si(0.0), 0.0);
+        assert!((u("degR").to_si(491.67) - 273.15).abs() < 1e-12);
+        // BTU/(ft^2*s), the heating rate of the shuttle reentry (Betts, ex. 6.1).
+        let q = u("BTU").div(u("ft").powi(2)).div(u("s"));
+        assert!(
+            (q.scale - 1.135_653e4).abs() <= 5e-7 * 1.135_653e4,
+            "{}",
+            q.scale
+        );
+    }
+
+    /// Every name of the table is found, and the suggestion list is the table's.
+    #[test]
+    fn every_name_resolves() {
+        for n in Unit::names() {
+            assert!(Unit::named(n).is_some(), "{n}");
+        }
+        assert_eq!(Unit::names().len(), UNITS.len());
     }
 
     // Reference values: the exact definitions cited in the module doc.

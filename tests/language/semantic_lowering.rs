@@ -65,6 +65,21 @@ fn units_convert_exactly() {
     assert_eq!(param(&m, "k"), 1.0);
 }
 
+/// `pi` is π (`std::f64::consts::PI`, exact equality) and dimensionless; a model's own
+/// `pi` shadows it.
+#[test]
+fn pi_is_built_in() {
+    let phase = "phase f {\n time t [s] duration 1\n state x [m] initial 0\n der x = 1 [m/s]\n\
+                 transcription radau(segments = 2, order = 3)\n}\n";
+    let m = load(&format!(
+        "const a = 2 * pi\nconst b = 10 [deg] * 180 / pi\nparam c = a\nparam d = b\n{phase}"
+    ));
+    assert_eq!(param(&m, "c"), 2.0 * std::f64::consts::PI);
+    assert!((param(&m, "d") - 10.0).abs() < 1e-12);
+    let m = load(&format!("const pi = 3\nparam c = 2 * pi\n{phase}"));
+    assert_eq!(param(&m, "c"), 6.0);
+}
+
 /// Constant subexpressions become one `Const` node; the value is the same
 /// IEEE computation done here (exact equality).
 #[test]

@@ -84,6 +84,32 @@ pub struct Info {
     pub polished: usize,
 }
 
+/// One line for people: iterations, final residuals, QP work, time split and the
+/// step kinds, e.g. `12 iterations, inf_pr 5.0e-14, inf_du 1.0e-12, 14 QPs / 96 IP
+/// iterations, total 0.012 s (QP 0.008 s, convexification 0.001 s, callbacks 0.002 s),
+/// 0 elastic, 1 SOC`.
+impl std::fmt::Display for Info {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} iterations, inf_pr {:.1e}, inf_du {:.1e}, {} QPs / {} IP iterations, \
+             total {:.3} s (QP {:.3} s, convexification {:.3} s, callbacks {:.3} s), \
+             {} elastic, {} SOC",
+            self.iterations,
+            self.constraint_violation,
+            self.inf_du,
+            self.n_qp,
+            self.qp_iterations,
+            self.time_total,
+            self.time_qp,
+            self.time_regularisation,
+            self.time_derivatives,
+            self.n_elastic,
+            self.n_soc_accepted
+        )
+    }
+}
+
 /// The result of [`crate::solve::Sqp::solve`].
 #[derive(Debug, Clone)]
 pub struct Solution {

@@ -389,12 +389,7 @@ fn brachistochrone_from_hand_built_ir() {
         assert!(sol.status.is_success(), "{kind:?}: {:?}", sol.status);
         let full = tr.nlp.reduction().expand(&sol.x);
         let tf = mdl::ocp::transcribe::eval_map(&tr.phases[0].duration, &full);
-        eprintln!(
-            "{kind:?}: tf = {tf:.6} in {} iterations, {:.1} ms; {:?}",
-            sol.info.iterations,
-            1e3 * sol.info.time_total,
-            sol.info
-        );
+        eprintln!("{kind:?}: tf = {tf:.6}, {}", sol.info);
         assert!((tf - 1.80162).abs() < 1e-4, "{kind:?}: tf = {tf}");
     }
 }

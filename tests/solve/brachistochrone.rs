@@ -206,23 +206,13 @@ fn brachistochrone_trapezoidal_301_nodes() {
     }
     let mut sqp = Sqp::new(settings).expect("valid settings");
     let sol = sqp.solve(&mut nlp);
-    let st = &sol.info;
     eprintln!(
-        "brachistochrone n={} m={}: {:?}, {} iterations, t_f = {:.8}, {} QPs / {} IP its, total {:.3} s \
-         (QP {:.3} s, convexification {:.3} s, callbacks {:.3} s), {} elastic, {} SOC",
+        "brachistochrone n={} m={}: {:?}, t_f = {:.8}, {}",
         nlp.n(),
         nlp.m(),
         sol.status,
-        sol.info.iterations,
         sol.objective,
-        st.n_qp,
-        st.qp_iterations,
-        st.time_total,
-        st.time_qp,
-        st.time_regularisation,
-        st.time_derivatives,
-        st.n_elastic,
-        st.n_soc_accepted
+        sol.info
     );
     assert_eq!(sol.status, Status::Solved);
     let t_star = cycloid_time(10.0, 5.0);

@@ -153,21 +153,9 @@ fn solve_chain(links: usize, hessian: HessianMode) -> (mdl::solve::Solution, Cha
     }
     let mut sqp = Sqp::new(settings).expect("valid settings");
     let sol = sqp.solve(&mut chain);
-    let st = &sol.info;
     eprintln!(
-        "chain N={links}: {:?}, {} iterations, f = {:.10}, {} QPs / {} IP iterations, \
-         total {:.3} s (QP {:.3} s, convexification {:.3} s, callbacks {:.3} s), {} elastic, {} SOC",
-        sol.status,
-        sol.info.iterations,
-        sol.objective,
-        st.n_qp,
-        st.qp_iterations,
-        st.time_total,
-        st.time_qp,
-        st.time_regularisation,
-        st.time_derivatives,
-        st.n_elastic,
-        st.n_soc_accepted
+        "chain N={links}: {:?}, f = {:.10}, {}",
+        sol.status, sol.objective, sol.info
     );
     (sol, chain)
 }

@@ -5,7 +5,7 @@
 //! 1e-8 when f* = 0) and x* to 1e-5 absolute unless said otherwise.
 //! Starting points are the published ones (projected onto the bounds).
 
-use crate::support::{check, k, Problem};
+use crate::support::{check, k, Hs071, Problem};
 use mdl::solve::{HessianMode, Sqp, SqpSettings, Status};
 use num_dual::DualNum;
 
@@ -23,30 +23,6 @@ fn bfgs() -> SqpSettings {
 }
 
 // ---------------------------------------------------------------- hs071
-struct Hs071;
-impl Problem for Hs071 {
-    const NAME: &'static str = "hs071";
-    const N: usize = 4;
-    const M: usize = 2;
-    fn x0() -> Vec<f64> {
-        vec![1.0, 5.0, 5.0, 1.0]
-    }
-    fn bounds() -> (Vec<f64>, Vec<f64>) {
-        (vec![1.0; 4], vec![5.0; 4])
-    }
-    fn cbounds() -> (Vec<f64>, Vec<f64>) {
-        (vec![25.0, 40.0], vec![INF, 40.0])
-    }
-    fn f<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> D {
-        x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]
-    }
-    fn c<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> Vec<D> {
-        vec![
-            x[0] * x[1] * x[2] * x[3],
-            x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3],
-        ]
-    }
-}
 const HS071_X: [f64; 4] = [1.0, 4.742_999_4, 3.821_150_3, 1.379_408_2];
 
 #[test]

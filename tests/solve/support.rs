@@ -120,15 +120,11 @@ pub fn check<P: Problem + 'static>(
     let mut sqp = Sqp::new(settings).expect("valid settings");
     let sol = sqp.solve(&mut nlp);
     eprintln!(
-        "{}: {:?}, {} iterations, f = {:.10}, inf_pr = {:.1e}, inf_du = {:.1e}, qp its = {}, soc = {}",
+        "{}: {:?}, f = {:.10}, {}",
         P::NAME,
         sol.status,
-        sol.info.iterations,
         sol.objective,
-        sol.info.constraint_violation,
-        sol.info.inf_du,
-        sol.info.qp_iterations,
-        sol.info.n_soc_accepted
+        sol.info
     );
     let ok_status = sol.status == Status::Solved
         || (accept_acceptable && sol.status == Status::SolvedToAcceptableLevel);
@@ -152,4 +148,32 @@ pub fn check<P: Problem + 'static>(
         }
     }
     sol
+}
+
+/// hs071 (Hock & Schittkowski 1981): min x0 x3 (x0 + x1 + x2) + x2 subject to
+/// x0 x1 x2 x3 >= 25, x0² + x1² + x2² + x3² = 40, 1 <= x <= 5, from (1, 5, 5, 1);
+/// f* = 17.0140173.
+pub struct Hs071;
+impl Problem for Hs071 {
+    const NAME: &'static str = "hs071";
+    const N: usize = 4;
+    const M: usize = 2;
+    fn x0() -> Vec<f64> {
+        vec![1.0, 5.0, 5.0, 1.0]
+    }
+    fn bounds() -> (Vec<f64>, Vec<f64>) {
+        (vec![1.0; 4], vec![5.0; 4])
+    }
+    fn cbounds() -> (Vec<f64>, Vec<f64>) {
+        (vec![25.0, 40.0], vec![f64::INFINITY, 40.0])
+    }
+    fn f<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> D {
+        x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]
+    }
+    fn c<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> Vec<D> {
+        vec![
+            x[0] * x[1] * x[2] * x[3],
+            x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3],
+        ]
+    }
 }

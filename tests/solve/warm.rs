@@ -1,35 +1,8 @@
 //! Warm starts, evaluation counts and the log sink.
 
-use crate::support::{dense, Problem};
+use crate::support::{dense, Hs071};
 use mdl::solve::{PrintLevel, Sqp, SqpSettings, Status, WarmStart};
-use num_dual::DualNum;
 use std::sync::{Arc, Mutex};
-
-/// hs071 (Hock & Schittkowski 1981), f* = 17.0140173.
-struct Hs071;
-impl Problem for Hs071 {
-    const NAME: &'static str = "hs071";
-    const N: usize = 4;
-    const M: usize = 2;
-    fn x0() -> Vec<f64> {
-        vec![1.0, 5.0, 5.0, 1.0]
-    }
-    fn bounds() -> (Vec<f64>, Vec<f64>) {
-        (vec![1.0; 4], vec![5.0; 4])
-    }
-    fn cbounds() -> (Vec<f64>, Vec<f64>) {
-        (vec![25.0, 40.0], vec![f64::INFINITY, 40.0])
-    }
-    fn f<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> D {
-        x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]
-    }
-    fn c<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> Vec<D> {
-        vec![
-            x[0] * x[1] * x[2] * x[3],
-            x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3],
-        ]
-    }
-}
 
 #[test]
 fn warm_start_from_solution_converges_at_once() {

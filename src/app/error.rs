@@ -10,7 +10,7 @@ use crate::driver::simulate::SimulateError;
 use crate::driver::DriverError;
 use crate::ir::VarRef;
 use crate::ocp::transcribe::TranscribeError;
-use crate::results::ReadError;
+use crate::results::{DirError, ReadError};
 use std::path::PathBuf;
 
 /// A model that failed to check: its diagnostics as data, and the sources to
@@ -74,6 +74,8 @@ pub enum AppError {
     Simulate(#[from] SimulateError),
     #[error(transparent)]
     Read(#[from] ReadError),
+    #[error(transparent)]
+    ResultDir(#[from] DirError),
     #[error(transparent)]
     Import(#[from] ImportError),
     #[error(transparent)]

@@ -1,18 +1,20 @@
 //! What a solve leaves behind, as data: the solution file (`solution.json`:
 //! status, design, phase histories, constraint activity, the variables and
 //! multipliers for a restart), the time-series table, the comparison of a
-//! re-integration with the collocation, and the atomic writing and reading of
-//! these files.
+//! re-integration with the collocation, the atomic writing and reading of
+//! these files, and the writing of a result folder as a whole.
 //!
 //! `report` (plots, markdown) and `driver` (which fills these types from a
 //! solve) both build on this module; it imports only the data types of the
 //! stages before it (`ocp::solution`, `solve::Status`).
 
+pub mod dir;
 pub mod file;
 pub mod io;
 pub mod simulation;
 mod status;
 
+pub use dir::{write_synced, DirError, ResultDir};
 pub use file::{ConstraintReport, Multipliers, PhaseSummary, SolutionFile, Timings};
 pub use io::{read_solution, timeseries_csv, write_atomic, write_solution, ReadError};
 pub use simulation::{PhaseSimulation, SimReport};

@@ -12,6 +12,7 @@
 
 mod commands;
 mod explorer_studies;
+mod results_dir;
 mod sequence;
 
 use std::path::{Path, PathBuf};

@@ -30,9 +30,54 @@ pub struct DerivReport {
     pub tol: f64,
     pub points: Vec<Vec<(String, f64)>>,
     pub entries: Vec<DerivEntry>,
+    /// The values, AD derivatives and finite differences that were not
+    /// finite: a check there compares nothing.
+    pub non_finite: Vec<NonFinite>,
+}
+
+/// A value of a derivative check that was not finite.
+#[derive(Clone, Debug)]
+pub struct NonFinite {
+    pub function: String,
+    pub output: String,
+    /// The input of a derivative (`None` for the function's value).
+    pub input: Option<String>,
+    /// Which point of [`DerivReport::points`].
+    pub point: usize,
+    /// `value`, `AD`, `central FD` or `declared`.
+    pub what: &'static str,
+    pub value: f64,
 }
 
 impl DerivReport {
+    /// Whether the check passes: every value is finite and every declared
+    /// partial agrees with AD within the tolerance.
+    pub fn passes(&self) -> bool {
+        self.non_finite.is_empty() && self.all_agree()
+    }
+    /// The non-finite values as lines naming the function, output, input
+    /// and the point.
+    fn render_non_finite(&self, s: &mut String) {
+        for n in &self.non_finite {
+            let point: Vec<String> = self.points[n.point]
+                .iter()
+                .map(|(k, v)| format!("{k} = {v:.6e}"))
+                .collect();
+            let of = match &n.input {
+                Some(i) => format!("d({})/d({i})", n.output),
+                None => n.output.clone(),
+            };
+            let _ = writeln!(
+                s,
+                "not finite: {} of `{}`: {of} is {} at point {} ({})",
+                n.what,
+                n.function,
+                n.value,
+                n.point,
+                point.join(", ")
+            );
+        }
+    }
     /// Whether every declared partial agrees with AD within the tolerance.
     pub fn all_agree(&self) -> bool {
         self.entries
@@ -88,12 +133,24 @@ impl DerivReport {
                 flag
             );
         }
+        self.render_non_finite(&mut s);
         let n_decl = self.entries.iter().filter(|e| e.declared.is_some()).count();
+        // A NaN difference is not a small one: entries that are not finite
+        // are counted apart (above), not folded into the largest difference.
         let worst_fd = self
             .entries
             .iter()
             .map(|e| e.rel_err_fd)
+            .filter(|r| r.is_finite())
             .fold(0.0, f64::max);
+        if !self.non_finite.is_empty() {
+            let _ = writeln!(
+                s,
+                "{} value{} not finite: the check fails",
+                self.non_finite.len(),
+                plural(self.non_finite.len())
+            );
+        }
         let _ = writeln!(
             s,
             "{} entries at {} points; {} declared partial value{} checked, {} disagree{} beyond {:.1e}; largest AD-vs-FD relative difference {:.2e}",
@@ -119,6 +176,15 @@ impl Rng {
         self.0 ^= self.0 >> 27;
         (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
     }
+}
+
+/// The central difference of output `o` in input `i` at `x`.
+fn fd_at(c: &crate::ad::Compiled, x: &[f64], o: usize, i: usize) -> f64 {
+    let h = 1e-6 * x[i].abs().max(1.0);
+    let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+    xp[i] += h;
+    xm[i] -= h;
+    (c.value(&xp)[o] - c.value(&xm)[o]) / (2.0 * h)
 }
 
 /// The initial value of a function input: the model's initial point.
@@ -194,13 +260,29 @@ pub fn check_derivatives(
             );
             let jac = c.compiled.jacobian_dense(x);
             let vals = c.compiled.value(x);
+            let mut flag = |output: &str, input: Option<&str>, what, value: f64| {
+                if !value.is_finite() {
+                    report.non_finite.push(NonFinite {
+                        function: f.name.clone(),
+                        output: output.to_string(),
+                        input: input.map(str::to_string),
+                        point: pi,
+                        what,
+                        value,
+                    });
+                }
+            };
+            for (o, (oname, _)) in f.outputs.iter().enumerate() {
+                flag(oname, None, "value", vals[o]);
+                for (i, (iname, _)) in f.inputs.iter().enumerate() {
+                    let (ad, fd) = (jac[o][i], fd_at(&c.compiled, x, o, i));
+                    flag(oname, Some(iname), "AD", ad);
+                    flag(oname, Some(iname), "central FD", fd);
+                }
+            }
             for (o, (oname, _)) in f.outputs.iter().enumerate() {
                 for (i, (iname, _)) in f.inputs.iter().enumerate() {
-                    let h = 1e-6 * x[i].abs().max(1.0);
-                    let (mut xp, mut xm) = (x.clone(), x.clone());
-                    xp[i] += h;
-                    xm[i] -= h;
-                    let fd = (c.compiled.value(&xp)[o] - c.compiled.value(&xm)[o]) / (2.0 * h);
+                    let fd = fd_at(&c.compiled, x, o, i);
                     let ad = jac[o][i];
                     let decl = declared
                         .iter()

@@ -70,6 +70,7 @@ pub fn run_sequence(
                 ..GridOverride::default()
             },
             overrides: opts.overrides.clone(),
+            sources: Some(std::sync::Arc::new(l.sources.clone())),
             ..SolveOptions::default()
         };
         solve.settings.print_level = opts.print_level;

@@ -357,6 +357,7 @@ fn solve_command(a: SolveArgs, color: bool) -> Result<i32, CliError> {
     }
     let mut opts = SolveOptions {
         grid: a.grid,
+        sources: Some(std::sync::Arc::new(l.sources.clone())),
         ..SolveOptions::default()
     };
     opts.settings.print_level = print_level(a.quiet);
@@ -364,7 +365,7 @@ fn solve_command(a: SolveArgs, color: bool) -> Result<i32, CliError> {
         opts.overrides.push(parse_assignment(s)?);
     }
     for p in &a.init {
-        opts.init.push(crate::results::read_solution(p)?);
+        opts.init.push(crate::results::read_init(p)?);
     }
     let w = app::solve_and_write(&l.model, &opts, &a.out)?;
     print_written(&w);
@@ -388,7 +389,7 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
             let l = load(&file, color)?;
             let report = app::check_derivatives(&l.model, tol, points, seed)?;
             out!("{}", report.render(all));
-            Ok(if report.all_agree() { 0 } else { 1 })
+            Ok(if report.passes() { 0 } else { 1 })
         }
         Command::Solve {
             file,

@@ -3,6 +3,7 @@
 //! line and embedding users call this; it holds no numerics of its own.
 
 use crate::ir::{Model, SettingValue};
+pub mod evaluation;
 pub mod simulate;
 
 use crate::ocp::solution::{histories, seed_from, PhaseHistory};
@@ -33,6 +34,9 @@ pub struct SolveOptions {
     /// Earlier solutions to start from: one on the same grid is used as
     /// it is (with its multipliers); otherwise each seeds by name.
     pub init: Vec<SolutionFile>,
+    /// The model's sources, to give the file:line:col of an expression in
+    /// the message of an evaluation error.
+    pub sources: Option<std::sync::Arc<crate::diagnostics::SourceMap>>,
 }
 
 settings_table! {
@@ -208,8 +212,24 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
     let x0 = tr.nlp.reduce_into_bounds(&x_full);
     let transcription_s = start.elapsed().as_secs_f64();
     warm.x = x0;
-    let solution = sqp.solve_from(&mut tr.nlp, &warm);
+    let mut solution = sqp.solve_from(&mut tr.nlp, &warm);
     let x_full = tr.nlp.reduction().expand(&solution.x);
+    if solution.status == crate::solve::Status::EvaluationError {
+        let why = evaluation::describe(evaluation::Failure {
+            model,
+            tr: &mut tr,
+            x: &solution.x,
+            x_full: &x_full,
+            sources: opts.sources.as_deref(),
+            iteration: solution.iterations,
+        });
+        if let Some(why) = why {
+            solution.message = Some(match solution.message.take() {
+                Some(m) => format!("{why}; {m}"),
+                None => why,
+            });
+        }
+    }
     let file = summarise(model, &tr, &solution, &x_full, transcription_s);
     Ok(SolveOutcome {
         file,
@@ -306,7 +326,11 @@ fn summarise(
         },
         n_variables: nlp.n(),
         n_constraints: m,
-        constraint_violation: sol.constraint_violation,
+        constraint_violation: if sol.status == crate::solve::Status::EvaluationError {
+            finite_violation(tr, sol).max(sol.constraint_violation)
+        } else {
+            sol.constraint_violation
+        },
         dual_infeasibility: sol.inf_du,
         design,
         statics,
@@ -314,12 +338,42 @@ fn summarise(
         constraints,
         violated,
         variables: x_full.to_vec(),
-        multipliers: Multipliers {
-            constraints: sol.lambda.clone(),
-            lower_bounds: sol.z_lower.clone(),
-            upper_bounds: sol.z_upper.clone(),
-        },
+        multipliers: restart_multipliers(sol),
     }
+}
+
+/// The multipliers a later solve may warm-start with: none after an
+/// evaluation error (they belong to no iterate whose derivatives were
+/// finite, and a restart from them can fail its first QP; the variables
+/// alone seed it), otherwise the last ones with non-finite entries set to 0.
+fn restart_multipliers(sol: &Solution) -> Multipliers {
+    if sol.status == crate::solve::Status::EvaluationError {
+        return Multipliers::default();
+    }
+    let finite = |v: &[f64]| -> Vec<f64> {
+        v.iter()
+            .map(|&x| if x.is_finite() { x } else { 0.0 })
+            .collect()
+    };
+    Multipliers {
+        constraints: finite(&sol.lambda),
+        lower_bounds: finite(&sol.z_lower),
+        upper_bounds: finite(&sol.z_upper),
+    }
+}
+
+/// The largest violation over the rows whose value is finite (an
+/// evaluation error ends before the residuals of the iterate are known).
+fn finite_violation(tr: &Transcribed, sol: &Solution) -> f64 {
+    let m = tr.nlp.m();
+    let (mut gl, mut gu) = (vec![0.0; m], vec![0.0; m]);
+    tr.nlp.constraint_bounds(&mut gl, &mut gu);
+    sol.constraints
+        .iter()
+        .zip(gl.iter().zip(&gu))
+        .filter(|(c, _)| c.is_finite())
+        .map(|(&c, (&l, &u))| (l - c).max(c - u).max(0.0))
+        .fold(0.0, f64::max)
 }
 
 /// Each phase's grid, times and time histories.

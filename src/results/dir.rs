@@ -19,7 +19,7 @@
 
 use std::collections::BTreeSet;
 use std::fs::{File, OpenOptions};
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The manifest of a result folder: the names of the files its solve wrote.
@@ -197,9 +197,17 @@ fn take_lock(path: &Path, target: &Path) -> Result<File, DirError> {
     match f.try_lock() {
         Ok(()) => {}
         Err(std::fs::TryLockError::WouldBlock) => {
-            let mut text = String::new();
-            let _ = f.read_to_string(&mut text);
-            let holder = text.trim();
+            // The holder writes its pid right after it took the lock: a
+            // moment later it is there.
+            let mut holder = String::new();
+            for _ in 0..10 {
+                holder = std::fs::read_to_string(path).unwrap_or_default();
+                if !holder.trim().is_empty() {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+            let holder = holder.trim();
             return Err(DirError::Locked {
                 dir: target.to_path_buf(),
                 holder: (!holder.is_empty()).then(|| holder.to_string()),

@@ -76,6 +76,78 @@ impl SolutionFile {
     pub fn histories(&self) -> Vec<PhaseHistory> {
         self.phases.iter().map(|p| p.history.clone()).collect()
     }
+
+    /// Every number equal to `marker` becomes NaN (see `io::read_solution`).
+    pub(crate) fn restore_non_finite(&mut self, marker: f64) {
+        let fix = |x: &mut f64| {
+            if *x == marker {
+                *x = f64::NAN;
+            }
+        };
+        let fix_all = |v: &mut Vec<f64>| v.iter_mut().for_each(fix);
+        for x in [
+            &mut self.objective,
+            &mut self.solve_time_s,
+            &mut self.constraint_violation,
+            &mut self.dual_infeasibility,
+        ] {
+            fix(x);
+        }
+        self.design.values_mut().for_each(fix);
+        self.statics.values_mut().for_each(fix);
+        for p in &mut self.phases {
+            for x in [&mut p.t0, &mut p.duration, &mut p.tf] {
+                fix(x);
+            }
+            let h = &mut p.history;
+            fix(&mut h.t0);
+            fix(&mut h.duration);
+            fix_all(&mut h.time);
+            for s in h
+                .states
+                .iter_mut()
+                .chain(&mut h.controls)
+                .chain(&mut h.algebraics)
+                .chain(&mut h.outputs)
+            {
+                fix_all(&mut s.values);
+            }
+        }
+        for c in &mut self.constraints {
+            fix(&mut c.max_violation);
+            fix(&mut c.max_multiplier);
+            fix_all(&mut c.active_times);
+        }
+        self.violated.iter_mut().for_each(|(_, v)| fix(v));
+        fix_all(&mut self.variables);
+        fix_all(&mut self.multipliers.constraints);
+        fix_all(&mut self.multipliers.lower_bounds);
+        fix_all(&mut self.multipliers.upper_bounds);
+    }
+
+    /// The first value a solve would start from that is not finite: a
+    /// variable, a design value, or a state, control or algebraic value of
+    /// a phase history.
+    pub fn first_non_finite_seed(&self) -> Option<String> {
+        if let Some(i) = self.variables.iter().position(|v| !v.is_finite()) {
+            return Some(format!("`variables[{i}]` is {}", self.variables[i]));
+        }
+        if let Some((k, v)) = self.design.iter().find(|(_, v)| !v.is_finite()) {
+            return Some(format!("design `{k}` is {v}"));
+        }
+        for p in &self.phases {
+            let h = &p.history;
+            for s in h.states.iter().chain(&h.controls).chain(&h.algebraics) {
+                if let Some(k) = s.values.iter().position(|v| !v.is_finite()) {
+                    return Some(format!(
+                        "`{}.{}` at node {k} is {}",
+                        p.name, s.name, s.values[k]
+                    ));
+                }
+            }
+        }
+        None
+    }
 }
 
 /// Multipliers of the NLP the optimiser saw (free variables only).

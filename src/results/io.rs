@@ -67,6 +67,8 @@ pub enum ReadError {
         path: PathBuf,
         source: serde_json::Error,
     },
+    #[error("{} holds a value that is not finite ({what}): it cannot seed a solve", path.display())]
+    NonFinite { path: PathBuf, what: String },
 }
 
 /// Writes `file` as pretty-printed JSON to `path` atomically.
@@ -75,14 +77,65 @@ pub fn write_solution(path: &Path, file: &SolutionFile) -> std::io::Result<()> {
     write_atomic(path, json.as_bytes())
 }
 
-/// Reads a `solution.json` written by [`write_solution`].
+/// Reads a `solution.json` written by [`write_solution`]. JSON has no NaN
+/// or infinity, so the values of a failed solve that were not finite are
+/// written as `null`; they read back as NaN.
 pub fn read_solution(path: &Path) -> Result<SolutionFile, ReadError> {
     let text = std::fs::read_to_string(path).map_err(|source| ReadError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    serde_json::from_str(&text).map_err(|source| ReadError::Format {
+    let format = |source| ReadError::Format {
         path: path.to_path_buf(),
         source,
-    })
+    };
+    let first = match serde_json::from_str(&text) {
+        Ok(file) => return Ok(file),
+        Err(e) => e,
+    };
+    let Ok(mut value) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Err(format(first));
+    };
+    nulls_to_marker(&mut value);
+    let mut file: SolutionFile = serde_json::from_value(value).map_err(|_| format(first))?;
+    file.restore_non_finite(NOT_FINITE);
+    Ok(file)
+}
+
+/// Reads a `solution.json` to start a solve from (`--init`): besides
+/// [`read_solution`], the variables and the design it seeds with must be
+/// finite.
+pub fn read_init(path: &Path) -> Result<SolutionFile, ReadError> {
+    let file = read_solution(path)?;
+    if let Some(what) = file.first_non_finite_seed() {
+        return Err(ReadError::NonFinite {
+            path: path.to_path_buf(),
+            what,
+        });
+    }
+    Ok(file)
+}
+
+/// The number a `null` of a solution file stands for while it is read: no
+/// solve writes the largest double, so it marks the values that were not
+/// finite until [`SolutionFile::restore_non_finite`] turns them into NaN.
+const NOT_FINITE: f64 = f64::MAX;
+
+/// Replaces every `null` but those of the optional texts (`message`,
+/// `phase`) by [`NOT_FINITE`].
+fn nulls_to_marker(v: &mut serde_json::Value) {
+    use serde_json::Value;
+    let mut stack = vec![v];
+    while let Some(v) = stack.pop() {
+        match v {
+            Value::Null => *v = Value::from(NOT_FINITE),
+            Value::Array(a) => stack.extend(a.iter_mut()),
+            Value::Object(o) => stack.extend(
+                o.iter_mut()
+                    .filter(|(k, _)| k.as_str() != "message" && k.as_str() != "phase")
+                    .map(|(_, v)| v),
+            ),
+            _ => {}
+        }
+    }
 }

@@ -16,5 +16,5 @@ mod status;
 
 pub use dir::{write_synced, DirError, ResultDir};
 pub use file::{ConstraintReport, Multipliers, PhaseSummary, SolutionFile, Timings};
-pub use io::{read_solution, timeseries_csv, write_atomic, write_solution, ReadError};
+pub use io::{read_init, read_solution, timeseries_csv, write_atomic, write_solution, ReadError};
 pub use simulation::{PhaseSimulation, SimReport};

@@ -23,6 +23,7 @@ mod tests {
             (Status::SolvedToAcceptableLevel, "SolvedToAcceptableLevel"),
             (Status::MaxIterations, "MaxIterations"),
             (Status::MaxTime, "MaxTime"),
+            (Status::DivergingIterates, "DivergingIterates"),
             (Status::Infeasible, "Infeasible"),
             (Status::LineSearchFailed, "LineSearchFailed"),
             (Status::EvaluationError, "EvaluationError"),

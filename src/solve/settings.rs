@@ -431,6 +431,10 @@ settings_table! {
         max_iter: usize = 200, Any;
         /// Wall-clock limit in seconds.
         max_time: f64 = f64::INFINITY, Positive;
+        /// The solve ends with `DivergingIterates` when the largest |x| of
+        /// the scaled variables exceeds this (the variables of a model are
+        /// scaled by their `ref`, so a well-posed problem keeps them near 1).
+        diverging_iterates_tol: f64 = 1e8, Positive;
         /// Exact Hessian or damped BFGS.
         hessian: HessianMode = HessianMode::Exact, Any;
         /// What to print: 0 nothing, 1 a summary, 2 every iteration.

@@ -18,12 +18,17 @@ pub enum Status {
     MaxIterations,
     /// `max_time` reached.
     MaxTime,
+    /// The iterate grew beyond `diverging_iterates_tol` (largest |x| of the
+    /// scaled variables): the problem looks unbounded (IPOPT's
+    /// `Diverging_Iterates`).
+    DivergingIterates,
     /// The iterate is a stationary point of the constraint violation with
     /// the largest elastic penalty: the constraints look inconsistent.
     Infeasible,
     /// The line search could not reduce the merit function.
     LineSearchFailed,
-    /// A function value or derivative was not finite at the starting point.
+    /// A function value or derivative was not finite (at the starting point
+    /// or at an accepted step); the solution's message names it.
     EvaluationError,
     /// The QP solver or the Hessian regularisation failed.
     NumericalError,

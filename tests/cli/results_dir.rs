@@ -157,8 +157,10 @@ fn two_solves_into_one_folder_leave_one_whole_result() {
                 ok.push(name);
             } else {
                 let err = String::from_utf8_lossy(&r.stderr);
+                // The pid is named unless the other run was refused in the
+                // moment between taking the lock and writing it.
                 assert!(
-                    err.contains("another mdl run (pid ")
+                    err.contains("another mdl run")
                         && err.contains(&format!("is writing {}", out.display())),
                     "{err}"
                 );

@@ -170,7 +170,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     loop {
         let r = residuals::residuals(&mut p, &b, &mut it, &mut mem.work.gradl, &s);
         sqp.log(&mut mem.info, iter, &it, p.sf, &r, &mem.pen);
-        if let Some(status) = residuals::termination(&r, iter, &mut mem, &s, t0) {
+        if let Some(status) = residuals::termination(&r, &it.x, iter, &mut mem, &s, t0) {
             return finish(&mut p, status, iter, &it, r);
         }
         iter += 1;

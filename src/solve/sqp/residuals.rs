@@ -103,10 +103,11 @@ fn polished(b: &Bounds, it: &Iterate, tol: f64) -> Option<(Vec<f64>, Vec<f64>, V
 }
 
 /// The status that ends the solve at these residuals, if any: converged,
-/// acceptable for `acceptable_iter` iterations in a row, or out of
-/// iterations or time.
+/// acceptable for `acceptable_iter` iterations in a row, diverging, or out
+/// of iterations or time.
 pub(crate) fn termination(
     r: &Kkt,
+    x: &[f64],
     iter: usize,
     mem: &mut Memory,
     s: &SqpSettings,
@@ -128,6 +129,9 @@ pub(crate) fn termination(
     };
     if mem.acceptable_count >= s.acceptable_iter {
         return Some(Status::SolvedToAcceptableLevel);
+    }
+    if super::super::vecops::norm_inf(x) > s.diverging_iterates_tol {
+        return Some(Status::DivergingIterates);
     }
     if iter >= s.max_iter {
         return Some(Status::MaxIterations);

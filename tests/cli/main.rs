@@ -11,9 +11,13 @@
 )]
 
 mod commands;
+#[path = "../common/mod.rs"]
+mod common;
 mod explorer_studies;
+mod failures;
 mod results_dir;
 mod sequence;
+mod solve_fuzz;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

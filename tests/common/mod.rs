@@ -72,3 +72,63 @@ impl Rng {
         lo + (hi - lo) * self.unit()
     }
 }
+
+/// Numbers a mutation puts in place of a number of a model: zeros, signs
+/// and tiny magnitudes (sizes past the documented limits are the business of
+/// the checker's own tests; here a mutant must stay quick to solve).
+const MUTANT_NUMBERS: &[&str] = &["0", "1", "-1", "0.5", "1e-9", "10", "-3", "2"];
+
+/// Operators a mutation swaps for one another.
+const MUTANT_OPERATORS: &[&str] = &["+", "-", "*", "/", "^"];
+
+/// A mutant of a model text: one to three edits, each replacing a number,
+/// swapping an operator, replacing a word by another word of the text, or
+/// deleting or duplicating a line. Deterministic in `rng`.
+pub fn mutant(text: &str, rng: &mut Rng) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let words: Vec<String> = text
+        .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .filter(|w| w.chars().next().is_some_and(|c| c.is_alphabetic()))
+        .map(str::to_string)
+        .collect();
+    for _ in 0..1 + rng.below(3) {
+        if lines.is_empty() {
+            break;
+        }
+        let l = rng.below(lines.len());
+        match rng.below(5) {
+            0 => {
+                lines.remove(l);
+            }
+            1 => {
+                let copy = lines[l].clone();
+                lines.insert(l, copy);
+            }
+            kind => {
+                let tokens: Vec<&str> = lines[l].split(' ').collect();
+                let t = rng.below(tokens.len());
+                let old = tokens[t];
+                let new = match kind {
+                    2 if old.parse::<f64>().is_ok() => {
+                        MUTANT_NUMBERS[rng.below(MUTANT_NUMBERS.len())].to_string()
+                    }
+                    3 if MUTANT_OPERATORS.contains(&old) => {
+                        MUTANT_OPERATORS[rng.below(MUTANT_OPERATORS.len())].to_string()
+                    }
+                    _ if !words.is_empty()
+                        && old.chars().all(|c| c.is_alphanumeric() || c == '_') =>
+                    {
+                        words[rng.below(words.len())].clone()
+                    }
+                    _ => MUTANT_NUMBERS[rng.below(MUTANT_NUMBERS.len())].to_string(),
+                };
+                let mut tokens: Vec<String> = tokens.iter().map(|s| s.to_string()).collect();
+                tokens[t] = new;
+                lines[l] = tokens.join(" ");
+            }
+        }
+    }
+    let mut out = lines.join("\n");
+    out.push('\n');
+    out
+}

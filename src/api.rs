@@ -104,8 +104,15 @@ impl Interpreter {
         summary(&self.model)
     }
 
-    /// Transcribes and solves the model.
+    /// Transcribes and solves the model. An evaluation error's message
+    /// locates its expression in the model's sources unless `opts` brings
+    /// its own.
     pub fn solve(&self, opts: &SolveOptions) -> Result<SolveOutcome, DriverError> {
-        driver::solve_model(&self.model, opts)
+        if opts.sources.is_some() {
+            return driver::solve_model(&self.model, opts);
+        }
+        let mut opts = opts.clone();
+        opts.sources = Some(std::sync::Arc::new(self.sources.clone()));
+        driver::solve_model(&self.model, &opts)
     }
 }

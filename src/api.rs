@@ -107,15 +107,17 @@ impl Interpreter {
         summary(&self.model)
     }
 
-    /// Transcribes and solves the model.
+    /// Transcribes and solves the model. An evaluation error's message
+    /// locates its expression in the model's sources unless `opts` brings
+    /// its own.
     pub fn solve(&self, opts: &SolveOptions) -> Result<SolveOutcome, DriverError> {
-        if opts.statics.is_some() {
-            return driver::solve_model(&self.model, opts);
+        let mut opts = opts.clone();
+        if opts.statics.is_none() {
+            opts.statics = Some(self.statics.clone());
         }
-        let opts = SolveOptions {
-            statics: Some(self.statics.clone()),
-            ..opts.clone()
-        };
+        if opts.sources.is_none() {
+            opts.sources = Some(std::sync::Arc::new(self.sources.clone()));
+        }
         driver::solve_model(&self.model, &opts)
     }
 }

@@ -72,6 +72,7 @@ pub fn run_sequence(
             },
             overrides: opts.overrides.clone(),
             statics: Some(l.statics.clone()),
+            sources: Some(std::sync::Arc::new(l.sources.clone())),
             ..SolveOptions::default()
         };
         solve.settings.print_level = opts.print_level;

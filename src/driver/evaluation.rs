@@ -131,7 +131,7 @@ fn phase_expr(phase: &Phase, g: &RowGroup) -> (Option<ExprId>, Option<Span>) {
             .states
             .iter()
             .find(|s| format!("der {}", s.name) == g.label)
-            .map_or((None, None), |s| (Some(s.rate), Some(s.span))),
+            .map_or((None, None), |s| (Some(s.rate), Some(s.rate_span))),
         RowKind::Residual => phase
             .algebraics
             .iter()

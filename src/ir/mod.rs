@@ -182,6 +182,8 @@ pub struct State {
     pub rate: ExprId,
     #[serde(skip)]
     pub span: Span,
+    /// Where its rate is defined: the `der` equation (a PTMS vertex: its instance).
+    pub rate_span: Span,
 }
 
 #[derive(Clone, Debug, Serialize)]

@@ -686,6 +686,7 @@ impl<'a> Checker<'a> {
                     defect_ref: reference,
                     rate,
                     span: built[ii].span,
+                    rate_span: built[ii].span,
                 });
             } else if let Some(residual) = asm.residual_of(id) {
                 def.algebraics.push(ir::Algebraic {

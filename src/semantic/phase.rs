@@ -16,8 +16,8 @@ use std::collections::HashMap;
 /// and whether everything checked.
 #[derive(Default)]
 struct PhaseBody {
-    /// `der` rates by state (`None` where the equation failed).
-    rates: HashMap<usize, Option<ExprId>>,
+    /// `der` rates by state (`None` where the equation failed), with the equation's span.
+    rates: HashMap<usize, (Option<ExprId>, Span)>,
     /// `solve` residuals by algebraic variable.
     residuals: HashMap<usize, ExprId>,
     /// First span of each equation (`der x`, `solve z`).
@@ -395,7 +395,7 @@ impl<'a> Checker<'a> {
         let want = self.phases[p].states[i].1.dim.div(tdim);
         match self.lower_scalar(ctx, &d.value) {
             Some((id, dim)) if dim == want => {
-                body.rates.insert(i, Some(id));
+                body.rates.insert(i, (Some(id), d.span));
                 true
             }
             Some((_, dim)) => {
@@ -407,11 +407,11 @@ impl<'a> Checker<'a> {
                     .with_primary(d.value.span, format!("this has unit `{dim}`"))
                     .with_label(d.state.span, format!("`der {}` has unit `{want}`", d.state.name)),
                 );
-                body.rates.insert(i, None);
+                body.rates.insert(i, (None, d.span));
                 false
             }
             None => {
-                body.rates.insert(i, None);
+                body.rates.insert(i, (None, d.span));
                 false
             }
         }

@@ -5,7 +5,7 @@
 use super::codes;
 use super::scope::{Checker, Ctx};
 use super::units::Unit;
-use crate::diagnostics::Diagnostic;
+use crate::diagnostics::{Diagnostic, Span};
 use crate::ir::{self, Bounds, ExprId, VarRef, Where};
 use crate::syntax::ast;
 use std::collections::HashMap;
@@ -113,7 +113,7 @@ impl<'a> Checker<'a> {
         ctx: &mut Ctx,
         v: &ast::VarDecl,
         i: usize,
-        rate: Option<Option<ExprId>>,
+        rate: Option<(Option<ExprId>, Span)>,
     ) -> Option<ir::State> {
         let p = ctx.scope.phase?;
         let u = self.phases[p].states[i].1;
@@ -168,6 +168,7 @@ impl<'a> Checker<'a> {
             );
             return None;
         };
+        let (rate, rate_span) = rate;
         let rate = rate?; // its equation failed (already reported)
         s1?;
         s2?;
@@ -183,6 +184,7 @@ impl<'a> Checker<'a> {
             defect_ref,
             rate,
             span: v.span,
+            rate_span,
         })
     }
 

@@ -70,7 +70,7 @@ fn an_evaluation_error_names_the_expression_node_and_values() {
     for part in [
         "at SQP iteration 0",
         "`der w` (",
-        "division.mdl:5:5",
+        "division.mdl:8:5",
         "`(1 / x)` is inf (operands 1.000000e0, 0.000000e0)",
         "in phase `p` at node 12 (t = 1.000000 s)",
         "x = 0.000000e0 m",
@@ -88,7 +88,7 @@ fn an_evaluation_error_names_the_expression_node_and_values() {
         .expect("a message")
         .to_string();
     for part in [
-        "logarithm.mdl:5:5",
+        "logarithm.mdl:8:5",
         "`log(x)` is NaN (operand -",
         "in phase `p` at node",
     ] {

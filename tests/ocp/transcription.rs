@@ -51,6 +51,7 @@ fn state(name: &str, rate: ExprId, initial: Bounds, final_: Bounds, guess: (f64,
         defect_ref: 1.0,
         rate,
         span: Span::default(),
+        rate_span: Span::default(),
     }
 }
 

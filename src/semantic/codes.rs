@@ -14,6 +14,7 @@
 //! | E110 | vector index out of range or not a constant integer; vector/scalar misuse |
 //! | E111 | unknown or repeated named argument, or a bad argument value |
 //! | E112 | bad `solver` setting |
+//! | E113 | expression too deep once functions and definitions are expanded (more than `syntax::limits::MAX_LOWER_DEPTH` levels) |
 //! | E201 | unit (dimension) mismatch, naming both dimensions |
 //! | E202 | unknown unit |
 //! | E203 | non-dimensionless argument to `exp`, `log`, `sin`, ... or condition |
@@ -62,6 +63,7 @@ pub const WRONG_KIND: &str = "E109";
 pub const INDEX: &str = "E110";
 pub const BAD_ARG: &str = "E111";
 pub const BAD_SETTING: &str = "E112";
+pub const TOO_DEEP: &str = "E113";
 pub const UNIT_MISMATCH: &str = "E201";
 pub const UNKNOWN_UNIT: &str = "E202";
 pub const NOT_DIMENSIONLESS: &str = "E203";

@@ -12,6 +12,7 @@ use super::units::Dim;
 use crate::diagnostics::{Diagnostic, Span};
 use crate::ir::{BinOp, ExprId, UnOp, VarRef};
 use crate::syntax::ast;
+use crate::syntax::limits::MAX_LOWER_DEPTH;
 
 impl<'a> Checker<'a> {
     /// `A dimension mismatch: expected X, found Y`, labelling both sides.
@@ -30,7 +31,34 @@ impl<'a> Checker<'a> {
         );
     }
 
+    /// Checks and lowers `e`, within the depth budget
+    /// ([`MAX_LOWER_DEPTH`]): inlined functions and `let`s or constants
+    /// lowered on first use nest this walk deeper than the tree the parser
+    /// bounded, so the nesting is counted here (E113 past it).
     pub fn lower(&mut self, ctx: &mut Ctx, e: &ast::Expr) -> Option<Typed> {
+        if self.lower_depth >= MAX_LOWER_DEPTH {
+            if !std::mem::replace(&mut self.depth_reported, true) {
+                self.emit(
+                    Diagnostic::error(
+                        codes::TOO_DEEP,
+                        format!(
+                            "expression more than {MAX_LOWER_DEPTH} levels deep once functions and definitions are expanded"
+                        ),
+                    )
+                    .with_primary(e.span, "the limit is reached here")
+                    .with_note("each call of a `fn` expands its body in place, and a `let` or `const` brings in the expression that defines it")
+                    .with_hint("break the chain of definitions or calls, e.g. with a `param` or a `design` variable"),
+                );
+            }
+            return None;
+        }
+        self.lower_depth += 1;
+        let r = self.lower_node(ctx, e);
+        self.lower_depth -= 1;
+        r
+    }
+
+    fn lower_node(&mut self, ctx: &mut Ctx, e: &ast::Expr) -> Option<Typed> {
         use ast::ExprKind as K;
         match &e.kind {
             // number = inf | decimal

@@ -87,7 +87,43 @@ pub fn load_str(name: &str, text: &str, base_dir: &Path) -> Result<Loaded, Faile
     run(sources, root, base_dir, &LoadOptions::default())
 }
 
-fn run(
+/// Stack size of the thread the parser and checker run on. Their walks
+/// recurse over expressions (after expanding functions and definitions), up
+/// to the depth budget of [`crate::syntax::limits`]; at that budget they need
+/// a few MiB, more than a spawned thread's default 2 MiB, so they run on a
+/// thread of known size whichever thread calls them. Only the pages touched
+/// are committed.
+pub const CHECK_STACK_BYTES: usize = 64 << 20;
+
+/// [`run_here`] on a thread with [`CHECK_STACK_BYTES`] of stack (on this
+/// thread if no thread can be started).
+fn run(sources: SourceMap, root: FileId, dir: &Path, opts: &LoadOptions) -> Result<Loaded, Failed> {
+    let job = std::sync::Mutex::new(Some(sources));
+    std::thread::scope(|s| {
+        let spawned = std::thread::Builder::new()
+            .name("mdl-check".into())
+            .stack_size(CHECK_STACK_BYTES)
+            .spawn_scoped(s, || {
+                let sources = job.lock().ok().and_then(|mut j| j.take());
+                sources.map(|src| run_here(src, root, dir, opts))
+            });
+        match spawned.map(|h| h.join()) {
+            Ok(Ok(Some(r))) => r,
+            Ok(Err(panic)) => std::panic::resume_unwind(panic),
+            // The thread could not start: check here.
+            _ => {
+                let sources = job
+                    .lock()
+                    .ok()
+                    .and_then(|mut j| j.take())
+                    .unwrap_or_default();
+                run_here(sources, root, dir, opts)
+            }
+        }
+    })
+}
+
+fn run_here(
     mut sources: SourceMap,
     root: FileId,
     dir: &Path,

@@ -207,6 +207,10 @@ pub struct Checker<'a> {
     /// Graph members usable from a phase: `(phase, "inst.name")` → a vertex
     /// value or an instance output (filled by graph lowering).
     pub graph_members: HashMap<(usize, String), Typed>,
+    /// Nesting of `lower` calls now (bounded by `limits::MAX_LOWER_DEPTH`).
+    pub lower_depth: u32,
+    /// Whether E113 (too deep) was reported already.
+    pub depth_reported: bool,
 }
 
 impl<'a> Checker<'a> {
@@ -247,6 +251,8 @@ impl<'a> Checker<'a> {
             results: Default::default(),
             load_options: Default::default(),
             graph_members: HashMap::new(),
+            lower_depth: 0,
+            depth_reported: false,
         }
     }
 

@@ -16,12 +16,7 @@ use pest::iterators::Pair;
 use pest::pratt_parser::{Assoc, Op, PrattParser};
 use pest::Parser;
 
-/// Most sub-expressions nested in one another (through `if`, calls, brackets).
-const MAX_NEST: u32 = 100;
-/// Most prefix operators in a row, and most `^` in one expression.
-const MAX_CHAIN: usize = 64;
-/// Most binary operators in one expression.
-const MAX_OPS: usize = 1000;
+use super::limits::{MAX_CHAIN, MAX_NESTING, MAX_TREE_DEPTH};
 
 /// The Pratt table.
 pub(crate) fn pratt() -> PrattParser<Rule> {
@@ -52,6 +47,8 @@ pub(crate) fn kids<'t>(p: Pair<'t, Rule>) -> Vec<Pair<'t, Rule>> {
 struct Ex {
     e: Expr,
     paren: bool,
+    /// Depth of the tree `e` (a leaf is 1), kept at most [`MAX_TREE_DEPTH`].
+    depth: u32,
 }
 
 /// Validate a lenient number token: `12`, `0.5`, `.5`, `5.`, `1e-3`, `2.5E+4`.
@@ -204,12 +201,12 @@ impl<'t> Cx<'t> {
     }
 
     fn pratt_expr(&self, p: Pair<'t, Rule>) -> Ex {
-        // Guard the stack (pest's Pratt parser and this walker recurse, and
-        // so do `Drop` and every later pass over the tree): bound the
-        // nesting of expressions, prefix runs, `^` chains and the number of
-        // operators in one expression.
+        // Guard the stack: pest's Pratt parser recurses once per prefix
+        // operator and per right-associative `^`, so bound those runs before
+        // it starts; the depth of the tree is bounded as it is built
+        // (`deepen`), and the nesting of sub-expressions by the lexical scan.
         let depth = self.expr_depth.get();
-        let (mut run, mut max_run, mut pows, mut ops) = (0usize, 0usize, 0usize, 0usize);
+        let (mut run, mut max_run, mut pows) = (0usize, 0usize, 0usize);
         for q in p.clone().into_inner() {
             match q.as_rule() {
                 Rule::neg | Rule::not => {
@@ -218,51 +215,67 @@ impl<'t> Cx<'t> {
                 }
                 Rule::pow => {
                     pows += 1;
-                    ops += 1;
-                    run = 0;
-                }
-                Rule::add
-                | Rule::sub
-                | Rule::mul
-                | Rule::div
-                | Rule::and
-                | Rule::or
-                | Rule::lt
-                | Rule::le
-                | Rule::gt
-                | Rule::ge
-                | Rule::eq
-                | Rule::ne => {
-                    ops += 1;
                     run = 0;
                 }
                 _ => run = 0,
             }
         }
-        if depth >= MAX_NEST || max_run > MAX_CHAIN || pows > MAX_CHAIN || ops > MAX_OPS {
+        if depth as usize > MAX_NESTING || max_run > MAX_CHAIN || pows > MAX_CHAIN {
             let span = self.span(&p);
-            if !self.complex_reported.replace(true) {
-                self.report(
-                    Diagnostic::error("E011", "expression too deeply nested or too long")
-                        .with_primary(span, "in this expression")
-                        .with_note(format!(
-                            "limits: {MAX_NEST} nested sub-expressions, {MAX_CHAIN} chained `^` or prefix operators, {MAX_OPS} operators"
-                        ))
-                        .with_hint("split the expression with `let`"),
-                );
-            }
-            return Ex {
-                e: Expr {
-                    kind: ExprKind::Number(f64::NAN),
-                    span,
-                },
-                paren: false,
-            };
+            self.too_deep(span);
+            return self.placeholder(span);
         }
         self.expr_depth.set(depth + 1);
         let r = self.pratt_walk(p);
         self.expr_depth.set(depth);
+        self.last_depth.set(r.depth);
         r
+    }
+
+    /// Report E011 (once per file).
+    fn too_deep(&self, span: crate::diagnostics::Span) {
+        if !self.complex_reported.replace(true) {
+            self.report(
+                Diagnostic::error("E011", "expression too deeply nested or too long")
+                    .with_primary(span, "the limit is reached here")
+                    .with_note(format!(
+                        "limits: {MAX_NESTING} nested brackets and `if`s, {MAX_CHAIN} prefix operators in a row or `^` in one expression, a tree {MAX_TREE_DEPTH} levels deep (a chain of {MAX_TREE_DEPTH} operators, indexes or unit factors)"
+                    ))
+                    .with_hint("split the expression with `let`"),
+            );
+        }
+    }
+
+    /// The stand-in for an expression that was not built (an error is reported).
+    fn placeholder(&self, span: crate::diagnostics::Span) -> Ex {
+        Ex {
+            e: Expr {
+                kind: ExprKind::Number(f64::NAN),
+                span,
+            },
+            paren: false,
+            depth: 1,
+        }
+    }
+
+    /// A new node over children `child_depth` deep, or (E011) a placeholder
+    /// once the tree would pass [`MAX_TREE_DEPTH`]; `at` is where to point.
+    fn deepen(&self, e: Expr, child_depth: u32, at: crate::diagnostics::Span) -> Ex {
+        if child_depth >= MAX_TREE_DEPTH {
+            self.too_deep(at);
+            return self.placeholder(e.span);
+        }
+        Ex {
+            e,
+            paren: false,
+            depth: child_depth + 1,
+        }
+    }
+
+    /// `self.expr(p)` with the depth of its tree.
+    fn expr_depth_of(&self, p: Pair<'t, Rule>) -> (Expr, u32) {
+        let e = self.pratt_expr(p);
+        (e.e, e.depth)
     }
 
     fn pratt_walk(&self, p: Pair<'t, Rule>) -> Ex {
@@ -275,21 +288,17 @@ impl<'t> Cx<'t> {
                     _ => UnaryOp::Neg,
                 };
                 let span = op_span.to(rhs.e.span);
-                Ex {
-                    e: Expr {
-                        kind: ExprKind::Unary {
-                            op: uop,
-                            operand: Box::new(rhs.e),
-                        },
-                        span,
-                    },
-                    paren: false,
-                }
+                let kind = ExprKind::Unary {
+                    op: uop,
+                    operand: Box::new(rhs.e),
+                };
+                self.deepen(Expr { kind, span }, rhs.depth, op_span)
             })
             .map_postfix(|lhs, op| {
                 let op_span = self.span(&op);
                 let span = lhs.e.span.to(op_span);
                 let base = Box::new(lhs.e);
+                let mut depth = lhs.depth;
                 let kind = match op.as_rule() {
                     // field = ${ "." ~ ident }
                     Rule::field => match op.into_inner().next() {
@@ -301,17 +310,18 @@ impl<'t> Cx<'t> {
                     },
                     // index = { "[" ~ expr ~ "]" }
                     _ => match op.into_inner().next() {
-                        Some(i) => ExprKind::Index {
-                            base,
-                            index: Box::new(self.expr(i)),
-                        },
+                        Some(i) => {
+                            let (index, d) = self.expr_depth_of(i);
+                            depth = depth.max(d);
+                            ExprKind::Index {
+                                base,
+                                index: Box::new(index),
+                            }
+                        }
                         None => unreachable_pair(self, op_span),
                     },
                 };
-                Ex {
-                    e: Expr { kind, span },
-                    paren: false,
-                }
+                self.deepen(Expr { kind, span }, depth, op_span)
             })
             .map_infix(|lhs, op, rhs| self.infix(lhs, op, rhs))
             .parse(p.into_inner())
@@ -319,6 +329,7 @@ impl<'t> Cx<'t> {
 
     fn infix(&self, lhs: Ex, op: Pair<'t, Rule>, rhs: Ex) -> Ex {
         let span = lhs.e.span.to(rhs.e.span);
+        let op_span = self.span(&op);
         let cmp = match op.as_rule() {
             Rule::lt => Some(CmpOp::Lt),
             Rule::le => Some(CmpOp::Le),
@@ -361,15 +372,15 @@ impl<'t> Cx<'t> {
                 rhs: Box::new(rhs.e),
             }
         };
-        Ex {
-            e: Expr { kind, span },
-            paren: false,
-        }
+        let depth = lhs.depth.max(rhs.depth);
+        self.deepen(Expr { kind, span }, depth, op_span)
     }
 
     fn primary(&self, p: Pair<'t, Rule>) -> Ex {
         let span = self.span(&p);
         let mut paren = false;
+        // The depth of the deepest child (0 for a leaf).
+        let mut depth = 0;
         let kind = match p.as_rule() {
             // quantity = { number ~ unit }
             Rule::quantity => {
@@ -386,6 +397,7 @@ impl<'t> Cx<'t> {
                                 span,
                             },
                             paren,
+                            depth: 1,
                         }
                     }
                 }
@@ -398,7 +410,11 @@ impl<'t> Cx<'t> {
             Rule::string => ExprKind::Str(self.string(p).value),
             // if_expr = { "if" ~ expr ~ "then" ~ expr ~ "else" ~ expr }
             Rule::if_expr => {
-                let mut it = kids(p).into_iter().map(|q| Box::new(self.expr(q)));
+                let mut it = kids(p).into_iter().map(|q| {
+                    let (e, d) = self.expr_depth_of(q);
+                    depth = depth.max(d);
+                    Box::new(e)
+                });
                 match (it.next(), it.next(), it.next()) {
                     (Some(cond), Some(then), Some(else_)) => ExprKind::If { cond, then, else_ },
                     _ => unreachable_pair(self, span),
@@ -410,7 +426,13 @@ impl<'t> Cx<'t> {
                 match it.next() {
                     Some(c) => ExprKind::Call {
                         callee: self.path(c),
-                        args: it.map(|a| self.arg(a)).collect(),
+                        args: it
+                            .map(|a| {
+                                let a = self.arg(a);
+                                depth = depth.max(self.last_depth.get());
+                                a
+                            })
+                            .collect(),
                     },
                     None => unreachable_pair(self, span),
                 }
@@ -421,18 +443,29 @@ impl<'t> Cx<'t> {
             Rule::paren => match p.into_inner().next() {
                 Some(inner) => {
                     paren = true;
-                    self.expr(inner).kind
+                    let (e, d) = self.expr_depth_of(inner);
+                    // Parentheses add no node: the tree is the inner one.
+                    return Ex {
+                        e: Expr { kind: e.kind, span },
+                        paren,
+                        depth: d,
+                    };
                 }
                 None => unreachable_pair(self, span),
             },
             // vector = { "[" ~ (expr ~ ("," ~ expr)*)? ~ "]" }
-            Rule::vector => ExprKind::Vector(p.into_inner().map(|q| self.expr(q)).collect()),
+            Rule::vector => ExprKind::Vector(
+                p.into_inner()
+                    .map(|q| {
+                        let (e, d) = self.expr_depth_of(q);
+                        depth = depth.max(d);
+                        e
+                    })
+                    .collect(),
+            ),
             _ => unreachable_pair(self, span),
         };
-        Ex {
-            e: Expr { kind, span },
-            paren,
-        }
+        self.deepen(Expr { kind, span }, depth, span)
     }
 
     // arg = { (ident ~ "=")? ~ expr }
@@ -653,7 +686,7 @@ impl<'t> Cx<'t> {
                     .and_then(|r| r.into_inner().find(|q| q.as_rule() == Rule::unit_expr));
                 match root {
                     Some(e) => {
-                        let mut u = self.unit_expr(e, off);
+                        let (mut u, _) = self.unit_expr(e, off);
                         u.span = span;
                         u
                     }
@@ -691,58 +724,76 @@ impl<'t> Cx<'t> {
     }
 
     // unit_expr = { unit_pow ~ ((unit_mul | unit_div)? ~ unit_pow)* }
-    fn unit_expr(&self, p: Pair<'t, Rule>, off: usize) -> Unit {
-        let mut acc: Option<Unit> = None;
+    // Returns the unit and the depth of its tree, kept at most `MAX_TREE_DEPTH`
+    // (E011 past it).
+    fn unit_expr(&self, p: Pair<'t, Rule>, off: usize) -> (Unit, u32) {
+        let mut acc: Option<(Unit, u32)> = None;
         let mut pending_div = false;
         for q in p.into_inner() {
             match q.as_rule() {
                 Rule::unit_mul => pending_div = false,
                 Rule::unit_div => pending_div = true,
                 _ => {
-                    let u = self.unit_pow(q, off);
+                    let (u, du) = self.unit_pow(q, off);
                     acc = Some(match acc {
-                        None => u,
-                        Some(a) => {
+                        None => (u, du),
+                        Some((a, da)) if da.max(du) >= MAX_TREE_DEPTH => {
+                            self.too_deep(u.span);
+                            (a, da)
+                        }
+                        Some((a, da)) => {
                             let span = a.span.to(u.span);
                             let kind = if pending_div {
                                 UnitKind::Div(Box::new(a), Box::new(u))
                             } else {
                                 UnitKind::Mul(Box::new(a), Box::new(u))
                             };
-                            Unit { kind, span }
+                            (Unit { kind, span }, da.max(du) + 1)
                         }
                     });
                     pending_div = false;
                 }
             }
         }
-        acc.unwrap_or(Unit {
-            kind: UnitKind::One,
-            span: self.span_at(off, off),
-        })
+        acc.unwrap_or((
+            Unit {
+                kind: UnitKind::One,
+                span: self.span_at(off, off),
+            },
+            1,
+        ))
     }
 
     // unit_pow = { unit_atom ~ ("^" ~ unit_int)? }
-    fn unit_pow(&self, p: Pair<'t, Rule>, off: usize) -> Unit {
+    fn unit_pow(&self, p: Pair<'t, Rule>, off: usize) -> (Unit, u32) {
         let span = self.unit_span(&p, off);
         let mut it = p.into_inner();
         let Some(atom) = it.next() else {
-            return Unit {
-                kind: UnitKind::One,
-                span,
-            };
+            return (
+                Unit {
+                    kind: UnitKind::One,
+                    span,
+                },
+                1,
+            );
         };
-        let base = match atom.as_rule() {
+        let (base, depth) = match atom.as_rule() {
             // unit_one = @{ "1" }
-            Rule::unit_one => Unit {
-                kind: UnitKind::One,
-                span: self.unit_span(&atom, off),
-            },
+            Rule::unit_one => (
+                Unit {
+                    kind: UnitKind::One,
+                    span: self.unit_span(&atom, off),
+                },
+                1,
+            ),
             // unit_name = @{ (ASCII_ALPHA | "_") ~ ident_char* }
-            Rule::unit_name => Unit {
-                kind: UnitKind::Name(atom.as_str().to_string()),
-                span: self.unit_span(&atom, off),
-            },
+            Rule::unit_name => (
+                Unit {
+                    kind: UnitKind::Name(atom.as_str().to_string()),
+                    span: self.unit_span(&atom, off),
+                },
+                1,
+            ),
             // "(" ~ unit_expr ~ ")"
             _ => self.unit_expr(atom, off),
         };
@@ -761,12 +812,19 @@ impl<'t> Cx<'t> {
                         1
                     }
                 };
-                Unit {
-                    kind: UnitKind::Pow(Box::new(base), n),
-                    span,
+                if depth >= MAX_TREE_DEPTH {
+                    self.too_deep(span);
+                    return (base, depth);
                 }
+                (
+                    Unit {
+                        kind: UnitKind::Pow(Box::new(base), n),
+                        span,
+                    },
+                    depth + 1,
+                )
             }
-            None => base,
+            None => (base, depth),
         }
     }
 }

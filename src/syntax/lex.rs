@@ -6,9 +6,7 @@
 //! It knows exactly as much of the lexical grammar as it needs: strings
 //! (`"…"` on one line with `\` escapes), `//` and `/* */` comments, brackets.
 
-/// Deepest bracket nesting accepted (deeper input is E011, so that neither
-/// pest nor the tree walker can overflow the stack).
-pub const MAX_DEPTH: usize = 64;
+use super::limits::MAX_NESTING;
 
 /// A lexical problem found by [`scan`].
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -17,7 +15,8 @@ pub enum LexIssue {
     UnterminatedString { start: usize, end: usize },
     /// A `/*` at `start` with no `*/`.
     UnterminatedComment { start: usize },
-    /// Bracket nesting deeper than [`MAX_DEPTH`] at this offset.
+    /// Brackets and `if`s nested deeper than [`MAX_NESTING`]: the bracket
+    /// or `if` at this offset is one too many.
     TooDeep { at: usize },
 }
 
@@ -59,22 +58,99 @@ fn line_end(b: &[u8], i: usize) -> usize {
         .map_or(b.len(), |p| i + p)
 }
 
-/// Scan the whole text for unterminated strings and comments and too-deep nesting.
+/// The nesting of brackets and `if`s at one point of the text, counted as
+/// pest's recursion goes: each open bracket is a level, and so is each `if`
+/// whose expression has not ended. An `if` ends (as far as this count goes)
+/// at the `,` or closing bracket of its bracket, or at the end of its entry
+/// (a `;`, or a newline in a block or at top level where the entry does not
+/// continue on the next line).
+struct Nesting {
+    /// The open brackets, each with the `if`s counted inside it so far.
+    open: Vec<(u8, usize)>,
+    /// `if`s counted at top level.
+    top_ifs: usize,
+    /// Open brackets plus every counted `if`.
+    total: usize,
+}
+
+impl Nesting {
+    fn ifs(&mut self) -> &mut usize {
+        match self.open.last_mut() {
+            Some((_, n)) => n,
+            None => &mut self.top_ifs,
+        }
+    }
+    /// Forget the `if`s of the innermost level (its expression ended).
+    fn end_expr(&mut self) {
+        let n = std::mem::take(self.ifs());
+        self.total -= n;
+    }
+    /// Does a newline end an entry here (not inside `(` or `[`)?
+    fn newline_ends_entries(&self) -> bool {
+        matches!(self.open.last(), None | Some((b'{', _)))
+    }
+}
+
+/// Is `w` a word after which an expression continues on the next line?
+fn continues_after(w: &str) -> bool {
+    matches!(w, "then" | "else" | "and" | "or" | "not" | "if")
+}
+
+/// Does the next line (from `i`, after blank lines and comments) continue the
+/// expression of the line before it? It does when it starts with an infix
+/// operator, `then` or `else` (no entry starts with one).
+fn next_line_continues(text: &str, i: usize) -> bool {
+    let j = skip_gap_keep_semicolon(text, i);
+    match text.as_bytes().get(j) {
+        Some(b'+' | b'-' | b'*' | b'/' | b'^' | b'<' | b'>' | b'=' | b'!') => true,
+        Some(_) => matches!(word_at(text, j), "then" | "else" | "and" | "or"),
+        None => false,
+    }
+}
+
+/// [`skip_gap`] without skipping `;` (which ends an entry).
+fn skip_gap_keep_semicolon(text: &str, mut i: usize) -> usize {
+    loop {
+        let j = skip_inline(text, i);
+        match text.as_bytes().get(j) {
+            Some(b'\n') => i = j + 1,
+            _ => return j,
+        }
+    }
+}
+
+/// Scan the whole text for unterminated strings and comments and too-deep
+/// nesting (more than [`MAX_NESTING`] brackets and `if`s).
 pub fn scan(text: &str) -> Vec<LexIssue> {
     let b = text.as_bytes();
     let mut issues = Vec::new();
-    let mut depth = 0usize;
+    let mut nest = Nesting {
+        open: Vec::new(),
+        top_ifs: 0,
+        total: 0,
+    };
     let mut deep_reported = false;
+    let mut too_deep = |nest: &Nesting, at: usize, issues: &mut Vec<LexIssue>| {
+        if nest.total > MAX_NESTING && !deep_reported {
+            issues.push(LexIssue::TooDeep { at });
+            deep_reported = true;
+        }
+    };
+    // Whether the last token seen lets the expression go on after a newline.
+    let mut continues = false;
     let mut i = 0;
     while i < b.len() {
         match b[i] {
-            b'"' => match skip_string(b, i) {
-                Ok(j) => i = j,
-                Err(end) => {
-                    issues.push(LexIssue::UnterminatedString { start: i, end });
-                    i = end;
+            b'"' => {
+                continues = false;
+                match skip_string(b, i) {
+                    Ok(j) => i = j,
+                    Err(end) => {
+                        issues.push(LexIssue::UnterminatedString { start: i, end });
+                        i = end;
+                    }
                 }
-            },
+            }
             b'/' if b.get(i + 1) == Some(&b'/') => i = line_end(b, i),
             b'/' if b.get(i + 1) == Some(&b'*') => match skip_block_comment(b, i) {
                 Some(j) => i = j,
@@ -83,19 +159,51 @@ pub fn scan(text: &str) -> Vec<LexIssue> {
                     i = b.len();
                 }
             },
-            b'(' | b'[' | b'{' => {
-                depth += 1;
-                if depth > MAX_DEPTH && !deep_reported {
-                    issues.push(LexIssue::TooDeep { at: i });
-                    deep_reported = true;
-                }
+            c @ (b'(' | b'[' | b'{') => {
+                nest.open.push((c, 0));
+                nest.total += 1;
+                too_deep(&nest, i, &mut issues);
+                continues = true;
                 i += 1;
             }
             b')' | b']' | b'}' => {
-                depth = depth.saturating_sub(1);
+                nest.end_expr();
+                if nest.open.pop().is_some() {
+                    nest.total -= 1;
+                }
+                continues = false;
                 i += 1;
             }
-            _ => i += 1,
+            b',' | b';' => {
+                nest.end_expr();
+                continues = b[i] == b',';
+                i += 1;
+            }
+            b'\n' => {
+                if nest.newline_ends_entries() && !continues && !next_line_continues(text, i + 1) {
+                    nest.end_expr();
+                }
+                i += 1;
+            }
+            c if c.is_ascii_alphanumeric() || c == b'_' => {
+                let w = word_at(text, i);
+                let len = w.len().max(1);
+                if w == "if" {
+                    *nest.ifs() += 1;
+                    nest.total += 1;
+                    too_deep(&nest, i, &mut issues);
+                }
+                continues = continues_after(w);
+                i += len;
+            }
+            b' ' | b'\t' | b'\r' => i += 1,
+            c => {
+                continues = matches!(
+                    c,
+                    b'+' | b'-' | b'*' | b'/' | b'^' | b'<' | b'>' | b'=' | b'!'
+                );
+                i += 1;
+            }
         }
     }
     issues

@@ -25,7 +25,7 @@
 //! | E008 | attribute given twice |
 //! | E009 | chained comparison in an expression (`a < b < c`) |
 //! | E010 | bad constraint (`!=`, or a chain whose comparisons point different ways) |
-//! | E011 | brackets nested more than 64 deep, or an expression too deeply nested (100 levels of `if`/calls), with more than 64 chained `^` or prefix operators, or more than 1000 operators |
+//! | E011 | too deep (the limits of [`limits`]): brackets and `if`s nested more than 64 deep, more than 64 prefix operators in a row or `^` in one expression, an expression or unit more than 1000 levels deep (a chain of more than 1000 operators, indexes or factors) |
 //! | E012 | unknown escape sequence in a string |
 
 pub mod ast;
@@ -35,6 +35,7 @@ mod expr;
 mod items;
 mod keywords;
 pub mod lex;
+pub mod limits;
 pub mod parser;
 
 pub use keywords::KEYWORDS;

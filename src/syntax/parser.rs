@@ -175,6 +175,8 @@ pub(crate) struct Cx<'t> {
     pub pratt: PrattParser<Rule>,
     /// Current nesting of expressions being walked (guards the stack).
     pub expr_depth: Cell<u32>,
+    /// Depth of the tree of the expression walked last (see `limits`).
+    pub last_depth: Cell<u32>,
     /// Whether E011 "expression too complex" was reported already.
     pub complex_reported: Cell<bool>,
     lex_issues: Vec<LexIssue>,
@@ -189,6 +191,7 @@ impl<'t> Cx<'t> {
             diags: RefCell::new(Vec::new()),
             pratt: super::expr::pratt(),
             expr_depth: Cell::new(0),
+            last_depth: Cell::new(0),
             complex_reported: Cell::new(false),
             lex_issues: lex::scan(text),
         }
@@ -288,9 +291,15 @@ impl<'t> Cx<'t> {
             }
             LexIssue::TooDeep { at } => Diagnostic::error(
                 "E011",
-                format!("brackets nested more than {} deep", lex::MAX_DEPTH),
+                format!(
+                    "brackets and `if`s nested more than {} deep",
+                    super::limits::MAX_NESTING
+                ),
             )
             .with_primary(self.span_at(at, at + 1), "too deep here")
+            .with_note(
+                "each open `(`, `[`, `{` and each `if` whose expression goes on is one level",
+            )
             .with_hint("split the expression with `let`"),
         };
         self.report(d);

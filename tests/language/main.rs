@@ -14,6 +14,7 @@
 mod common;
 
 mod broken_corpus;
+mod deep_nesting;
 mod semantic_items;
 mod semantic_lowering;
 mod semantic_models;

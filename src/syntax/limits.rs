@@ -1,0 +1,39 @@
+//! The depth budget of the front end: how deeply a model may nest, checked
+//! by the parser before anything recurses that deep.
+//!
+//! Every stage after the parser (lowering to IR, unit resolution, constant
+//! folding, the AD graph and tape, the static evaluator) walks expressions
+//! recursively. Instead of a counter in each of them, the parser guarantees
+//! that no tree it builds is deeper than [`MAX_TREE_DEPTH`], and the checker,
+//! which expands function calls and definitions in place, counts its own
+//! nesting against [`MAX_LOWER_DEPTH`]; so every walk recurses a bounded
+//! depth. The parser and checker run on a thread of their own with a known
+//! stack (`semantic::CHECK_STACK_BYTES`, far above what these budgets need);
+//! the stages after them hold at these limits on a 2 MiB stack (the default
+//! of a spawned thread and of the test harness; the `mdl` binary's main
+//! thread has 8 MiB). `tests/language/deep_nesting.rs` checks both.
+//!
+//! pest's own recursive descent uses far more stack per level than the AST
+//! walks, so it is bounded earlier, by a lexical scan of the text
+//! ([`super::lex::scan`]) that counts open brackets and `if`s.
+
+/// Deepest nesting of brackets (`(`, `[`, `{`) and `if … then … else`
+/// accepted by the lexical scan (E011): the bound on pest's recursion.
+pub const MAX_NESTING: usize = 64;
+
+/// Most prefix operators in a row and most `^` in one expression (pest's
+/// Pratt parser recurses once per prefix operator and per right-associative
+/// `^`) (E011).
+pub const MAX_CHAIN: usize = 64;
+
+/// Deepest expression or unit tree the parser builds (E011): every binary
+/// operator, prefix operator, index, field access, call and `if` is one level.
+/// A left-associative chain `a + b + c + …` is as deep as it is long, so this
+/// is also the most operators in a chain.
+pub const MAX_TREE_DEPTH: u32 = 1000;
+
+/// Deepest nesting of the checker's walk over expressions (E113). Calls of
+/// user functions are expanded in place and a `let` or `const` is lowered
+/// where it is first used, so a chain of functions or definitions nests the
+/// walk (and the IR it builds) beyond one tree; this bounds the whole.
+pub const MAX_LOWER_DEPTH: u32 = 2 * MAX_TREE_DEPTH;

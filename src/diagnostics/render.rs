@@ -7,12 +7,25 @@ use super::{Diagnostic, Severity, SourceMap, Span};
 use ariadne::{CharSet, Color, Config, IndexType, Label, Report, ReportKind};
 
 /// Render every diagnostic in full (source excerpt, labels, notes, hint).
+///
+/// The source cache (every file split into lines) is built once for all of
+/// `diags`, so the time is linear in their number.
 pub fn render(sources: &SourceMap, diags: &[Diagnostic], color: bool) -> String {
+    let mut cache = source_cache(sources);
     let mut out = String::new();
     for d in diags {
-        out.push_str(&render_one(sources, d, color));
+        out.push_str(&render_one(sources, &mut cache, d, color));
     }
     out
+}
+
+/// The ariadne cache of every file of `sources`, by displayed path.
+fn source_cache(sources: &SourceMap) -> impl ariadne::Cache<String> + '_ {
+    ariadne::sources(
+        sources
+            .files()
+            .map(|(_, f)| (f.path.display().to_string(), f.text.as_str())),
+    )
 }
 
 /// One line per diagnostic: `path:line:col: error[E001]: message`.
@@ -66,7 +79,12 @@ fn range(sources: &SourceMap, s: Span) -> std::ops::Range<usize> {
     start..end
 }
 
-fn render_one(sources: &SourceMap, d: &Diagnostic, color: bool) -> String {
+fn render_one(
+    sources: &SourceMap,
+    cache: &mut impl ariadne::Cache<String>,
+    d: &Diagnostic,
+    color: bool,
+) -> String {
     let primary = d
         .primary_span()
         .or_else(|| d.labels.first().map(|l| l.span));
@@ -118,11 +136,6 @@ fn render_one(sources: &SourceMap, d: &Diagnostic, color: bool) -> String {
     if let Some(h) = &d.hint {
         b = b.with_help(h);
     }
-    let cache = ariadne::sources(
-        sources
-            .files()
-            .map(|(_, f)| (f.path.display().to_string(), f.text.clone())),
-    );
     let mut buf = Vec::new();
     match b.finish().write(cache, &mut buf) {
         Ok(()) => String::from_utf8_lossy(&buf).into_owned(),

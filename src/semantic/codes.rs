@@ -8,7 +8,7 @@
 //! | E104 | bad number: overflow to infinity, NaN, a negative or non-integer size or count |
 //! | E105 | cycle among `let`/`const` definitions (the cycle listed) |
 //! | E106 | a constant is required here (param value, bounds, sizes, weights) |
-//! | E107 | imported file missing or unreadable |
+//! | E107 | model or imported file missing, unreadable or not UTF-8 (with the line, column and byte offset of the first bad byte) |
 //! | E108 | `import` cycle |
 //! | E109 | a name used as the wrong kind of thing (calling a value, a table without arguments, ...) |
 //! | E110 | vector index out of range or not a constant integer; vector/scalar misuse |

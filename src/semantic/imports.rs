@@ -116,16 +116,15 @@ fn visit(
         if !st.seen.insert(canon.clone()) {
             continue; // already loaded (diamond import): its items are declared once
         }
-        let text = match std::fs::read_to_string(&target) {
+        let text = match super::source_text::read_text(&target, "imported ") {
             Ok(t) => t,
             Err(e) => {
-                diags.push(
-                    Diagnostic::error(
-                        codes::IMPORT_MISSING,
-                        format!("cannot read imported file `{}`: {e}", target.display()),
-                    )
-                    .with_primary(im.path.span, "unreadable"),
-                );
+                let mut d = Diagnostic::error(codes::IMPORT_MISSING, e.message)
+                    .with_primary(im.path.span, "unreadable");
+                if let Some(h) = e.hint {
+                    d = d.with_hint(h);
+                }
+                diags.push(d);
                 continue;
             }
         };

@@ -23,6 +23,7 @@ mod phase_vars;
 mod results;
 mod scope;
 mod sequence;
+mod source_text;
 mod static_block;
 mod static_wing;
 mod suggest;
@@ -58,13 +59,13 @@ pub fn load_file(path: &Path) -> Result<Loaded, Failed> {
 /// [`load_file`] with `results` directories rebound (sequential studies).
 pub fn load_file_with(path: &Path, opts: &LoadOptions) -> Result<Loaded, Failed> {
     let mut sources = SourceMap::new();
-    let text = match std::fs::read_to_string(path) {
+    let text = match source_text::read_text(path, "") {
         Ok(t) => t,
         Err(e) => {
-            let d = Diagnostic::error(
-                codes::IMPORT_MISSING,
-                format!("cannot read `{}`: {e}", path.display()),
-            );
+            let mut d = Diagnostic::error(codes::IMPORT_MISSING, e.message);
+            if let Some(h) = e.hint {
+                d = d.with_hint(h);
+            }
             return Err(Failed {
                 sources,
                 diagnostics: vec![d],

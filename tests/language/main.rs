@@ -15,6 +15,7 @@ mod common;
 
 mod broken_corpus;
 mod deep_nesting;
+mod input_text;
 mod semantic_items;
 mod semantic_lowering;
 mod semantic_models;

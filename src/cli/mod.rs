@@ -60,9 +60,11 @@ pub enum Command {
         /// Override the transcription of every phase.
         #[arg(long, value_enum)]
         transcription: Option<TranscriptionArg>,
-        #[arg(long)]
+        /// Override the number of segments of every phase (1 to 2000).
+        #[arg(long, value_parser = parse_segments)]
         segments: Option<usize>,
-        #[arg(long)]
+        /// Override the collocation order of every phase (1 to 20).
+        #[arg(long, value_parser = parse_order)]
         order: Option<usize>,
         /// Start from an earlier solution.json (interpolated onto this grid).
         /// Repeat it to combine several (e.g. the two sequential studies for
@@ -93,8 +95,8 @@ pub enum Command {
         /// Solver setting for every study: --solver NAME=VALUE.
         #[arg(long = "solver", value_name = "NAME=VALUE")]
         solver: Vec<String>,
-        /// Override the number of segments of every phase of every study.
-        #[arg(long)]
+        /// Override the number of segments of every phase of every study (1 to 2000).
+        #[arg(long, value_parser = parse_segments)]
         segments: Option<usize>,
         /// Print only the summaries (no iteration logs).
         #[arg(long, short)]
@@ -533,4 +535,25 @@ fn graph_command(file: &Path, energy: bool, out_dir: &Path, color: bool) -> Resu
         }
     })?;
     Ok(if energy && worst > 1e-9 { 1 } else { 0 })
+}
+
+/// `--segments`: an integer from 1 to [`MAX_SEGMENTS`](crate::syntax::limits::MAX_SEGMENTS),
+/// checked before anything is allocated.
+fn parse_segments(s: &str) -> Result<usize, String> {
+    parse_count(s, crate::syntax::limits::MAX_SEGMENTS, "segments")
+}
+
+/// `--order`: an integer from 1 to [`MAX_ORDER`](crate::syntax::limits::MAX_ORDER).
+fn parse_order(s: &str) -> Result<usize, String> {
+    parse_count(s, crate::syntax::limits::MAX_ORDER, "order")
+}
+
+fn parse_count(s: &str, max: usize, what: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        Ok(n) => Err(format!(
+            "{n} is outside 1 to {max} (the limit of the {what}, docs/language.md)"
+        )),
+        Err(_) => Err(format!("`{s}` is not a whole number from 1 to {max}")),
+    }
 }

@@ -8,6 +8,7 @@ use super::units::Unit;
 use crate::diagnostics::Diagnostic;
 use crate::ir::{self, Bounds, ExprId, VarRef, Where};
 use crate::syntax::ast;
+use crate::syntax::limits::{MAX_ORDER, MAX_SEGMENTS};
 use std::collections::HashMap;
 
 impl<'a> Checker<'a> {
@@ -461,11 +462,33 @@ impl<'a> Checker<'a> {
             );
             return None;
         }
+        if segments > MAX_SEGMENTS {
+            self.emit(
+                Diagnostic::error(
+                    codes::TRANSCRIPTION,
+                    format!("{segments} segments is more than the limit of {MAX_SEGMENTS}"),
+                )
+                .with_primary(se.span, "too many segments")
+                .with_hint("use a higher `order` or fewer segments; tens are usually enough"),
+            );
+            return None;
+        }
         let order = match args.get("order") {
             Some(e) => self.eval_count(ctx, e, "`order`")?,
             None => 3,
         };
         let ospan = args.get("order").map_or(t.span, |e| e.span);
+        if order > MAX_ORDER {
+            self.emit(
+                Diagnostic::error(
+                    codes::TRANSCRIPTION,
+                    format!("bad transcription order {order}: the highest order is {MAX_ORDER}"),
+                )
+                .with_primary(ospan, "this order")
+                .with_hint("use more segments instead of a higher order"),
+            );
+            return None;
+        }
         if order == 0
             || (kind == ir::TranscriptionKind::GaussLobatto && (order < 3 || order % 2 == 0))
         {

@@ -37,3 +37,15 @@ pub const MAX_TREE_DEPTH: u32 = 1000;
 /// where it is first used, so a chain of functions or definitions nests the
 /// walk (and the IR it builds) beyond one tree; this bounds the whole.
 pub const MAX_LOWER_DEPTH: u32 = 2 * MAX_TREE_DEPTH;
+
+/// Most collocation segments of one phase (in the model or `--segments`),
+/// E408 past it. The transcription's memory and time grow with the
+/// segments (and the dense parts of the QP faster than linearly): a
+/// thousand segments already take a minute and more than a gigabyte, while
+/// the benchmark models converge to plotting accuracy with tens.
+pub const MAX_SEGMENTS: usize = 2000;
+
+/// Highest collocation order (in the model or `--order`), E408 past it:
+/// Lagrange interpolation on more than a few tens of nodes is ill-conditioned,
+/// and more segments are the way to more accuracy.
+pub const MAX_ORDER: usize = 20;

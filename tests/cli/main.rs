@@ -12,6 +12,7 @@
 
 mod commands;
 mod explorer_studies;
+mod input_limits;
 mod sequence;
 
 use std::path::{Path, PathBuf};

@@ -201,7 +201,7 @@ fn chains_past_the_tree_depth_are_e011_at_the_operator_that_passes_it() {
 
 #[test]
 fn prefix_and_power_runs_past_the_chain_limit_are_e011_at_the_expression() {
-    assert!(MAX_CHAIN < N);
+    const { assert!(MAX_CHAIN < N) };
     let cases = [
         ("unary minus", format!("const x = {}1\n", "-".repeat(N))),
         ("not", format!("const x = {}1\n", "not ".repeat(N))),

@@ -8,12 +8,13 @@
 //! | E104 | bad number: overflow to infinity, NaN, a negative or non-integer size or count |
 //! | E105 | cycle among `let`/`const` definitions (the cycle listed) |
 //! | E106 | a constant is required here (param value, bounds, sizes, weights) |
-//! | E107 | imported file missing or unreadable |
+//! | E107 | model or imported file missing, unreadable or not UTF-8 (with the line, column and byte offset of the first bad byte) |
 //! | E108 | `import` cycle |
 //! | E109 | a name used as the wrong kind of thing (calling a value, a table without arguments, ...) |
 //! | E110 | vector index out of range or not a constant integer; vector/scalar misuse |
 //! | E111 | unknown or repeated named argument, or a bad argument value |
 //! | E112 | bad `solver` setting |
+//! | E113 | expression too deep once functions and definitions are expanded (more than `syntax::limits::MAX_LOWER_DEPTH` levels) |
 //! | E201 | unit (dimension) mismatch, naming both dimensions |
 //! | E202 | unknown unit |
 //! | E203 | non-dimensionless argument to `exp`, `log`, `sin`, ... or condition |
@@ -62,6 +63,7 @@ pub const WRONG_KIND: &str = "E109";
 pub const INDEX: &str = "E110";
 pub const BAD_ARG: &str = "E111";
 pub const BAD_SETTING: &str = "E112";
+pub const TOO_DEEP: &str = "E113";
 pub const UNIT_MISMATCH: &str = "E201";
 pub const UNKNOWN_UNIT: &str = "E202";
 pub const NOT_DIMENSIONLESS: &str = "E203";

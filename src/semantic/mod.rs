@@ -28,6 +28,7 @@ mod phase_vars;
 mod results;
 mod scope;
 mod sequence;
+mod source_text;
 mod static_block;
 pub use static_block::static_eval_failed;
 mod static_wing;
@@ -64,13 +65,13 @@ pub fn check_file(path: &Path) -> Result<Checked, Failed> {
 /// [`check_file`] with `results` directories rebound (sequential studies).
 pub fn check_file_with(path: &Path, opts: &LoadOptions) -> Result<Checked, Failed> {
     let mut sources = SourceMap::new();
-    let text = match std::fs::read_to_string(path) {
+    let text = match source_text::read_text(path, "") {
         Ok(t) => t,
         Err(e) => {
-            let d = Diagnostic::error(
-                codes::IMPORT_MISSING,
-                format!("cannot read `{}`: {e}", path.display()),
-            );
+            let mut d = Diagnostic::error(codes::IMPORT_MISSING, e.message);
+            if let Some(h) = e.hint {
+                d = d.with_hint(h);
+            }
             return Err(Failed {
                 sources,
                 diagnostics: vec![d],
@@ -93,7 +94,48 @@ pub fn check_str(name: &str, text: &str, base_dir: &Path) -> Result<Checked, Fai
     run(sources, root, base_dir, &LoadOptions::default())
 }
 
+/// Stack size of the thread the parser and checker run on. Their walks
+/// recurse over expressions (after expanding functions and definitions), up
+/// to the depth budget of [`crate::syntax::limits`]; at that budget they need
+/// a few MiB, more than a spawned thread's default 2 MiB, so they run on a
+/// thread of known size whichever thread calls them. Only the pages touched
+/// are committed.
+pub const CHECK_STACK_BYTES: usize = 64 << 20;
+
+/// [`run_here`] on a thread with [`CHECK_STACK_BYTES`] of stack (on this
+/// thread if no thread can be started).
 fn run(
+    sources: SourceMap,
+    root: FileId,
+    dir: &Path,
+    opts: &LoadOptions,
+) -> Result<Checked, Failed> {
+    let job = std::sync::Mutex::new(Some(sources));
+    std::thread::scope(|s| {
+        let spawned = std::thread::Builder::new()
+            .name("mdl-check".into())
+            .stack_size(CHECK_STACK_BYTES)
+            .spawn_scoped(s, || {
+                let sources = job.lock().ok().and_then(|mut j| j.take());
+                sources.map(|src| run_here(src, root, dir, opts))
+            });
+        match spawned.map(|h| h.join()) {
+            Ok(Ok(Some(r))) => r,
+            Ok(Err(panic)) => std::panic::resume_unwind(panic),
+            // The thread could not start: check here.
+            _ => {
+                let sources = job
+                    .lock()
+                    .ok()
+                    .and_then(|mut j| j.take())
+                    .unwrap_or_default();
+                run_here(sources, root, dir, opts)
+            }
+        }
+    })
+}
+
+fn run_here(
     mut sources: SourceMap,
     root: FileId,
     dir: &Path,

@@ -15,6 +15,7 @@ mod commands;
 mod common;
 mod explorer_studies;
 mod failures;
+mod input_limits;
 mod results_dir;
 mod sequence;
 mod solve_fuzz;

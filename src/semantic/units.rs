@@ -136,7 +136,7 @@ const LB: f64 = 0.453_592_37;
 const INCH: f64 = 0.0254;
 const NMI: f64 = 1852.0;
 /// The International Table British thermal unit, J (NIST SP 811, B.8).
-const BTU: f64 = 1055.055_852_62;
+const BTU: f64 = 1_055.055_852_62;
 const PI: f64 = std::f64::consts::PI;
 
 const FORCE: Dim = Dim([1, 1, -2, 0, 0, 0, 0]);

@@ -408,51 +408,12 @@ fn children(node: &ExprNode) -> Vec<ExprId> {
 }
 
 fn apply(model: &Model, node: &ExprNode, o: &[f64], leaves: &Leaves) -> f64 {
-    let b = |x: bool| if x { 1.0 } else { 0.0 };
     match node {
         ExprNode::Const(v) => *v,
         ExprNode::Var(v) => leaves.value(*v),
-        ExprNode::Unary(op, _) => {
-            let a = o[0];
-            match op {
-                UnOp::Neg => -a,
-                UnOp::Sqrt => a.sqrt(),
-                UnOp::Exp => a.exp(),
-                UnOp::Log => a.ln(),
-                UnOp::Sin => a.sin(),
-                UnOp::Cos => a.cos(),
-                UnOp::Tan => a.tan(),
-                UnOp::Asin => a.asin(),
-                UnOp::Acos => a.acos(),
-                UnOp::Atan => a.atan(),
-                UnOp::Sinh => a.sinh(),
-                UnOp::Cosh => a.cosh(),
-                UnOp::Tanh => a.tanh(),
-                UnOp::Abs => a.abs(),
-                UnOp::Not => b(a == 0.0),
-            }
-        }
-        ExprNode::Binary(op, _, _) => {
-            let (x, y) = (o[0], o[1]);
-            match op {
-                BinOp::Add => x + y,
-                BinOp::Sub => x - y,
-                BinOp::Mul => x * y,
-                BinOp::Div => x / y,
-                BinOp::Pow => x.powf(y),
-                BinOp::Atan2 => x.atan2(y),
-                BinOp::Min => x.min(y),
-                BinOp::Max => x.max(y),
-                BinOp::Lt => b(x < y),
-                BinOp::Le => b(x <= y),
-                BinOp::Gt => b(x > y),
-                BinOp::Ge => b(x >= y),
-                BinOp::Eq => b(x == y),
-                BinOp::Ne => b(x != y),
-                BinOp::And => b(x != 0.0 && y != 0.0),
-                BinOp::Or => b(x != 0.0 || y != 0.0),
-            }
-        }
+        // The op table the tape evaluates with, so the culprit is the tape's.
+        ExprNode::Unary(op, _) => crate::ir::ops::unary(*op, o[0]),
+        ExprNode::Binary(op, _, _) => crate::ir::ops::binary(*op, o[0], o[1]),
         ExprNode::Powi(_, n) => o[0].powi(*n),
         ExprNode::Select(..) => f64::NAN,
         ExprNode::Table1(t, _) => match model.tables.get(*t) {

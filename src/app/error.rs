@@ -170,7 +170,9 @@ mod tests {
         };
         assert_eq!(e.to_string(), "no/such/model.mdl has 1 error");
         let d = e.diagnostics().expect("diagnostics");
-        assert!(d.render(false).contains("cannot read file `no/such/model.mdl`"));
+        assert!(d
+            .render(false)
+            .contains("cannot read file `no/such/model.mdl`"));
         let e = AppError::UnknownParameter {
             name: "T".into(),
             known: vec!["S".into(), "g".into()],

@@ -40,9 +40,8 @@ pub const MAX_LOWER_DEPTH: u32 = 2 * MAX_TREE_DEPTH;
 
 /// Most collocation segments of one phase (in the model or `--segments`),
 /// E408 past it. The transcription's memory and time grow with the
-/// segments (and the dense parts of the QP faster than linearly): a
-/// thousand segments already take a minute and more than a gigabyte, while
-/// the benchmark models converge to plotting accuracy with tens.
+/// segments (and the dense parts of the QP faster than linearly), while
+/// models converge to plotting accuracy with tens of segments.
 pub const MAX_SEGMENTS: usize = 2000;
 
 /// Highest collocation order (in the model or `--order`), E408 past it:

@@ -341,7 +341,7 @@ impl Graph {
             let node = arena.get(id);
             if !expanded {
                 stack.push((id, true));
-                for c in children(node) {
+                for c in crate::ir::ops::operands(node) {
                     if !memo.contains_key(&c) {
                         stack.push((c, false));
                     }
@@ -421,14 +421,5 @@ impl Graph {
         };
         memo.insert(id, v);
         v
-    }
-}
-
-fn children(node: &ExprNode) -> Vec<ExprId> {
-    match node {
-        ExprNode::Const(_) | ExprNode::Var(_) => vec![],
-        ExprNode::Unary(_, a) | ExprNode::Powi(a, _) | ExprNode::Table1(_, a) => vec![*a],
-        ExprNode::Binary(_, a, b) | ExprNode::Table2(_, a, b) => vec![*a, *b],
-        ExprNode::Select(c, a, b) => vec![*c, *a, *b],
     }
 }

@@ -376,7 +376,7 @@ fn evaluate(
             }
             continue;
         }
-        let kids = children(node);
+        let kids = crate::ir::ops::operands(node);
         if !expanded {
             stack.push((id, true));
             stack.extend(
@@ -396,15 +396,6 @@ fn evaluate(
         memo.insert(id, v);
     }
     memo.get(&root).copied().unwrap_or(f64::NAN)
-}
-
-fn children(node: &ExprNode) -> Vec<ExprId> {
-    match node {
-        ExprNode::Const(_) | ExprNode::Var(_) => vec![],
-        ExprNode::Unary(_, a) | ExprNode::Powi(a, _) | ExprNode::Table1(_, a) => vec![*a],
-        ExprNode::Binary(_, a, b) | ExprNode::Table2(_, a, b) => vec![*a, *b],
-        ExprNode::Select(c, a, b) => vec![*c, *a, *b],
-    }
 }
 
 fn apply(model: &Model, node: &ExprNode, o: &[f64], leaves: &Leaves) -> f64 {

@@ -163,3 +163,26 @@ fn sweep_writes_the_accuracy_study() {
         .expect("svg")
         .contains("<svg"));
 }
+
+/// A reader that has gone away (`mdl solve … | head`, the pipe closed before mdl prints)
+/// ends the command by SIGPIPE, as it ends `cat`: no panic (exit code 101) and no panic
+/// message. Reference: the POSIX default action of SIGPIPE (terminate).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_closed_pipe_ends_the_command_without_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    let d = temp_dir("closed-pipe");
+    let mut child = mdl()
+        .args(["solve", "models/brachistochrone.mdl", "--out"])
+        .arg(d.join("out"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("runs");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("ends");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_ne!(out.status.code(), Some(101), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.signal(), Some(13), "{:?} {err}", out.status);
+}

@@ -403,15 +403,41 @@ impl SettingType for PrintLevel {
     }
 }
 
+word_setting! {
+    /// The NLP method.
+    pub enum Method {
+        /// Line-search SQP with QP subproblems (`sqp/`).
+        Sqp = "sqp",
+        /// Primal-dual interior-point method, IPOPT's algorithm (`ipm/`).
+        Ipm = "ipm",
+    }
+}
+
+word_setting! {
+    /// How the interior-point method updates its barrier parameter μ.
+    pub enum BarrierUpdate {
+        /// Fiacco–McCormick: μ decreases once the barrier problem is solved
+        /// to `10 μ` (IPOPT's `monotone`).
+        Monotone = "monotone",
+        /// μ from the average complementarity at every iteration (LOQO's
+        /// rule, IPOPT's `adaptive` with the `loqo` oracle), monotone again
+        /// while the KKT error stalls.
+        Adaptive = "adaptive",
+    }
+}
+
 macro_rules! no_range {
     ($($t:ty),+) => { $( impl RangeValue for $t { fn as_number(&self) -> Option<f64> { None } } )+ };
 }
-no_range!(HessianMode, LineSearch, PrintLevel);
+no_range!(HessianMode, LineSearch, PrintLevel, Method, BarrierUpdate);
 
 settings_table! {
     /// Settings of the SQP method. Defaults follow IPOPT where the quantity
     /// is the same (tolerances, scaling, regularisation growth).
     pub struct SqpSettings {
+        /// The NLP method: `sqp` (line-search SQP) or `ipm` (primal-dual
+        /// interior point).
+        method: Method = Method::Sqp, Any;
         /// Tolerance on the scaled KKT error (max of scaled dual
         /// infeasibility, primal infeasibility and complementarity).
         tol: f64 = 1e-8, Positive;
@@ -568,6 +594,26 @@ settings_table! {
         /// without the objective's gradient and keep the multipliers: a
         /// projection onto the linearised constraints.
         feasibility_steps: bool = true, Any;
+        /// When the SQP ends `NumericalError`, `LineSearchFailed`,
+        /// `Infeasible` or `MaxIterations`, solve again with the
+        /// interior-point method from the same start and keep its solution
+        /// if it succeeds.
+        ipm_fallback: bool = true, Any;
+        /// Interior-point method: initial barrier parameter μ (IPOPT
+        /// `mu_init`).
+        ipm_mu_init: f64 = 0.1, Positive;
+        /// Interior-point method: `monotone` or `adaptive` barrier update
+        /// (IPOPT `mu_strategy`).
+        ipm_barrier: BarrierUpdate = BarrierUpdate::Monotone, Any;
+        /// Interior-point method: the starting point is moved at least this
+        /// fraction inside its bounds (IPOPT `bound_push`, `bound_frac`).
+        ipm_bound_push: f64 = 1e-2, OpenUnit;
+        /// Interior-point method: smallest fraction-to-the-boundary factor τ
+        /// (IPOPT `tau_min`).
+        ipm_tau_min: f64 = 0.99, OpenUnit;
+        /// Interior-point method: bound multipliers are kept within this
+        /// factor of μ/gap (IPOPT `kappa_sigma`).
+        ipm_kappa_sigma: f64 = 1e10, AtLeastOne;
     }
 }
 

@@ -87,6 +87,10 @@ pub struct Info {
     pub n_elastic: usize,
     /// Iterates whose multipliers were polished (`polish.rs`).
     pub polished: usize,
+    /// When the SQP handed the problem over to the interior-point method
+    /// (`ipm_fallback`): the SQP's status and iterations (included in
+    /// `iterations`).
+    pub handed_over: Option<(Status, usize)>,
 }
 
 /// One line for people: iterations, final residuals, QP work, time split and the

@@ -41,16 +41,17 @@ mod accept;
 mod line_search;
 mod memory;
 mod residuals;
-mod setup;
+pub(crate) mod setup;
 mod subproblem;
 
 use super::iterate::{finish, Iterate};
 use super::kkt::Kkt;
 use super::log::{header, IterationInfo};
 use super::nlp::Nlp;
-use super::settings::{PrintLevel, SettingsError, SqpSettings};
+use super::settings::{Method, PrintLevel, SettingsError, SqpSettings};
 use super::solution::{Solution, Status};
 use memory::{Memory, Penalties};
+pub(crate) use residuals::termination;
 use std::time::Instant;
 
 /// A starting point with optional multipliers (warm start).
@@ -113,7 +114,8 @@ impl Sqp {
         self.iter_callback = Some(Box::new(cb));
     }
 
-    fn emit(&mut self, level: PrintLevel, line: &str) {
+    /// Sends `line` to the log sink when the print level asks for `level`.
+    pub(crate) fn emit(&mut self, level: PrintLevel, line: &str) {
         if self.settings.print_level >= level {
             match self.log.as_mut() {
                 Some(sink) => sink(line),
@@ -137,18 +139,65 @@ impl Sqp {
     pub fn solve_from(&mut self, nlp: &mut dyn Nlp, start: &WarmStart) -> Solution {
         let t0 = Instant::now();
         let (n, m) = (nlp.n(), nlp.m());
-        let mut sol = run(self, nlp, start, t0);
+        let mut sol = match self.settings.method {
+            Method::Sqp => {
+                let sol = run(self, nlp, start, t0);
+                self.hand_over(nlp, start, t0, sol)
+            }
+            Method::Ipm => super::ipm::run(self, nlp, start, t0),
+        };
         sol.info.time_total = t0.elapsed().as_secs_f64();
         debug_assert!(
             sol.x.len() == n && sol.lambda.len() == m || sol.status == Status::InvalidProblem
         );
         let summary = format!(
-            "SQP: {:?} after {} iterations, objective {:.10e}, inf_pr {:.2e}, inf_du {:.2e}, {:.3} s",
+            "{}: {:?} after {} iterations, objective {:.10e}, inf_pr {:.2e}, inf_du {:.2e}, {:.3} s",
+            match self.settings.method {
+                Method::Sqp => "SQP",
+                Method::Ipm => "IPM",
+            },
             sol.status, sol.info.iterations, sol.objective, sol.info.constraint_violation, sol.info.inf_du,
             sol.info.time_total
         );
         self.emit(PrintLevel::Summary, &summary);
         sol
+    }
+}
+
+impl Sqp {
+    /// After an SQP solve that ended on a failure a different method may
+    /// survive (a QP or the Hessian regularisation failed, the line search
+    /// or the elastic mode got stuck), the interior-point method solves the
+    /// problem from the same start (`ipm_fallback`). Its solution is
+    /// returned when it succeeds, the SQP's otherwise; the log says so.
+    fn hand_over(&mut self, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant, sol: Solution) -> Solution {
+        let recoverable = matches!(
+            sol.status,
+            Status::NumericalError | Status::LineSearchFailed | Status::Infeasible | Status::MaxIterations
+        );
+        if !(self.settings.ipm_fallback && recoverable) {
+            return sol;
+        }
+        let (status, iterations) = (sol.status, sol.info.iterations);
+        let why = sol.message.as_deref().map(|m| format!(" ({m})")).unwrap_or_default();
+        self.emit(
+            PrintLevel::Summary,
+            &format!(
+                "SQP: {status:?} after {iterations} iterations{why}; the interior-point method solves from the same start"
+            ),
+        );
+        let mut ipm = super::ipm::run(self, nlp, start, t0);
+        ipm.info.handed_over = Some((status, iterations));
+        ipm.info.iterations += iterations;
+        if ipm.status.is_success() {
+            ipm
+        } else {
+            self.emit(
+                PrintLevel::Summary,
+                &format!("IPM: {:?} as well; the SQP's last iterate is kept", ipm.status),
+            );
+            sol
+        }
     }
 }
 
@@ -170,7 +219,7 @@ fn run(sqp: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solu
     loop {
         let r = residuals::residuals(&mut p, &b, &mut it, &mut mem.work.gradl, &s);
         sqp.log(&mut mem.info, iter, &it, p.sf, &r, &mem.pen);
-        if let Some(status) = residuals::termination(&r, &it.x, iter, &mut mem, &s, t0) {
+        if let Some(status) = termination(&r, &it.x, iter, &mut mem.acceptable_count, &s, t0) {
             return finish(&mut p, status, iter, &it, r);
         }
         iter += 1;
@@ -219,6 +268,11 @@ impl Sqp {
         info.inf_pr = r.inf_pr_unscaled;
         info.inf_du = r.inf_du;
         info.penalty = if pen.elastic { pen.rho } else { pen.mu };
+        self.report(info);
+    }
+
+    /// Logs an iteration's line and hands its data to the callback.
+    pub(crate) fn report(&mut self, info: &IterationInfo) {
         let line = info.line();
         self.emit(PrintLevel::Iterations, &line);
         if let Some(cb) = self.iter_callback.as_mut() {

@@ -8,7 +8,6 @@ use super::super::polish::{polish_multipliers, ActiveSet, Gradients};
 use super::super::scaled::Scaled;
 use super::super::settings::SqpSettings;
 use super::super::solution::Status;
-use super::memory::Memory;
 use std::time::Instant;
 
 /// The residuals at the iterate; near a solution (feasible, KKT error
@@ -116,7 +115,7 @@ pub(crate) fn termination(
     r: &Kkt,
     x: &[f64],
     iter: usize,
-    mem: &mut Memory,
+    acceptable_count: &mut usize,
     s: &SqpSettings,
     t0: Instant,
 ) -> Option<Status> {
@@ -129,12 +128,12 @@ pub(crate) fn termination(
     }
     let acceptable = r.error <= s.acceptable_tol
         && r.inf_pr_unscaled <= s.constr_viol_tol.max(1e-2 * s.acceptable_tol.sqrt());
-    mem.acceptable_count = if acceptable {
-        mem.acceptable_count + 1
+    *acceptable_count = if acceptable {
+        *acceptable_count + 1
     } else {
         0
     };
-    if mem.acceptable_count >= s.acceptable_iter {
+    if *acceptable_count >= s.acceptable_iter {
         return Some(Status::SolvedToAcceptableLevel);
     }
     if super::super::vecops::norm_inf(x) > s.diverging_iterates_tol {

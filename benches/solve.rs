@@ -1,7 +1,10 @@
-//! Whole-solve benchmarks of B1 (brachistochrone) and B2 (Bryson's minimum
-//! time to climb): iterations, wall time and its split (derivatives, QP,
-//! regularisation, rest), and the B1 scaling study (5 to 160 segments):
-//! wall time and time per iteration against the number of NLP variables.
+//! Whole-solve benchmarks of B1 (brachistochrone), B2 (Bryson's minimum
+//! time to climb) and the problems of `models/bench/`, each by the SQP
+//! (default settings: failed solves handed over to the interior-point
+//! method) and by the interior-point method: status, objective,
+//! iterations, wall time and its split (derivatives, QP or KKT solves,
+//! regularisation or factorisation, rest), and the B1 scaling study (5 to
+//! 320 segments): time per iteration against the number of NLP variables.
 //!
 //! `cargo bench --bench solve` prints a table after criterion's own output.
 //! For experiments (`cargo bench --bench solve -- nomatch` skips criterion):
@@ -15,7 +18,7 @@ use mdl::api::Interpreter;
 use mdl::driver::{solve_model, SolveOptions};
 use mdl::ir::TranscriptionKind;
 use mdl::ocp::transcribe::GridOverride;
-use mdl::solve::{PrintLevel, SettingValue, SqpSettings};
+use mdl::solve::{Method, PrintLevel, SettingValue, SqpSettings};
 use std::time::Duration;
 
 fn options(kind: TranscriptionKind, segments: usize, order: usize) -> SolveOptions {
@@ -75,18 +78,25 @@ fn bench_solves(c: &mut Criterion) {
     g.finish();
 }
 
+/// One row of the table: a model on a grid (`None`: the file's own) by
+/// one method.
+struct Case {
+    name: String,
+    file: &'static str,
+    grid: Option<(TranscriptionKind, usize)>,
+}
+
 fn report() {
-    let b1 = load("models/brachistochrone.mdl");
-    let b2 = load("models/min_time_climb.mdl");
     println!(
-        "\n{:<34} {:>6} {:>6} {:>10} {:>9} {:>9} {:>9} {:>9} {:>11} {:>12}",
+        "\n{:<34} {:>4} {:>6} {:>6} {:>16} {:>9} {:>9} {:>9} {:>9} {:>11} {:>9}  status",
         "case",
+        "meth",
         "n",
         "iters",
-        "tf [s]",
+        "objective",
         "total ms",
         "deriv ms",
-        "QP ms",
+        "KKT ms",
         "reg ms",
         "other ms",
         "ms/iter"
@@ -96,69 +106,83 @@ fn report() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(3);
-    let run = |name: &str, m: &Interpreter, o: SolveOptions| {
-        if !name.contains(only.as_str()) {
-            return;
-        }
-        // Best of `reps` to damp the noise of a shared machine.
-        let mut best: Option<mdl::driver::SolutionFile> = None;
-        for _ in 0..reps.max(1) {
-            let out = solve_model(&m.model, &o).expect("solves");
-            if best
-                .as_ref()
-                .is_none_or(|b| out.file.solve_time_s < b.solve_time_s)
-            {
-                best = Some(out.file);
-            }
-        }
-        let f = best.expect("ran");
-        let t = &f.timings;
-        println!(
-            "{:<34} {:>6} {:>6} {:>10.4} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>11.1} {:>12.3}   {}",
-            name,
-            f.n_variables,
-            f.iterations,
-            f.phases[0].tf,
-            1e3 * f.solve_time_s,
-            1e3 * t.derivatives_s,
-            1e3 * t.qp_s,
-            1e3 * t.regularisation_s,
-            1e3 * (t.other_s + t.transcription_s),
-            1e3 * f.solve_time_s / f.iterations.max(1) as f64,
-            f.status
-        );
+    let radau = TranscriptionKind::Radau;
+    let gl = TranscriptionKind::GaussLobatto;
+    let case = |name: &str, file, grid| Case {
+        name: name.to_string(),
+        file,
+        grid,
     };
-    run(
-        "B1 radau 10x3",
-        &b1,
-        options(TranscriptionKind::Radau, 10, 3),
-    );
-    run(
-        "B1 gauss-lobatto 10x3",
-        &b1,
-        options(TranscriptionKind::GaussLobatto, 10, 3),
-    );
-    run(
-        "B2 radau 15x3",
-        &b2,
-        options(TranscriptionKind::Radau, 15, 3),
-    );
-    run(
-        "B2 gauss-lobatto 12x3",
-        &b2,
-        options(TranscriptionKind::GaussLobatto, 12, 3),
-    );
-    run(
-        "B2 radau 60x3",
-        &b2,
-        options(TranscriptionKind::Radau, 60, 3),
-    );
-    for s in [5, 10, 20, 40, 80, 160] {
-        run(
-            &format!("B1 scaling radau {s}x3"),
-            &b1,
-            options(TranscriptionKind::Radau, s, 3),
-        );
+    let mut cases = vec![
+        case("B1 radau 10x3", "models/brachistochrone.mdl", Some((radau, 10))),
+        case("B1 gauss-lobatto 10x3", "models/brachistochrone.mdl", Some((gl, 10))),
+        case("B2 radau 15x3", "models/min_time_climb.mdl", Some((radau, 15))),
+        case("B2 gauss-lobatto 12x3", "models/min_time_climb.mdl", Some((gl, 12))),
+        case("B2 radau 60x3", "models/min_time_climb.mdl", Some((radau, 60))),
+        case("B2 radau 120x3", "models/min_time_climb.mdl", Some((radau, 120))),
+    ];
+    for (name, file) in [
+        ("goddard", "models/bench/goddard.mdl"),
+        ("orbit raising", "models/bench/orbit_raising.mdl"),
+        ("shuttle reentry", "models/bench/shuttle_reentry.mdl"),
+        ("shuttle reentry q<=70", "models/bench/shuttle_reentry_heating.mdl"),
+    ] {
+        cases.push(case(&format!("{name} radau"), file, None));
+        cases.push(case(&format!("{name} gauss-lobatto"), file, Some((gl, 0))));
+    }
+    for s in [5, 10, 20, 40, 80, 160, 320] {
+        cases.push(case(&format!("B1 scaling radau {s}x3"), "models/brachistochrone.mdl", Some((radau, s))));
+    }
+    for c in cases.iter().filter(|c| c.name.contains(only.as_str())) {
+        let m = load(c.file);
+        for method in [Method::Sqp, Method::Ipm] {
+            let mut o = match c.grid {
+                Some((kind, 0)) => {
+                    let mut o = options(kind, 1, 3);
+                    o.grid.segments = None;
+                    o.grid.order = None;
+                    o
+                }
+                Some((kind, s)) => options(kind, s, 3),
+                None => {
+                    let mut o = options(radau, 1, 3);
+                    o.grid = GridOverride::default();
+                    o
+                }
+            };
+            o.settings.method = method;
+            // Best of `reps` to damp the noise of a shared machine.
+            let mut best: Option<mdl::driver::SolutionFile> = None;
+            for _ in 0..reps.max(1) {
+                let out = solve_model(&m.model, &o).expect("solves");
+                if best
+                    .as_ref()
+                    .is_none_or(|b| out.file.solve_time_s < b.solve_time_s)
+                {
+                    best = Some(out.file);
+                }
+            }
+            let f = best.expect("ran");
+            let t = &f.timings;
+            println!(
+                "{:<34} {:>4} {:>6} {:>6} {:>16.10} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>11.1} {:>9.3}  {}",
+                c.name,
+                match method {
+                    Method::Sqp => "sqp",
+                    Method::Ipm => "ipm",
+                },
+                f.n_variables,
+                f.iterations,
+                f.objective,
+                1e3 * f.solve_time_s,
+                1e3 * t.derivatives_s,
+                1e3 * t.qp_s,
+                1e3 * t.regularisation_s,
+                1e3 * (t.other_s + t.transcription_s),
+                1e3 * f.solve_time_s / f.iterations.max(1) as f64,
+                f.status
+            );
+        }
     }
 }
 

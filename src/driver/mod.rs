@@ -473,6 +473,8 @@ mod tests {
             SettingValue::Bool(true),
             SettingValue::Text("exact".into()),
             SettingValue::Text("filter".into()),
+            SettingValue::Text("sqp".into()),
+            SettingValue::Text("monotone".into()),
         ];
         for name in setting_names() {
             let ok = values.iter().any(|v| {

@@ -602,6 +602,11 @@ settings_table! {
         /// Interior-point method: initial barrier parameter μ (IPOPT
         /// `mu_init`).
         ipm_mu_init: f64 = 0.1, Positive;
+        /// Interior-point method: `multiplier_init_max` of its start
+        /// (IPOPT's `constr_mult_init_max`). On B2 the least-squares
+        /// estimate is 2.9e3 (scaled); the SQP needs it, the interior-point
+        /// method goes to another, lower local minimum without it.
+        ipm_multiplier_init_max: f64 = 1e3, Positive;
         /// Interior-point method: `monotone` or `adaptive` barrier update
         /// (IPOPT `mu_strategy`).
         ipm_barrier: BarrierUpdate = BarrierUpdate::Monotone, Any;

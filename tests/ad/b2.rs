@@ -46,7 +46,7 @@ fn b2_values_match_the_hand_written_model() {
             .temperature
             .eval(p[0] * mdl::interp::R0 / (p[0] + mdl::interp::R0))
             * 1.4
-            * 287.053)
+            * 287.040_85)
             .sqrt();
         if p[1] / a >= 1.15 {
             supersonic += 1;

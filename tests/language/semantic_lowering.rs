@@ -258,7 +258,7 @@ fn min_time_climb_rhs_matches_spec() {
     let rhs = |h: f64, v: f64, gam: f64, mass: f64, alpha: f64| -> [f64; 5] {
         let (g, s, isp) = (9.80665, 49.2386, 1600.0);
         let z = h * 6356766.0 / (6356766.0 + h);
-        let a = (1.4 * 287.053 * t_tab.eval(z)).sqrt();
+        let a = (1.4 * 287.040_85 * t_tab.eval(z)).sqrt();
         let mach = v / a;
         let (cla, cd0, kappa) = if mach < 1.15 {
             (

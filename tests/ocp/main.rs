@@ -11,6 +11,7 @@
     clippy::inconsistent_digit_grouping
 )]
 
+mod bench;
 mod brachistochrone;
 mod controls;
 mod convergence;

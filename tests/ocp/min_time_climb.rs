@@ -2,15 +2,17 @@
 //! `models/min_time_climb.mdl` and Dymos' linear initial guess. References
 //! (benchmarks.md, two independent implementations with exactly these
 //! interpolants): tf = 325.08 s (Radau 15x3), 325.78 s (Gauss–Lobatto 12x3),
-//! 324.63 s (Radau 60x3); tolerance 0.1 %.
+//! 324.63 s (Radau 60x3); tolerance 0.1 %. The interior-point method is held
+//! to 1e-6 of Dymos' and CasADi + IPOPT's 325.0793191 s on Radau 15x3; the
+//! SQP reaches another local minimum there, 325.0873 s (2.5e-5 above).
 
 use mdl::api::Interpreter;
 use mdl::driver::{solve_model, SolveOptions};
 use mdl::ir::TranscriptionKind;
 use mdl::ocp::transcribe::GridOverride;
-use mdl::solve::PrintLevel;
+use mdl::solve::{Method, PrintLevel};
 
-fn solve(kind: TranscriptionKind, segments: usize) -> mdl::driver::SolveOutcome {
+fn solve(kind: TranscriptionKind, segments: usize, method: Method) -> mdl::driver::SolveOutcome {
     let m = Interpreter::from_file("models/min_time_climb.mdl").unwrap_or_else(|e| panic!("{e}"));
     let mut o = SolveOptions {
         grid: GridOverride {
@@ -21,11 +23,22 @@ fn solve(kind: TranscriptionKind, segments: usize) -> mdl::driver::SolveOutcome 
         ..SolveOptions::default()
     };
     o.settings.print_level = PrintLevel::Silent;
+    o.settings.method = method;
     solve_model(&m.model, &o).expect("transcribes")
 }
 
 fn check(kind: TranscriptionKind, segments: usize, reference: f64, acceptable: bool) {
-    let out = solve(kind, segments);
+    check_with(kind, segments, (reference, 1e-3), acceptable, Method::Sqp);
+}
+
+fn check_with(
+    kind: TranscriptionKind,
+    segments: usize,
+    (reference, tol): (f64, f64),
+    acceptable: bool,
+    method: Method,
+) {
+    let out = solve(kind, segments, method);
     if acceptable {
         assert!(
             out.solution.status.is_success(),
@@ -46,7 +59,7 @@ fn check(kind: TranscriptionKind, segments: usize, reference: f64, acceptable: b
         out.file.iterations
     );
     assert!(
-        rel < 1e-3,
+        rel < tol,
         "{kind:?} {segments}x3: tf = {tf}, reference {reference}"
     );
     assert!(out.file.constraint_violation < 1e-6);
@@ -55,6 +68,16 @@ fn check(kind: TranscriptionKind, segments: usize, reference: f64, acceptable: b
 #[test]
 fn radau_15_segments() {
     check(TranscriptionKind::Radau, 15, 325.08, false);
+}
+
+#[test]
+fn radau_15_segments_ipm_matches_dymos() {
+    check_with(TranscriptionKind::Radau, 15, (325.079_319_1, 1e-6), false, Method::Ipm);
+}
+
+#[test]
+fn radau_60_segments_ipm() {
+    check_with(TranscriptionKind::Radau, 60, (324.63, 1e-3), false, Method::Ipm);
 }
 
 #[test]

@@ -6,13 +6,22 @@
 //! Starting points are the published ones (projected onto the bounds).
 
 use crate::support::{check, k, Hs071, Problem};
-use mdl::solve::{HessianMode, Sqp, SqpSettings, Status};
+use mdl::solve::{HessianMode, Method, Sqp, SqpSettings, Status};
 use num_dual::DualNum;
 
 const INF: f64 = f64::INFINITY;
 
 fn exact() -> SqpSettings {
     SqpSettings::default()
+}
+
+/// The interior-point method: run on every problem the exact-Hessian SQP
+/// solves, with the same references and tolerances.
+fn ipm() -> SqpSettings {
+    SqpSettings {
+        method: Method::Ipm,
+        ..SqpSettings::default()
+    }
 }
 
 fn bfgs() -> SqpSettings {
@@ -25,11 +34,20 @@ fn bfgs() -> SqpSettings {
 // ---------------------------------------------------------------- hs071
 const HS071_X: [f64; 4] = [1.0, 4.742_999_4, 3.821_150_3, 1.379_408_2];
 
-#[test]
-fn hs071_exact() {
+fn hs071_with(settings: SqpSettings) {
     // f* = 17.0140173, x* = (1, 4.7429994, 3.8211503, 1.3794082) (HS 1981);
     // x* is published to 8 digits, so x is checked to 1e-6.
-    check::<Hs071>(exact(), 17.014_017_3, Some(&HS071_X), 1e-7, 1e-6, false);
+    check::<Hs071>(settings, 17.014_017_3, Some(&HS071_X), 1e-7, 1e-6, false);
+}
+
+#[test]
+fn hs071_exact() {
+    hs071_with(exact());
+}
+
+#[test]
+fn hs071_ipm() {
+    hs071_with(ipm());
 }
 
 #[test]
@@ -57,10 +75,19 @@ impl Problem for Hs006 {
     }
 }
 
+fn hs006_equality_only_with(settings: SqpSettings) {
+    // f* = 0 at x* = (1, 1).
+    check::<Hs006>(settings, 0.0, Some(&[1.0, 1.0]), 1e-8, 1e-5, false);
+}
+
 #[test]
 fn hs006_equality_only() {
-    // f* = 0 at x* = (1, 1).
-    check::<Hs006>(exact(), 0.0, Some(&[1.0, 1.0]), 1e-8, 1e-5, false);
+    hs006_equality_only_with(exact());
+}
+
+#[test]
+fn hs006_equality_only_ipm() {
+    hs006_equality_only_with(ipm());
 }
 
 // ---------------------------------------------------------------- hs007
@@ -83,11 +110,20 @@ impl Problem for Hs007 {
     }
 }
 
-#[test]
-fn hs007_equality_only() {
+fn hs007_equality_only_with(settings: SqpSettings) {
     // f* = −√3 at x* = (0, √3).
     let s3 = 3f64.sqrt();
-    check::<Hs007>(exact(), -s3, Some(&[0.0, s3]), 1e-8, 1e-5, false);
+    check::<Hs007>(settings, -s3, Some(&[0.0, s3]), 1e-8, 1e-5, false);
+}
+
+#[test]
+fn hs007_equality_only() {
+    hs007_equality_only_with(exact());
+}
+
+#[test]
+fn hs007_equality_only_ipm() {
+    hs007_equality_only_with(ipm());
 }
 
 #[test]
@@ -116,11 +152,20 @@ impl Problem for Hs010 {
     }
 }
 
-#[test]
-fn hs010_inequality() {
+fn hs010_inequality_with(settings: SqpSettings) {
     // f* = −1 at x* = (0, 1); linear objective, so the exact Hessian is
     // only the constraint curvature.
-    check::<Hs010>(exact(), -1.0, Some(&[0.0, 1.0]), 1e-8, 1e-5, false);
+    check::<Hs010>(settings, -1.0, Some(&[0.0, 1.0]), 1e-8, 1e-5, false);
+}
+
+#[test]
+fn hs010_inequality() {
+    hs010_inequality_with(exact());
+}
+
+#[test]
+fn hs010_inequality_ipm() {
+    hs010_inequality_with(ipm());
 }
 
 // ---------------------------------------------------------------- hs011
@@ -143,8 +188,7 @@ impl Problem for Hs011 {
     }
 }
 
-#[test]
-fn hs011_inequality() {
+fn hs011_inequality_with(settings: SqpSettings) {
     // f* = −8.498464223 (HS 1981). With the constraint active, x2 = x1² and
     // x1 solves 2(x1 − 5) + 4x1³ = 0 (computed here by Newton's method;
     // the x1* printed in HS 1981 differs in the fourth decimal).
@@ -153,13 +197,23 @@ fn hs011_inequality() {
         x1 -= (2.0 * (x1 - 5.0) + 4.0 * x1.powi(3)) / (2.0 + 12.0 * x1 * x1);
     }
     check::<Hs011>(
-        exact(),
+        settings,
         -8.498_464_223,
         Some(&[x1, x1 * x1]),
         1e-8,
         1e-6,
         false,
     );
+}
+
+#[test]
+fn hs011_inequality() {
+    hs011_inequality_with(exact());
+}
+
+#[test]
+fn hs011_inequality_ipm() {
+    hs011_inequality_with(ipm());
 }
 
 // ---------------------------------------------------------------- hs013
@@ -257,12 +311,21 @@ impl Problem for Hs014 {
     }
 }
 
-#[test]
-fn hs014_mixed() {
+fn hs014_mixed_with(settings: SqpSettings) {
     // f* = 9 − 2.875√7 at x* = ((√7 − 1)/2, (√7 + 1)/4).
     let s7 = 7f64.sqrt();
     let xs = [(s7 - 1.0) / 2.0, (s7 + 1.0) / 4.0];
-    check::<Hs014>(exact(), 9.0 - 2.875 * s7, Some(&xs), 1e-8, 1e-6, false);
+    check::<Hs014>(settings, 9.0 - 2.875 * s7, Some(&xs), 1e-8, 1e-6, false);
+}
+
+#[test]
+fn hs014_mixed() {
+    hs014_mixed_with(exact());
+}
+
+#[test]
+fn hs014_mixed_ipm() {
+    hs014_mixed_with(ipm());
 }
 
 #[test]
@@ -295,10 +358,19 @@ impl Problem for Hs015 {
     }
 }
 
+fn hs015_bounds_and_inequalities_with(settings: SqpSettings) {
+    // f* = 306.5 at x* = (0.5, 2).
+    check::<Hs015>(settings, 306.5, Some(&[0.5, 2.0]), 1e-8, 1e-6, false);
+}
+
 #[test]
 fn hs015_bounds_and_inequalities() {
-    // f* = 306.5 at x* = (0.5, 2).
-    check::<Hs015>(exact(), 306.5, Some(&[0.5, 2.0]), 1e-8, 1e-6, false);
+    hs015_bounds_and_inequalities_with(exact());
+}
+
+#[test]
+fn hs015_bounds_and_inequalities_ipm() {
+    hs015_bounds_and_inequalities_with(ipm());
 }
 
 // ---------------------------------------------------------------- hs021
@@ -324,10 +396,19 @@ impl Problem for Hs021 {
     }
 }
 
+fn hs021_bounds_with(settings: SqpSettings) {
+    // f* = −99.96 at x* = (2, 0): the lower bound on x1 is active.
+    check::<Hs021>(settings, -99.96, Some(&[2.0, 0.0]), 1e-8, 1e-6, false);
+}
+
 #[test]
 fn hs021_bounds() {
-    // f* = −99.96 at x* = (2, 0): the lower bound on x1 is active.
-    check::<Hs021>(exact(), -99.96, Some(&[2.0, 0.0]), 1e-8, 1e-6, false);
+    hs021_bounds_with(exact());
+}
+
+#[test]
+fn hs021_bounds_ipm() {
+    hs021_bounds_with(ipm());
 }
 
 #[test]
@@ -363,17 +444,28 @@ impl Problem for Hs035 {
     }
 }
 
-#[test]
-fn hs035_convex_qp() {
+fn hs035_convex_qp_with(settings: SqpSettings, ftol: f64) {
     // f* = 1/9 at x* = (4/3, 7/9, 4/9).
     check::<Hs035>(
-        exact(),
+        settings,
         1.0 / 9.0,
         Some(&[4.0 / 3.0, 7.0 / 9.0, 4.0 / 9.0]),
-        1e-8,
+        ftol,
         1e-6,
         false,
     );
+}
+
+#[test]
+fn hs035_convex_qp() {
+    hs035_convex_qp_with(exact(), 1e-8);
+}
+
+#[test]
+fn hs035_convex_qp_ipm() {
+    // The interior-point method stops at μ = 2.5e-9 with two bounds and a
+    // constraint active: f is then above f* by O(μ), 2.3e-8 relative here.
+    hs035_convex_qp_with(ipm(), 1e-7);
 }
 
 // ---------------------------------------------------------------- hs039
@@ -399,17 +491,26 @@ impl Problem for Hs039 {
     }
 }
 
-#[test]
-fn hs039_equality_only() {
+fn hs039_equality_only_with(settings: SqpSettings) {
     // f* = −1 at x* = (1, 1, 0, 0).
     check::<Hs039>(
-        exact(),
+        settings,
         -1.0,
         Some(&[1.0, 1.0, 0.0, 0.0]),
         1e-8,
         1e-5,
         false,
     );
+}
+
+#[test]
+fn hs039_equality_only() {
+    hs039_equality_only_with(exact());
+}
+
+#[test]
+fn hs039_equality_only_ipm() {
+    hs039_equality_only_with(ipm());
 }
 
 // ---------------------------------------------------------------- hs040
@@ -436,8 +537,7 @@ impl Problem for Hs040 {
     }
 }
 
-#[test]
-fn hs040_equality_only() {
+fn hs040_equality_only_with(settings: SqpSettings) {
     // f* = −0.25 at x* = (2^(−1/3), 2^(−1/2), 2^(−11/12), 2^(−1/4)).
     let xs = [
         2f64.powf(-1.0 / 3.0),
@@ -445,7 +545,17 @@ fn hs040_equality_only() {
         2f64.powf(-11.0 / 12.0),
         2f64.powf(-0.25),
     ];
-    check::<Hs040>(exact(), -0.25, Some(&xs), 1e-8, 1e-6, false);
+    check::<Hs040>(settings, -0.25, Some(&xs), 1e-8, 1e-6, false);
+}
+
+#[test]
+fn hs040_equality_only() {
+    hs040_equality_only_with(exact());
+}
+
+#[test]
+fn hs040_equality_only_ipm() {
+    hs040_equality_only_with(ipm());
 }
 
 #[test]
@@ -488,17 +598,26 @@ impl Problem for Hs043 {
     }
 }
 
-#[test]
-fn hs043_rosen_suzuki() {
+fn hs043_rosen_suzuki_with(settings: SqpSettings) {
     // f* = −44 at x* = (0, 1, 2, −1).
     check::<Hs043>(
-        exact(),
+        settings,
         -44.0,
         Some(&[0.0, 1.0, 2.0, -1.0]),
         1e-8,
         1e-6,
         false,
     );
+}
+
+#[test]
+fn hs043_rosen_suzuki() {
+    hs043_rosen_suzuki_with(exact());
+}
+
+#[test]
+fn hs043_rosen_suzuki_ipm() {
+    hs043_rosen_suzuki_with(ipm());
 }
 
 // ---------------------------------------------------------------- hs046
@@ -524,12 +643,21 @@ impl Problem for Hs046 {
     }
 }
 
-#[test]
-fn hs046_singular_hessian_at_solution() {
+fn hs046_singular_hessian_at_solution_with(settings: SqpSettings) {
     // f* = 0 at x* = (1, 1, 1, 1, 1); the objective is flat to high order
     // there, so x* is only determined to about f^(1/6): x checked to 2e-2
     // and f to 1e-8 absolute.
-    check::<Hs046>(exact(), 0.0, Some(&[1.0; 5]), 1e-8, 2e-2, true);
+    check::<Hs046>(settings, 0.0, Some(&[1.0; 5]), 1e-8, 2e-2, true);
+}
+
+#[test]
+fn hs046_singular_hessian_at_solution() {
+    hs046_singular_hessian_at_solution_with(exact());
+}
+
+#[test]
+fn hs046_singular_hessian_at_solution_ipm() {
+    hs046_singular_hessian_at_solution_with(ipm());
 }
 
 // ---------------------------------------------------------------- hs076
@@ -564,12 +692,21 @@ impl Problem for Hs076 {
     }
 }
 
-#[test]
-fn hs076_bounds_and_linear_inequalities() {
+fn hs076_bounds_and_linear_inequalities_with(settings: SqpSettings) {
     // f* = −4.681818181 at x* = (0.2727273, 2.090909, 0, 0.5454545)
     // (= (3/11, 23/11, 0, 6/11)).
     let xs = [3.0 / 11.0, 23.0 / 11.0, 0.0, 6.0 / 11.0];
-    check::<Hs076>(exact(), -4.681_818_181, Some(&xs), 1e-8, 1e-6, false);
+    check::<Hs076>(settings, -4.681_818_181, Some(&xs), 1e-8, 1e-6, false);
+}
+
+#[test]
+fn hs076_bounds_and_linear_inequalities() {
+    hs076_bounds_and_linear_inequalities_with(exact());
+}
+
+#[test]
+fn hs076_bounds_and_linear_inequalities_ipm() {
+    hs076_bounds_and_linear_inequalities_with(ipm());
 }
 
 // ---------------------------------------------------------------- hs106
@@ -612,11 +749,20 @@ impl Problem for Hs106 {
     }
 }
 
-#[test]
-fn hs106_badly_scaled() {
+fn hs106_badly_scaled_with(settings: SqpSettings) {
     // Heat-exchanger design, badly scaled (x from 10 to 10⁴). Published
     // f* = 7049.330923 (HS 1981); the more accurate value for these data is
     // 7049.24802 (Schittkowski 1987, "More Test Examples ...", and IPOPT),
     // checked to 1e-6 relative.
-    check::<Hs106>(exact(), 7049.248_02, None, 1e-6, 0.0, false);
+    check::<Hs106>(settings, 7049.248_02, None, 1e-6, 0.0, false);
+}
+
+#[test]
+fn hs106_badly_scaled() {
+    hs106_badly_scaled_with(exact());
+}
+
+#[test]
+fn hs106_badly_scaled_ipm() {
+    hs106_badly_scaled_with(ipm());
 }

@@ -17,5 +17,6 @@ mod brachistochrone;
 mod chain;
 mod hs;
 mod infeasible;
+mod ipm;
 mod line_search;
 mod warm;

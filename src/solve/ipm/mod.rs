@@ -61,8 +61,14 @@ const KAPPA_EPS: f64 = 10.0;
 /// IPOPT's `mu_linear_decrease_factor` κ_μ and `mu_superlinear_decrease_power` θ_μ.
 const KAPPA_MU: f64 = 0.2;
 const THETA_MU: f64 = 1.5;
-/// Static regularisation δ_c of the equality rows (removed by refinement).
+/// Static regularisation δ_c of the equality rows (removed by refinement),
+/// and the largest it is raised to (×100 at a time) when the line search
+/// finds no acceptable step: a larger δ_c makes the refinement stop
+/// earlier on an ill-conditioned system, which damps the step in the
+/// directions of nearly dependent constraints. It falls back ×10 per
+/// accepted step.
 const DELTA_C: f64 = 1e-7;
+const DELTA_C_MAX: f64 = 1e-3;
 /// IPOPT's `jacobian_regularization_value`, for a singular matrix:
 /// `δ_c = 1e-8 μ^{1/4}`.
 const DELTA_C_SINGULAR: f64 = 1e-8;
@@ -335,6 +341,8 @@ struct Newton {
     /// The remembered `δ_w` (IPOPT's `δ_w^last`) and the one of this step.
     delta_last: f64,
     delta_w: f64,
+    /// The static `δ_c` in use (see [`DELTA_C`]).
+    delta_c: f64,
 }
 
 impl Newton {
@@ -348,7 +356,7 @@ impl Newton {
             self.sigma[i] = st.sigma(l, i);
         }
         let mut delta_w = 0.0;
-        let mut delta_c = DELTA_C;
+        let mut delta_c = self.delta_c;
         let ok = loop {
             for j in 0..m {
                 self.perturb[j] = l.eq[j];
@@ -774,7 +782,8 @@ pub(crate) type Stop<'a> = &'a dyn Fn(&Layout, &State) -> bool;
 
 /// The interior-point method on `nlp` from `start`.
 pub(crate) fn run(opt: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant) -> Solution {
-    let s = opt.settings().clone();
+    let mut s = opt.settings().clone();
+    s.multiplier_init_max = s.ipm_multiplier_init_max;
     let (mut p, b, it) = match setup::start(nlp, start, &s) {
         Ok(v) => v,
         Err(sol) => return *sol,
@@ -824,6 +833,7 @@ pub(crate) fn iterate(
         rhs: vec![0.0; n + m],
         delta_last: 0.0,
         delta_w: 0.0,
+        delta_c: DELTA_C,
     };
     let mut gradl = vec![0.0; n];
     let mut d = Direction::new(n, m);
@@ -893,15 +903,21 @@ pub(crate) fn iterate(
         let tau = s.ipm_tau_min.max(1.0 - st.mu);
         iter += 1;
         newton.stationarity(b, l, &st, &mut gradl);
-        let searched = if newton.factor(p, l, &st, s) {
-            let res: Vec<f64> = (0..m).map(|j| st.residual(l, &st.it.c, &st.y, j)).collect();
-            if newton.direction(p, l, &st, &res, &mut d) {
+        let res: Vec<f64> = (0..m).map(|j| st.residual(l, &st.it.c, &st.y, j)).collect();
+        let searched = loop {
+            let searched = if newton.factor(p, l, &st, s) && newton.direction(p, l, &st, &res, &mut d) {
                 line_search(p, l, &st, &mut newton, &mut filter, &mut d, &mut trial, tau, s)
             } else {
                 Search::Failed
+            };
+            match searched {
+                Search::Failed if newton.delta_c < DELTA_C_MAX => newton.delta_c *= 100.0,
+                Search::Accepted { .. } => {
+                    newton.delta_c = (newton.delta_c / 10.0).max(DELTA_C);
+                    break searched;
+                }
+                Search::Failed => break searched,
             }
-        } else {
-            Search::Failed
         };
         info.delta = newton.delta_w;
         match searched {

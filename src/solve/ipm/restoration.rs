@@ -151,6 +151,35 @@ fn original_theta(outer: &Layout, inner: &Layout, st: &State) -> f64 {
         .sum()
 }
 
+/// Moves `st` to the restoration problem's iterate `ist` (layout `rl`):
+/// `x` and the slacks with their bound multipliers, the functions there,
+/// and least-squares constraint multipliers (0 if there are none).
+fn adopt(p: &mut Scaled, b: &Bounds, l: &Layout, st: &mut State, rl: &Layout, ist: &State, s: &SqpSettings) {
+    let (n, m) = (l.n, l.m);
+    st.y[..n].copy_from_slice(&ist.y[..n]);
+    st.zlo[..n].copy_from_slice(&ist.zlo[..n]);
+    st.zhi[..n].copy_from_slice(&ist.zhi[..n]);
+    for j in 0..m {
+        if !l.eq[j] && !l.off[j] {
+            st.y[n + j] = ist.y[rl.n + j];
+            st.zlo[n + j] = ist.zlo[rl.n + j];
+            st.zhi[n + j] = ist.zhi[rl.n + j];
+        }
+    }
+    st.it.x.copy_from_slice(&st.y[..n]);
+    st.it.f = p.objective(&st.it.x);
+    p.gradient(&st.it.x, &mut st.it.g);
+    p.constraints(&st.it.x, &mut st.it.c);
+    p.jacobian(&st.it.x, &mut st.it.jac);
+    for j in 0..m {
+        if l.off[j] {
+            st.y[n + j] = st.it.c[j];
+        }
+    }
+    st.it.lam = least_squares_multipliers(b, &st.it, s.multiplier_init_max)
+        .unwrap_or_else(|| vec![0.0; m]);
+}
+
 /// Runs the restoration phase from `st` (violation `theta`), and on success
 /// moves `st` to the restored point with least-squares multipliers.
 pub(crate) fn restore(
@@ -214,6 +243,12 @@ pub(crate) fn restore(
         (ended, rl, reduced)
     };
     let (ended, rl, reduced) = ended;
+    // Restored or not, the point moves to the restoration's last iterate:
+    // after a converged restoration that is a local minimiser of the
+    // violation, which is what an infeasible solve reports.
+    if reduced || ended.status.is_success() {
+        adopt(p, b, l, st, &rl, &ended.st, s);
+    }
     if !reduced {
         return if ended.status.is_success() {
             Outcome::Infeasible
@@ -221,30 +256,6 @@ pub(crate) fn restore(
             Outcome::Failed
         };
     }
-    // The restored point: x and the slacks of the restoration problem, its
-    // bound multipliers of x and the slacks.
-    let ist = &ended.st;
-    st.y[..n].copy_from_slice(&ist.y[..n]);
-    st.zlo[..n].copy_from_slice(&ist.zlo[..n]);
-    st.zhi[..n].copy_from_slice(&ist.zhi[..n]);
-    for j in 0..m {
-        if !l.eq[j] && !l.off[j] {
-            st.y[n + j] = ist.y[rl.n + j];
-            st.zlo[n + j] = ist.zlo[rl.n + j];
-            st.zhi[n + j] = ist.zhi[rl.n + j];
-        }
-    }
-    st.it.x.copy_from_slice(&st.y[..n]);
-    st.it.f = p.objective(&st.it.x);
-    p.gradient(&st.it.x, &mut st.it.g);
-    p.constraints(&st.it.x, &mut st.it.c);
-    p.jacobian(&st.it.x, &mut st.it.jac);
-    for j in 0..m {
-        if l.off[j] {
-            st.y[n + j] = st.it.c[j];
-        }
-    }
-    st.it.lam = least_squares_multipliers(b, &st.it, s.multiplier_init_max).unwrap_or_else(|| vec![0.0; m]);
     Outcome::Restored {
         iterations: ended.iterations,
     }

@@ -114,24 +114,55 @@ fn report() {
         grid,
     };
     let mut cases = vec![
-        case("B1 radau 10x3", "models/brachistochrone.mdl", Some((radau, 10))),
-        case("B1 gauss-lobatto 10x3", "models/brachistochrone.mdl", Some((gl, 10))),
-        case("B2 radau 15x3", "models/min_time_climb.mdl", Some((radau, 15))),
-        case("B2 gauss-lobatto 12x3", "models/min_time_climb.mdl", Some((gl, 12))),
-        case("B2 radau 60x3", "models/min_time_climb.mdl", Some((radau, 60))),
-        case("B2 radau 120x3", "models/min_time_climb.mdl", Some((radau, 120))),
+        case(
+            "B1 radau 10x3",
+            "models/brachistochrone.mdl",
+            Some((radau, 10)),
+        ),
+        case(
+            "B1 gauss-lobatto 10x3",
+            "models/brachistochrone.mdl",
+            Some((gl, 10)),
+        ),
+        case(
+            "B2 radau 15x3",
+            "models/min_time_climb.mdl",
+            Some((radau, 15)),
+        ),
+        case(
+            "B2 gauss-lobatto 12x3",
+            "models/min_time_climb.mdl",
+            Some((gl, 12)),
+        ),
+        case(
+            "B2 radau 60x3",
+            "models/min_time_climb.mdl",
+            Some((radau, 60)),
+        ),
+        case(
+            "B2 radau 120x3",
+            "models/min_time_climb.mdl",
+            Some((radau, 120)),
+        ),
     ];
     for (name, file) in [
         ("goddard", "models/bench/goddard.mdl"),
         ("orbit raising", "models/bench/orbit_raising.mdl"),
         ("shuttle reentry", "models/bench/shuttle_reentry.mdl"),
-        ("shuttle reentry q<=70", "models/bench/shuttle_reentry_heating.mdl"),
+        (
+            "shuttle reentry q<=70",
+            "models/bench/shuttle_reentry_heating.mdl",
+        ),
     ] {
         cases.push(case(&format!("{name} radau"), file, None));
         cases.push(case(&format!("{name} gauss-lobatto"), file, Some((gl, 0))));
     }
     for s in [5, 10, 20, 40, 80, 160, 320] {
-        cases.push(case(&format!("B1 scaling radau {s}x3"), "models/brachistochrone.mdl", Some((radau, s))));
+        cases.push(case(
+            &format!("B1 scaling radau {s}x3"),
+            "models/brachistochrone.mdl",
+            Some((radau, s)),
+        ));
     }
     for c in cases.iter().filter(|c| c.name.contains(only.as_str())) {
         let m = load(c.file);

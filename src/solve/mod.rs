@@ -42,8 +42,8 @@ pub use log::{header as log_header, IterationInfo};
 pub use nlp::Nlp;
 pub(crate) use settings::settings_table;
 pub use settings::{
-    reference_markdown, BarrierUpdate, HessianMode, LineSearch, PrintLevel, Range, RangeValue, SetError,
-    Method, SettingInfo, SettingType, SettingValue, SettingsError, SqpSettings,
+    reference_markdown, BarrierUpdate, HessianMode, LineSearch, Method, PrintLevel, Range,
+    RangeValue, SetError, SettingInfo, SettingType, SettingValue, SettingsError, SqpSettings,
 };
 pub use solution::{Info, Solution, Status};
 pub use sqp::{Sqp, WarmStart};

@@ -72,6 +72,39 @@ pub(crate) struct RhoParams {
     pub fallback_max: bool,
 }
 
+/// The simplicial symbolic factorisation (AMD order) of the upper-triangular
+/// CSC pattern `colptr`/`rowval`, with the column pointers of its factor
+/// (the pivot of column `k` is the first entry of column `k`) and the
+/// ordering (`perm_fwd[k]`: the matrix column of factor column `k`).
+/// Simplicial so that the pivots can be read back. `None` if faer rejects
+/// the pattern.
+pub(crate) fn simplicial_symbolic(
+    colptr: &[usize],
+    rowval: &[usize],
+) -> Option<(SymbolicCholesky<usize>, Vec<usize>, Vec<usize>)> {
+    let n = colptr.len().checked_sub(1)?;
+    let sym = SymbolicSparseColMatRef::new_checked(n, n, colptr, None, rowval);
+    let symbolic = factorize_symbolic_cholesky(
+        sym,
+        Side::Upper,
+        SymmetricOrdering::Amd,
+        CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            ..CholeskySymbolicParams::default()
+        },
+    )
+    .ok()?;
+    let l_col_ptr = match symbolic.raw() {
+        SymbolicCholeskyRaw::Simplicial(s) => s.col_ptr().to_vec(),
+        SymbolicCholeskyRaw::Supernodal(_) => return None,
+    };
+    let perm_fwd = match symbolic.perm() {
+        Some(perm) => perm.arrays().0.to_vec(),
+        None => (0..n).collect(),
+    };
+    Some((symbolic, l_col_ptr, perm_fwd))
+}
+
 /// Sparse-Cholesky-based search for the Hessian shift.
 pub(crate) struct Regulariser {
     n: usize,
@@ -98,26 +131,7 @@ impl Regulariser {
     /// the diagonal). `None` if faer rejects the pattern.
     pub fn new(colptr: &[usize], rowval: &[usize], params: DeltaParams) -> Option<Regulariser> {
         let n = colptr.len().checked_sub(1)?;
-        let sym = SymbolicSparseColMatRef::new_checked(n, n, colptr, None, rowval);
-        let symbolic = factorize_symbolic_cholesky(
-            sym,
-            Side::Upper,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams {
-                // Simplicial, so that the pivots can be read back.
-                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-                ..CholeskySymbolicParams::default()
-            },
-        )
-        .ok()?;
-        let l_col_ptr = match symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => s.col_ptr().to_vec(),
-            SymbolicCholeskyRaw::Supernodal(_) => return None,
-        };
-        let perm_fwd = match symbolic.perm() {
-            Some(perm) => perm.arrays().0.to_vec(),
-            None => (0..n).collect(),
-        };
+        let (symbolic, l_col_ptr, perm_fwd) = simplicial_symbolic(colptr, rowval)?;
         let l_values = vec![0.0; symbolic.len_val()];
         let req = symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default());
         let buffer = MemBuffer::new(req);

@@ -69,9 +69,12 @@ pub struct Info {
     pub n_hess: usize,
     /// Time spent in the problem's callbacks.
     pub time_derivatives: f64,
-    /// Time spent in QP solves (incl. setup).
+    /// Time spent in QP solves (incl. setup); for the interior-point
+    /// method, in the solves with its factored KKT matrix.
     pub time_qp: f64,
-    /// Time spent in Hessian regularisation (sparse Cholesky trials).
+    /// Time spent in Hessian regularisation (sparse Cholesky trials); for
+    /// the interior-point method, in assembling and factoring its KKT
+    /// matrix (with the inertia correction's trials).
     pub time_regularisation: f64,
     /// Total wall time.
     pub time_total: f64,

@@ -43,7 +43,10 @@ fn check(file: &str, answer: f64, tol: f64) {
         for method in [Method::Sqp, Method::Ipm] {
             let got = solve(file, kind, method);
             let err = ((got - answer) / answer).abs();
-            assert!(err <= tol, "{file} {kind:?} {method:?}: {got} vs {answer} ({err:e})");
+            assert!(
+                err <= tol,
+                "{file} {kind:?} {method:?}: {got} vs {answer} ({err:e})"
+            );
         }
     }
 }
@@ -60,5 +63,9 @@ fn orbit_raising() {
 
 #[test]
 fn shuttle_reentry_crossrange() {
-    check("models/bench/shuttle_reentry.mdl", -34.1412_f64.to_radians(), 1e-3);
+    check(
+        "models/bench/shuttle_reentry.mdl",
+        -34.1412_f64.to_radians(),
+        1e-3,
+    );
 }

@@ -72,12 +72,24 @@ fn radau_15_segments() {
 
 #[test]
 fn radau_15_segments_ipm_matches_dymos() {
-    check_with(TranscriptionKind::Radau, 15, (325.079_319_1, 1e-6), false, Method::Ipm);
+    check_with(
+        TranscriptionKind::Radau,
+        15,
+        (325.079_319_1, 1e-6),
+        false,
+        Method::Ipm,
+    );
 }
 
 #[test]
 fn radau_60_segments_ipm() {
-    check_with(TranscriptionKind::Radau, 60, (324.63, 1e-3), false, Method::Ipm);
+    check_with(
+        TranscriptionKind::Radau,
+        60,
+        (324.63, 1e-3),
+        false,
+        Method::Ipm,
+    );
 }
 
 #[test]

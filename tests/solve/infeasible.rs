@@ -1,34 +1,8 @@
 //! Infeasible problems: the SQP must end with `Status::Infeasible` and name
 //! the violated constraints.
 
-use crate::support::{dense, Problem};
+use crate::support::{dense, Disk};
 use mdl::solve::{Nlp, Sqp, SqpSettings, Status};
-use num_dual::DualNum;
-
-/// x² + y² <= 1 and x + y >= 3 cannot both hold. The ℓ1 violation
-/// max(0, x²+y²−1) + max(0, 3−x−y) is smallest on the circle at
-/// (1/√2, 1/√2), where only `sum` is violated, by 3 − √2 (analytic).
-struct Disk;
-impl Problem for Disk {
-    const NAME: &'static str = "disk";
-    const N: usize = 2;
-    const M: usize = 2;
-    fn x0() -> Vec<f64> {
-        vec![0.0, 0.0]
-    }
-    fn cbounds() -> (Vec<f64>, Vec<f64>) {
-        (vec![f64::NEG_INFINITY, 3.0], vec![1.0, f64::INFINITY])
-    }
-    fn f<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> D {
-        (x[0] - 0.3).powi(2) + (x[1] + 0.2).powi(2)
-    }
-    fn c<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> Vec<D> {
-        vec![x[0] * x[0] + x[1] * x[1], x[0] + x[1]]
-    }
-    fn names() -> Option<Vec<String>> {
-        Some(vec!["circle".into(), "sum".into()])
-    }
-}
 
 #[test]
 fn disk_and_halfplane_is_infeasible() {

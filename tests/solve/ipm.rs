@@ -1,9 +1,9 @@
 //! Outcomes of the interior-point method (`method = ipm`) beyond the
 //! Hock–Schittkowski optima of `hs.rs`: an infeasible problem ends
-//! `Infeasible` through the restoration phase, an unbounded one
+//! `Infeasible` through the restoration phase (`support::Disk`), an unbounded one
 //! `DivergingIterates`.
 
-use crate::support::{dense, Problem};
+use crate::support::{dense, Disk, Problem};
 use mdl::solve::{Method, Nlp, Sqp, SqpSettings, Status};
 use num_dual::DualNum;
 
@@ -18,29 +18,6 @@ fn ipm() -> SqpSettings {
     s
 }
 
-/// x² + y² ≤ 1 and x + y ≥ 3 cannot both hold (as in `infeasible.rs`).
-struct Disk;
-impl Problem for Disk {
-    const NAME: &'static str = "disk";
-    const N: usize = 2;
-    const M: usize = 2;
-    fn x0() -> Vec<f64> {
-        vec![0.0, 0.0]
-    }
-    fn cbounds() -> (Vec<f64>, Vec<f64>) {
-        (vec![f64::NEG_INFINITY, 3.0], vec![1.0, f64::INFINITY])
-    }
-    fn f<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> D {
-        (x[0] - 0.3).powi(2) + (x[1] + 0.2).powi(2)
-    }
-    fn c<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> Vec<D> {
-        vec![x[0] * x[0] + x[1] * x[1], x[0] + x[1]]
-    }
-    fn names() -> Option<Vec<String>> {
-        Some(vec!["circle".into(), "sum".into()])
-    }
-}
-
 #[test]
 fn an_infeasible_problem_ends_infeasible() {
     let mut nlp = dense::<Disk>();
@@ -52,8 +29,14 @@ fn an_infeasible_problem_ends_infeasible() {
     // 3 − √2 (analytic); tolerance 1e-2, the restoration problem's
     // proximity term and barrier leave it short of the exact minimiser.
     let violated = sol.violated_constraints(&nlp as &dyn Nlp);
-    assert!(violated.iter().any(|(name, _)| name == "sum"), "{violated:?}");
-    let sum = violated.iter().find(|(name, _)| name == "sum").map_or(0.0, |v| v.1);
+    assert!(
+        violated.iter().any(|(name, _)| name == "sum"),
+        "{violated:?}"
+    );
+    let sum = violated
+        .iter()
+        .find(|(name, _)| name == "sum")
+        .map_or(0.0, |v| v.1);
     assert!((sum - (3.0 - 2f64.sqrt())).abs() < 1e-2, "{violated:?}");
 }
 

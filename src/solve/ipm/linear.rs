@@ -26,13 +26,10 @@
 //! zero apart from a unit diagonal, so their step is zero. Rows marked off
 //! (constraints with no bounds) are decoupled the same way with `−1`.
 
+use super::super::regularise::simplicial_symbolic;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
-    SymbolicCholeskyRaw, SymmetricOrdering,
-};
-use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::cholesky::{LdltRef, SymbolicCholesky};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
@@ -80,6 +77,8 @@ pub(crate) struct KktSystem {
     vals: Vec<f64>,
     symbolic: SymbolicCholesky<usize>,
     l_col_ptr: Vec<usize>,
+    /// Factor column `k` is matrix column `perm_fwd[k]` (AMD order).
+    perm_fwd: Vec<usize>,
     l_values: Vec<f64>,
     buffer: MemBuffer,
     /// `δ_c` of the last factorisation (removed by the refinement on the
@@ -136,22 +135,8 @@ impl KktSystem {
         for c in 0..dim {
             colptr[c + 1] += colptr[c];
         }
-        let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &colptr, None, &rowval);
-        let symbolic = factorize_symbolic_cholesky(
-            sym,
-            Side::Upper,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams {
-                // Simplicial, so that the pivots (the inertia) can be read.
-                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-                ..CholeskySymbolicParams::default()
-            },
-        )
-        .ok()?;
-        let l_col_ptr = match symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => s.col_ptr().to_vec(),
-            SymbolicCholeskyRaw::Supernodal(_) => return None,
-        };
+        // Simplicial, so that the pivots (the inertia) can be read.
+        let (symbolic, l_col_ptr, perm_fwd) = simplicial_symbolic(&colptr, &rowval)?;
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
@@ -167,6 +152,7 @@ impl KktSystem {
             vals: vec![0.0; rowval.len()],
             l_values: vec![0.0; symbolic.len_val()],
             l_col_ptr,
+            perm_fwd,
             colptr,
             rowval,
             symbolic,
@@ -261,12 +247,10 @@ impl KktSystem {
     /// first entry of each column of the simplicial factor).
     fn inertia(&self) -> Inertia {
         let dim = self.n + self.m;
-        let perm = self.symbolic.perm().map(|p| p.arrays().0.to_vec());
         let mut positive = 0;
         for k in 0..dim {
             let d = self.l_values[self.l_col_ptr[k]];
-            let orig = perm.as_ref().map_or(k, |p| p[k]);
-            let a = self.vals[self.diag_pos[orig]].abs().max(1.0);
+            let a = self.vals[self.diag_pos[self.perm_fwd[k]]].abs().max(1.0);
             if !d.is_finite() || d.abs() <= PIVOT_TOL * a {
                 return Inertia::Singular;
             }
@@ -367,11 +351,35 @@ mod tests {
         let none = [false, false];
         let off = [false];
         let pert = [true];
-        let a = k.factor(&[1.0, 0.0, 1.0], &[1.0, 1.0], &[0.0; 2], 0.0, &[0.0], (1e-8, &pert), (&none, &off));
+        let a = k.factor(
+            &[1.0, 0.0, 1.0],
+            &[1.0, 1.0],
+            &[0.0; 2],
+            0.0,
+            &[0.0],
+            (1e-8, &pert),
+            (&none, &off),
+        );
         assert_eq!(a, Inertia::Correct);
-        let b = k.factor(&[1.0, 0.0, -3.0], &[1.0, 1.0], &[0.0; 2], 0.0, &[0.0], (1e-8, &pert), (&none, &off));
+        let b = k.factor(
+            &[1.0, 0.0, -3.0],
+            &[1.0, 1.0],
+            &[0.0; 2],
+            0.0,
+            &[0.0],
+            (1e-8, &pert),
+            (&none, &off),
+        );
         assert_eq!(b, Inertia::Wrong);
-        let c = k.factor(&[1.0, 0.0, -3.0], &[1.0, 1.0], &[0.0; 2], 3.0, &[0.0], (1e-8, &pert), (&none, &off));
+        let c = k.factor(
+            &[1.0, 0.0, -3.0],
+            &[1.0, 1.0],
+            &[0.0; 2],
+            3.0,
+            &[0.0],
+            (1e-8, &pert),
+            (&none, &off),
+        );
         assert_eq!(c, Inertia::Correct);
     }
 
@@ -382,7 +390,15 @@ mod tests {
     fn the_refined_solve_removes_the_regularisation() {
         let mut k = system();
         let none = [false, false];
-        let inertia = k.factor(&[1.0, 0.0, 1.0], &[1.0, 1.0], &[0.0; 2], 0.0, &[0.0], (1e-4, &[true]), (&none, &[false]));
+        let inertia = k.factor(
+            &[1.0, 0.0, 1.0],
+            &[1.0, 1.0],
+            &[0.0; 2],
+            0.0,
+            &[0.0],
+            (1e-4, &[true]),
+            (&none, &[false]),
+        );
         assert_eq!(inertia, Inertia::Correct);
         // rhs = −[∇f; c − 1] = [0, 0, 1].
         let mut v = vec![0.0, 0.0, 1.0];
@@ -398,10 +414,21 @@ mod tests {
     fn fixed_variables_are_decoupled() {
         let mut k = system();
         let fixed = [false, true];
-        let inertia = k.factor(&[1.0, 0.0, 1.0], &[1.0, 1.0], &[0.0; 2], 0.0, &[0.0], (1e-8, &[true]), (&fixed, &[false]));
+        let inertia = k.factor(
+            &[1.0, 0.0, 1.0],
+            &[1.0, 1.0],
+            &[0.0; 2],
+            0.0,
+            &[0.0],
+            (1e-8, &[true]),
+            (&fixed, &[false]),
+        );
         assert_eq!(inertia, Inertia::Correct);
         let mut v = vec![0.0, 0.0, 1.0];
         assert!(k.solve(&mut v));
-        assert!((v[0] - 1.0).abs() <= 1e-12 && v[1] == 0.0 && (v[2] + 1.0).abs() <= 1e-12, "{v:?}");
+        assert!(
+            (v[0] - 1.0).abs() <= 1e-12 && v[1] == 0.0 && (v[2] + 1.0).abs() <= 1e-12,
+            "{v:?}"
+        );
     }
 }

@@ -350,8 +350,8 @@ impl Newton {
     /// `false` if no `δ_w ≤ delta_max` gives the right inertia.
     fn factor(&mut self, p: &mut Scaled, l: &Layout, st: &State, s: &SqpSettings) -> bool {
         let (n, m) = (l.n, l.m);
-        let t = Instant::now();
         p.hessian(&st.it.x, 1.0, &st.it.lam, &mut self.hess);
+        let t = Instant::now();
         for i in 0..n {
             self.sigma[i] = st.sigma(l, i);
         }
@@ -427,7 +427,14 @@ impl Newton {
     /// Solves for the direction whose constraint rows are `J dx − ds = −r`
     /// (`r` the constraint residuals to remove), into `d`. `false` if the
     /// solve is not finite.
-    fn direction(&mut self, p: &mut Scaled, l: &Layout, st: &State, r: &[f64], d: &mut Direction) -> bool {
+    fn direction(
+        &mut self,
+        p: &mut Scaled,
+        l: &Layout,
+        st: &State,
+        r: &[f64],
+        d: &mut Direction,
+    ) -> bool {
         let (n, m) = (l.n, l.m);
         let t = Instant::now();
         self.rhs[..n].copy_from_slice(&self.rx);
@@ -535,12 +542,35 @@ impl Trial {
 
 /// How the line search ended.
 enum Search {
-    /// A step was accepted: the step length, the direction used (the
-    /// Newton one or a second-order correction), trials, whether it was a
-    /// correction.
-    Accepted { alpha: f64, trials: usize, soc: bool },
+    /// A step was accepted: its length, the trials, and whether it was a
+    /// second-order correction.
+    Accepted {
+        alpha: f64,
+        trials: usize,
+        soc: bool,
+    },
     /// No acceptable step above `α_min`.
     Failed,
+}
+
+/// The filter's verdict on `trial` reached from `(θ, φ)` with step length
+/// `alpha` along a direction of slope `gd`; an h-type acceptance adds the
+/// current point to the filter.
+fn filter_accepts(
+    filter: &mut Filter,
+    (theta, phi): (f64, f64),
+    trial: &Trial,
+    (alpha, gd): (f64, f64),
+    eta: f64,
+) -> bool {
+    match filter.test((theta, phi), (trial.theta, trial.phi), alpha, gd, eta) {
+        Verdict::Reject => false,
+        Verdict::FType => true,
+        Verdict::HType => {
+            filter.augment(theta, phi);
+            true
+        }
+    }
 }
 
 /// The filter line search (§2.3) with second-order corrections (§2.4).
@@ -577,19 +607,31 @@ fn line_search(
             trial.y[k] = st.y[k] + alpha * d.dy[k];
         }
         trial.evaluate(p, l, st);
-        let verdict = filter.test((theta, phi), (trial.theta, trial.phi), alpha, gd, s.armijo);
-        if verdict != Verdict::Reject {
-            if verdict == Verdict::HType {
-                filter.augment(theta, phi);
-            }
+        if filter_accepts(filter, (theta, phi), trial, (alpha, gd), s.armijo) {
             return Search::Accepted {
                 alpha,
                 trials,
                 soc: false,
             };
         }
-        if trials == 1 && trial.theta >= theta && s.second_order_correction && trial.theta.is_finite() {
-            if let Some(a) = second_order_correction(p, l, st, newton, filter, d, trial, (theta, phi), (alpha_max, gd), tau, s) {
+        if trials == 1
+            && trial.theta >= theta
+            && s.second_order_correction
+            && trial.theta.is_finite()
+        {
+            if let Some(a) = second_order_correction(
+                p,
+                l,
+                st,
+                newton,
+                filter,
+                d,
+                trial,
+                (theta, phi),
+                (alpha_max, gd),
+                tau,
+                s,
+            ) {
                 return Search::Accepted {
                     alpha: a,
                     trials,
@@ -623,25 +665,22 @@ fn second_order_correction(
 ) -> Option<f64> {
     let (n, m) = (l.n, l.m);
     let mut csoc: Vec<f64> = (0..m)
-        .map(|j| alpha_max * st.residual(l, &st.it.c, &st.y, j) + st.residual(l, &trial.c, &trial.y, j))
+        .map(|j| {
+            alpha_max * st.residual(l, &st.it.c, &st.y, j) + st.residual(l, &trial.c, &trial.y, j)
+        })
         .collect();
-    let mut alpha_soc = alpha_max;
     let mut theta_old = trial.theta;
     let mut ds = Direction::new(n, m);
     for _ in 0..MAX_SOC {
         if !newton.direction(p, l, st, &csoc, &mut ds) {
             return None;
         }
-        alpha_soc = primal_step_bound(l, &st.y, &ds.dy, tau);
+        let alpha_soc = primal_step_bound(l, &st.y, &ds.dy, tau);
         for k in 0..n + m {
             trial.y[k] = st.y[k] + alpha_soc * ds.dy[k];
         }
         trial.evaluate(p, l, st);
-        let verdict = filter.test((theta, phi), (trial.theta, trial.phi), alpha_max, gd, s.armijo);
-        if verdict != Verdict::Reject {
-            if verdict == Verdict::HType {
-                filter.augment(theta, phi);
-            }
+        if filter_accepts(filter, (theta, phi), trial, (alpha_max, gd), s.armijo) {
             std::mem::swap(d, &mut ds);
             p.info.n_soc_accepted += 1;
             return Some(alpha_soc);
@@ -654,13 +693,20 @@ fn second_order_correction(
             csoc[j] = alpha_soc * csoc[j] + st.residual(l, &trial.c, &trial.y, j);
         }
     }
-    let _ = alpha_soc;
     None
 }
 
 /// Moves to the accepted trial point: `y`, `λ += α dλ`, `z += α_z dz`
 /// (kept within `κ_Σ` of `μ/gap`, eq. 16), the functions and derivatives.
-fn accept(p: &mut Scaled, l: &Layout, st: &mut State, d: &Direction, trial: &Trial, alpha: f64, tau: f64, s: &SqpSettings) -> bool {
+fn accept(
+    p: &mut Scaled,
+    l: &Layout,
+    st: &mut State,
+    d: &Direction,
+    trial: &Trial,
+    (alpha, tau): (f64, f64),
+    s: &SqpSettings,
+) -> bool {
     let n = l.n;
     let alpha_z = dual_step_bound(st, d, tau);
     st.y.copy_from_slice(&trial.y);
@@ -692,7 +738,13 @@ fn accept(p: &mut Scaled, l: &Layout, st: &mut State, d: &Direction, trial: &Tri
 /// The first iterate of the interior-point method: `x` pushed into the
 /// interior of its bounds, the slacks at `c(x)` pushed into theirs, bound
 /// multipliers `bound_mult_init` (IPOPT: 1) unless warm-started.
-fn interior_start(p: &mut Scaled, l: &Layout, mut it: Iterate, start: &WarmStart, s: &SqpSettings) -> State {
+fn interior_start(
+    p: &mut Scaled,
+    l: &Layout,
+    mut it: Iterate,
+    start: &WarmStart,
+    s: &SqpSettings,
+) -> State {
     let (n, m) = (l.n, l.m);
     let mut y = vec![0.0; n + m];
     for i in 0..n {
@@ -794,8 +846,23 @@ pub(crate) fn run(opt: &mut Sqp, nlp: &mut dyn Nlp, start: &WarmStart, t0: Insta
     let l = Layout::new(&b);
     let st = interior_start(&mut p, &l, it, start, &s);
     opt.emit(PrintLevel::Iterations, &header());
-    let ended = iterate(&mut p, &b, &l, st, &s, t0, &mut |info| opt.report(info), None);
-    finish(&mut p, ended.status, ended.iterations, &ended.st.it, ended.kkt)
+    let ended = iterate(
+        &mut p,
+        &b,
+        &l,
+        st,
+        &s,
+        t0,
+        &mut |info| opt.report(info),
+        None,
+    );
+    finish(
+        &mut p,
+        ended.status,
+        ended.iterations,
+        &ended.st.it,
+        ended.kkt,
+    )
 }
 
 /// The iteration from `st`; with `stop`, without restoration phase (the
@@ -905,11 +972,22 @@ pub(crate) fn iterate(
         newton.stationarity(b, l, &st, &mut gradl);
         let res: Vec<f64> = (0..m).map(|j| st.residual(l, &st.it.c, &st.y, j)).collect();
         let searched = loop {
-            let searched = if newton.factor(p, l, &st, s) && newton.direction(p, l, &st, &res, &mut d) {
-                line_search(p, l, &st, &mut newton, &mut filter, &mut d, &mut trial, tau, s)
-            } else {
-                Search::Failed
-            };
+            let searched =
+                if newton.factor(p, l, &st, s) && newton.direction(p, l, &st, &res, &mut d) {
+                    line_search(
+                        p,
+                        l,
+                        &st,
+                        &mut newton,
+                        &mut filter,
+                        &mut d,
+                        &mut trial,
+                        tau,
+                        s,
+                    )
+                } else {
+                    Search::Failed
+                };
             match searched {
                 Search::Failed if newton.delta_c < DELTA_C_MAX => newton.delta_c *= 100.0,
                 Search::Accepted { .. } => {
@@ -927,7 +1005,7 @@ pub(crate) fn iterate(
                 info.ls_trials = trials;
                 info.soc = soc;
                 info.feasibility = false;
-                if !accept(p, l, &mut st, &d, &trial, alpha, tau, s) {
+                if !accept(p, l, &mut st, &d, &trial, (alpha, tau), s) {
                     return ended(Status::EvaluationError, iter, st, r);
                 }
             }

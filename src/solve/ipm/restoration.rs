@@ -80,7 +80,9 @@ impl Nlp for RestorationNlp<'_, '_> {
     fn objective(&mut self, v: &[f64]) -> f64 {
         let (n, m) = (self.p.n, self.p.m);
         let pen: f64 = v[n..n + 2 * m].iter().sum();
-        let prox: f64 = (0..n).map(|i| self.dr2[i] * (v[i] - self.xr[i]).powi(2)).sum();
+        let prox: f64 = (0..n)
+            .map(|i| self.dr2[i] * (v[i] - self.xr[i]).powi(2))
+            .sum();
         RHO * pen + 0.5 * self.zeta * prox
     }
     fn gradient(&mut self, v: &[f64], g: &mut [f64]) {
@@ -154,7 +156,15 @@ fn original_theta(outer: &Layout, inner: &Layout, st: &State) -> f64 {
 /// Moves `st` to the restoration problem's iterate `ist` (layout `rl`):
 /// `x` and the slacks with their bound multipliers, the functions there,
 /// and least-squares constraint multipliers (0 if there are none).
-fn adopt(p: &mut Scaled, b: &Bounds, l: &Layout, st: &mut State, rl: &Layout, ist: &State, s: &SqpSettings) {
+fn adopt(
+    p: &mut Scaled,
+    b: &Bounds,
+    l: &Layout,
+    st: &mut State,
+    rl: &Layout,
+    ist: &State,
+    s: &SqpSettings,
+) {
     let (n, m) = (l.n, l.m);
     st.y[..n].copy_from_slice(&ist.y[..n]);
     st.zlo[..n].copy_from_slice(&ist.zlo[..n]);
@@ -176,8 +186,8 @@ fn adopt(p: &mut Scaled, b: &Bounds, l: &Layout, st: &mut State, rl: &Layout, is
             st.y[n + j] = st.it.c[j];
         }
     }
-    st.it.lam = least_squares_multipliers(b, &st.it, s.multiplier_init_max)
-        .unwrap_or_else(|| vec![0.0; m]);
+    st.it.lam =
+        least_squares_multipliers(b, &st.it, s.multiplier_init_max).unwrap_or_else(|| vec![0.0; m]);
 }
 
 /// Runs the restoration phase from `st` (violation `theta`), and on success
@@ -194,7 +204,10 @@ pub(crate) fn restore(
     let (n, m) = (l.n, l.m);
     let mu = st.mu;
     let xr = st.y[..n].to_vec();
-    let dr2: Vec<f64> = xr.iter().map(|x| (1.0 / x.abs().max(1.0)).powi(2)).collect();
+    let dr2: Vec<f64> = xr
+        .iter()
+        .map(|x| (1.0 / x.abs().max(1.0)).powi(2))
+        .collect();
     // p and n minimising ρ(p + n) − μ ln p − μ ln n with p − n = r (eq. 33).
     let mut start = xr.clone();
     start.resize(n + 2 * m, 0.0);
@@ -238,7 +251,16 @@ pub(crate) fn restore(
         let rst = interior_start(&mut rp, &rl, rit, &warm, &inner_s);
         let target = KAPPA_RESTO * theta;
         let stop = |il: &Layout, ist: &State| original_theta(l, il, ist) <= target;
-        let ended = iterate(&mut rp, &rb, &rl, rst, &inner_s, t0, &mut |_| {}, Some(&stop));
+        let ended = iterate(
+            &mut rp,
+            &rb,
+            &rl,
+            rst,
+            &inner_s,
+            t0,
+            &mut |_| {},
+            Some(&stop),
+        );
         let reduced = original_theta(l, &rl, &ended.st) <= target;
         (ended, rl, reduced)
     };

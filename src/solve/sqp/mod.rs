@@ -170,16 +170,29 @@ impl Sqp {
     /// or the elastic mode got stuck), the interior-point method solves the
     /// problem from the same start (`ipm_fallback`). Its solution is
     /// returned when it succeeds, the SQP's otherwise; the log says so.
-    fn hand_over(&mut self, nlp: &mut dyn Nlp, start: &WarmStart, t0: Instant, sol: Solution) -> Solution {
+    fn hand_over(
+        &mut self,
+        nlp: &mut dyn Nlp,
+        start: &WarmStart,
+        t0: Instant,
+        sol: Solution,
+    ) -> Solution {
         let recoverable = matches!(
             sol.status,
-            Status::NumericalError | Status::LineSearchFailed | Status::Infeasible | Status::MaxIterations
+            Status::NumericalError
+                | Status::LineSearchFailed
+                | Status::Infeasible
+                | Status::MaxIterations
         );
         if !(self.settings.ipm_fallback && recoverable) {
             return sol;
         }
         let (status, iterations) = (sol.status, sol.info.iterations);
-        let why = sol.message.as_deref().map(|m| format!(" ({m})")).unwrap_or_default();
+        let why = sol
+            .message
+            .as_deref()
+            .map(|m| format!(" ({m})"))
+            .unwrap_or_default();
         self.emit(
             PrintLevel::Summary,
             &format!(
@@ -194,7 +207,10 @@ impl Sqp {
         } else {
             self.emit(
                 PrintLevel::Summary,
-                &format!("IPM: {:?} as well; the SQP's last iterate is kept", ipm.status),
+                &format!(
+                    "IPM: {:?} as well; the SQP's last iterate is kept",
+                    ipm.status
+                ),
             );
             sol
         }

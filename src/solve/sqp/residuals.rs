@@ -128,11 +128,7 @@ pub(crate) fn termination(
     }
     let acceptable = r.error <= s.acceptable_tol
         && r.inf_pr_unscaled <= s.constr_viol_tol.max(1e-2 * s.acceptable_tol.sqrt());
-    *acceptable_count = if acceptable {
-        *acceptable_count + 1
-    } else {
-        0
-    };
+    *acceptable_count = if acceptable { *acceptable_count + 1 } else { 0 };
     if *acceptable_count >= s.acceptable_iter {
         return Some(Status::SolvedToAcceptableLevel);
     }

@@ -12,19 +12,24 @@
 //! - `STUDIES_SEGMENTS=8` sets the grid (default: the models' 20 × 3);
 //! - `STUDIES_CASES=vehicle,coupled` runs only those studies;
 //!   `coupled_wing_fixed` is study 3 with the wing fixed at the baseline
-//!   (the independent CasADi + IPOPT implementation's second case).
+//!   (the independent CasADi + IPOPT implementation's second case), and
+//!   `coupled_wing_fixed_seeded` the same seeded with study 1's solution
+//!   (as `--init`: phases by name, so no multipliers);
+//! - `STUDIES_METHODS=sqp,ipm` solves each study by each of these methods
+//!   (default `auto`, the default setting).
 
 use mdl::app::load_file_with;
 use mdl::driver::{solve_model, SolveOptions};
 use mdl::ocp::transcribe::GridOverride;
 use mdl::semantic::LoadOptions;
-use mdl::solve::PrintLevel;
+use mdl::solve::{Method, PrintLevel, SettingType, SettingValue};
 use std::path::{Path, PathBuf};
 
 fn solve(
     model: &str,
     results: &[(&str, &Path)],
     segments: Option<usize>,
+    (method, init): (Method, &[mdl::driver::SolutionFile]),
 ) -> mdl::driver::SolutionFile {
     let mut lo = LoadOptions::default();
     for (name, dir) in results {
@@ -42,6 +47,8 @@ fn solve(
         ..SolveOptions::default()
     };
     opts.settings.print_level = PrintLevel::Silent;
+    opts.settings.method = method;
+    opts.init = init.to_vec();
     match solve_model(&loaded.model, &opts) {
         Ok(o) => o.file,
         Err(e) => panic!("{model}: {e}"),
@@ -93,45 +100,62 @@ fn main() {
     let tmp: PathBuf =
         std::env::temp_dir().join(format!("mdl-bench-studies-{}", std::process::id()));
     let vehicle_dir = tmp.join("vehicle");
+    let methods: Vec<Method> = std::env::var("STUDIES_METHODS")
+        .unwrap_or_else(|_| "auto".into())
+        .split(',')
+        .map(|m| {
+            Method::parse(&SettingValue::Text(m.trim().to_string()))
+                .unwrap_or_else(|e| panic!("STUDIES_METHODS: {e}"))
+        })
+        .collect();
     let mut rows = vec![];
-    // Study 2 needs study 1's results, so study 1 runs whenever 2 does.
-    if wanted("vehicle") || wanted("ptms_sizing") {
-        let f = solve("models/explorer/vehicle.mdl", &[], segments);
-        if let Err(e) = mdl::report::write_results(&vehicle_dir, &f) {
-            panic!("cannot write {}: {e}", vehicle_dir.display());
+    for &method in &methods {
+        // Study 2 needs study 1's results, so study 1 runs whenever 2 does.
+        let mut vehicle = None;
+        if wanted("vehicle") || wanted("ptms_sizing") || wanted("coupled_wing_fixed_seeded") {
+            let f = solve("models/explorer/vehicle.mdl", &[], segments, (method, &[]));
+            if let Err(e) = mdl::report::write_results(&vehicle_dir, &f) {
+                panic!("cannot write {}: {e}", vehicle_dir.display());
+            }
+            vehicle = Some(f.clone());
+            rows.push(("1 vehicle", method, f));
         }
-        rows.push(("1 vehicle", f));
-    }
-    if wanted("ptms_sizing") {
-        let f = solve(
-            "models/explorer/ptms_sizing.mdl",
-            &[("vehicle", &vehicle_dir)],
-            segments,
-        );
-        rows.push(("2 PTMS sizing", f));
-    }
-    if wanted("coupled") {
-        rows.push((
-            "3 coupled",
-            solve("models/explorer/coupled.mdl", &[], segments),
-        ));
-    }
-    if wanted("coupled_wing_fixed") {
-        let model = wing_fixed_variant(&tmp);
-        rows.push((
-            "3 coupled, wing fixed",
-            solve(&model.to_string_lossy(), &[], segments),
-        ));
+        if wanted("ptms_sizing") {
+            let f = solve(
+                "models/explorer/ptms_sizing.mdl",
+                &[("vehicle", &vehicle_dir)],
+                segments,
+                (method, &[]),
+            );
+            rows.push(("2 PTMS sizing", method, f));
+        }
+        if wanted("coupled") {
+            let f = solve("models/explorer/coupled.mdl", &[], segments, (method, &[]));
+            rows.push(("3 coupled", method, f));
+        }
+        if wanted("coupled_wing_fixed") || wanted("coupled_wing_fixed_seeded") {
+            let model = wing_fixed_variant(&tmp);
+            let model = model.to_string_lossy();
+            if wanted("coupled_wing_fixed") {
+                let f = solve(&model, &[], segments, (method, &[]));
+                rows.push(("3 coupled, wing fixed", method, f));
+            }
+            if let Some(v) = vehicle.filter(|_| wanted("coupled_wing_fixed_seeded")) {
+                let f = solve(&model, &[], segments, (method, &[v]));
+                rows.push(("3 coupled, wing fixed, seeded by 1", method, f));
+            }
+        }
     }
     println!(
-        "\n| study | status | objective | iterations | wall [s] | static blocks | other derivatives | QP | regularisation | other |"
+        "\n| study | method | status | objective | iterations | wall [s] | static blocks | other derivatives | QP or KKT solves | regularisation or factorisation | other |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|");
-    for (name, f) in &rows {
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for (name, method, f) in &rows {
         let t = &f.timings;
         let share = |v: f64| format!("{v:.3} s ({:.0} %)", 100.0 * v / f.solve_time_s.max(1e-12));
         println!(
-            "| {name} | {} | {:.6} | {} | {:.3} | {} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {:.6} | {} | {:.3} | {} | {} | {} | {} | {} |",
+            method.show(),
             f.status,
             f.objective,
             f.iterations,

@@ -406,10 +406,21 @@ impl SettingType for PrintLevel {
 word_setting! {
     /// The NLP method.
     pub enum Method {
+        /// The interior-point method from a start without multipliers, the
+        /// SQP from one with them (an earlier solution of the problem).
+        Auto = "auto",
         /// Line-search SQP with QP subproblems (`sqp/`).
         Sqp = "sqp",
         /// Primal-dual interior-point method, IPOPT's algorithm (`ipm/`).
         Ipm = "ipm",
+    }
+}
+
+// The library default of `Info::method` (the enum is made by `word_setting!`).
+#[allow(clippy::derivable_impls)]
+impl Default for Method {
+    fn default() -> Method {
+        Method::Sqp
     }
 }
 
@@ -435,9 +446,11 @@ settings_table! {
     /// Settings of the SQP method. Defaults follow IPOPT where the quantity
     /// is the same (tolerances, scaling, regularisation growth).
     pub struct SqpSettings {
-        /// The NLP method: `sqp` (line-search SQP) or `ipm` (primal-dual
-        /// interior point).
-        method: Method = Method::Sqp, Any;
+        /// The NLP method: `ipm` (primal-dual interior point), `sqp`
+        /// (line-search SQP), or `auto`: the interior-point method, or the
+        /// SQP when the start has multipliers (`--init` with a solution of
+        /// the same grid).
+        method: Method = Method::Auto, Any;
         /// Tolerance on the scaled KKT error (max of scaled dual
         /// infeasibility, primal infeasibility and complementarity).
         tol: f64 = 1e-8, Positive;
@@ -594,11 +607,10 @@ settings_table! {
         /// without the objective's gradient and keep the multipliers: a
         /// projection onto the linearised constraints.
         feasibility_steps: bool = true, Any;
-        /// When the SQP ends `NumericalError`, `LineSearchFailed`,
-        /// `Infeasible` or `MaxIterations`, solve again with the
-        /// interior-point method from the same start and keep its solution
-        /// if it succeeds.
-        ipm_fallback: bool = true, Any;
+        /// When a solve ends `NumericalError`, `LineSearchFailed`,
+        /// `Infeasible` or `MaxIterations`, solve again with the other
+        /// method from the same start and keep its solution if it succeeds.
+        method_fallback: bool = true, Any;
         /// Interior-point method: initial barrier parameter μ (IPOPT
         /// `mu_init`).
         ipm_mu_init: f64 = 0.1, Positive;

@@ -90,10 +90,12 @@ pub struct Info {
     pub n_elastic: usize,
     /// Iterates whose multipliers were polished (`polish.rs`).
     pub polished: usize,
-    /// When the SQP handed the problem over to the interior-point method
-    /// (`ipm_fallback`): the SQP's status and iterations (included in
+    /// When the first method handed the problem over to the other
+    /// (`method_fallback`): the first method's status and iterations (included in
     /// `iterations`).
     pub handed_over: Option<(Status, usize)>,
+    /// The method whose solution this is (`Sqp` or `Ipm`).
+    pub method: super::settings::Method,
 }
 
 /// One line for people: iterations, final residuals, QP work, time split and the

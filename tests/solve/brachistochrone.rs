@@ -12,7 +12,8 @@
 //! (φ − sin φ)/(1 − cos φ) = Δx/Δy and r = Δy/(1 − cos φ) (analytic;
 //! Dymos reports 1.8016 s for the same data).
 
-use mdl::solve::{Nlp, PrintLevel, Sqp, SqpSettings, Status};
+use crate::support::sqp;
+use mdl::solve::{Nlp, PrintLevel, Sqp, Status};
 use num_dual::{Dual64, DualNum, HyperDual64};
 
 const G: f64 = 9.80665;
@@ -200,7 +201,7 @@ fn cycloid_time(dx: f64, dy: f64) -> f64 {
 #[test]
 fn brachistochrone_trapezoidal_301_nodes() {
     let mut nlp = Brachistochrone { nodes: 301 };
-    let mut settings = SqpSettings::default();
+    let mut settings = sqp();
     if std::env::var_os("SQP_LOG").is_some() {
         settings.print_level = PrintLevel::Iterations;
     }

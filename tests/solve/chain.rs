@@ -6,6 +6,7 @@
 //! y = a cosh((x − ½)/a) − a cosh(1/(2a)) with 2a sinh(1/(2a)) = L, which the
 //! discrete chain approaches to O(h²).
 
+use crate::support::sqp;
 use mdl::solve::{HessianMode, Nlp, PrintLevel, Sqp, SqpSettings, Status};
 
 struct Chain {
@@ -144,10 +145,7 @@ fn solve_chain(links: usize, hessian: HessianMode) -> (mdl::solve::Solution, Cha
         links,
         h: length / links as f64,
     };
-    let mut settings = SqpSettings {
-        hessian,
-        ..SqpSettings::default()
-    };
+    let mut settings = SqpSettings { hessian, ..sqp() };
     if std::env::var_os("SQP_LOG").is_some() {
         settings.print_level = PrintLevel::Iterations;
     }

@@ -5,14 +5,14 @@
 //! 1e-8 when f* = 0) and x* to 1e-5 absolute unless said otherwise.
 //! Starting points are the published ones (projected onto the bounds).
 
-use crate::support::{check, k, Hs071, Problem};
+use crate::support::{check, k, sqp, Hs071, Problem};
 use mdl::solve::{HessianMode, Method, Sqp, SqpSettings, Status};
 use num_dual::DualNum;
 
 const INF: f64 = f64::INFINITY;
 
 fn exact() -> SqpSettings {
-    SqpSettings::default()
+    sqp()
 }
 
 /// The interior-point method: run on every problem the exact-Hessian SQP
@@ -20,14 +20,14 @@ fn exact() -> SqpSettings {
 fn ipm() -> SqpSettings {
     SqpSettings {
         method: Method::Ipm,
-        ..SqpSettings::default()
+        ..sqp()
     }
 }
 
 fn bfgs() -> SqpSettings {
     SqpSettings {
         hessian: HessianMode::Bfgs,
-        ..SqpSettings::default()
+        ..sqp()
     }
 }
 

@@ -1,13 +1,13 @@
 //! Infeasible problems: the SQP must end with `Status::Infeasible` and name
 //! the violated constraints.
 
-use crate::support::{dense, Disk};
+use crate::support::{dense, sqp, Disk};
 use mdl::solve::{Nlp, Sqp, SqpSettings, Status};
 
 #[test]
 fn disk_and_halfplane_is_infeasible() {
     let mut nlp = dense::<Disk>();
-    let mut settings = SqpSettings::default();
+    let mut settings = sqp();
     if std::env::var_os("SQP_LOG").is_some() {
         settings.print_level = mdl::solve::PrintLevel::Iterations;
     }
@@ -36,9 +36,7 @@ fn crossed_bounds_are_reported() {
     let mut nlp = dense::<Disk>();
     nlp.xl = vec![1.0, 0.0];
     nlp.xu = vec![0.0, 1.0];
-    let sol = Sqp::new(SqpSettings::default())
-        .expect("valid")
-        .solve(&mut nlp);
+    let sol = Sqp::new(sqp()).expect("valid").solve(&mut nlp);
     assert_eq!(sol.status, Status::InvalidProblem);
     assert!(sol.message.as_deref().unwrap_or("").contains("x[0]"));
 }
@@ -46,15 +44,12 @@ fn crossed_bounds_are_reported() {
 /// Invalid settings are errors from `Sqp::new`.
 #[test]
 fn invalid_settings_are_rejected() {
-    let bad = SqpSettings {
-        tol: -1.0,
-        ..SqpSettings::default()
-    };
+    let bad = SqpSettings { tol: -1.0, ..sqp() };
     assert!(bad.validate().is_err());
     assert!(Sqp::new(bad).is_err());
     let bad = SqpSettings {
         backtrack: 1.5,
-        ..SqpSettings::default()
+        ..sqp()
     };
     assert!(Sqp::new(bad).is_err());
     assert!(SqpSettings::default().validate().is_ok());

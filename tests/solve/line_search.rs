@@ -2,7 +2,7 @@
 //! Nocedal & Wright Algorithm 18.3) on problems with known solutions, and
 //! the multipliers they return.
 
-use crate::support::{check, k, Problem};
+use crate::support::{check, k, sqp, Problem};
 use mdl::solve::{LineSearch, SqpSettings};
 use num_dual::DualNum;
 
@@ -34,7 +34,7 @@ impl Problem for MaratosCircle {
 fn with(ls: LineSearch) -> SqpSettings {
     SqpSettings {
         line_search: ls,
-        ..SqpSettings::default()
+        ..sqp()
     }
 }
 

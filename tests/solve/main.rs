@@ -1,4 +1,5 @@
-//! The SQP solver (`mdl::solve`) on problems with known solutions: Hock–Schittkowski
+//! The SQP (`mdl::solve`, `support::sqp()` settings) and, in `hs.rs` and `ipm.rs`, the
+//! interior-point method on problems with known solutions: Hock–Schittkowski
 //! problems, both line searches, infeasible problems, warm starts, a hanging chain and a
 //! brachistochrone NLP. Test problems are written once in [`support`], generic over the
 //! number type.

@@ -3,7 +3,7 @@
 //! num-dual (Dual64 for first, HyperDual64 for second derivatives).
 #![allow(dead_code)]
 
-use mdl::solve::{DenseNlp, Solution, Sqp, SqpSettings, Status};
+use mdl::solve::{DenseNlp, Method, Solution, Sqp, SqpSettings, Status};
 use num_dual::{Dual64, DualNum, HyperDual64};
 
 /// A test problem with generic objective and constraints.
@@ -99,6 +99,16 @@ pub fn dense<P: Problem + 'static>() -> DenseNlp {
         }),
         constraint_names: P::names(),
         scaling: P::scaling(),
+    }
+}
+
+/// The SQP's default settings, without the hand-over to the interior-point
+/// method (these tests are about the SQP).
+pub fn sqp() -> SqpSettings {
+    SqpSettings {
+        method: Method::Sqp,
+        method_fallback: false,
+        ..SqpSettings::default()
     }
 }
 

@@ -1,13 +1,13 @@
 //! Warm starts, evaluation counts and the log sink.
 
-use crate::support::{dense, Hs071};
+use crate::support::{dense, sqp, Hs071};
 use mdl::solve::{PrintLevel, Sqp, SqpSettings, Status, WarmStart};
 use std::sync::{Arc, Mutex};
 
 #[test]
 fn warm_start_from_solution_converges_at_once() {
     let mut nlp = dense::<Hs071>();
-    let mut sqp = Sqp::new(SqpSettings::default()).expect("valid");
+    let mut sqp = Sqp::new(sqp()).expect("valid");
     let cold = sqp.solve(&mut nlp);
     assert_eq!(cold.status, Status::Solved);
     let start = WarmStart {
@@ -41,7 +41,7 @@ fn counts_and_log_lines() {
     let sink = lines.clone();
     let mut sqp = Sqp::new(SqpSettings {
         print_level: PrintLevel::Iterations,
-        ..SqpSettings::default()
+        ..sqp()
     })
     .expect("valid");
     sqp.set_log_sink(move |l| sink.lock().expect("lock").push(l.to_string()));
@@ -63,7 +63,7 @@ fn counts_and_log_lines() {
 #[test]
 fn wrong_warm_start_length_is_invalid_problem() {
     let mut nlp = dense::<Hs071>();
-    let mut sqp = Sqp::new(SqpSettings::default()).expect("valid");
+    let mut sqp = Sqp::new(sqp()).expect("valid");
     let sol = sqp.solve_from(
         &mut nlp,
         &WarmStart {

@@ -139,22 +139,19 @@ impl Sqp {
     pub fn solve_from(&mut self, nlp: &mut dyn Nlp, start: &WarmStart) -> Solution {
         let t0 = Instant::now();
         let (n, m) = (nlp.n(), nlp.m());
-        let mut sol = match self.settings.method {
-            Method::Sqp => {
-                let sol = run(self, nlp, start, t0);
-                self.hand_over(nlp, start, t0, sol)
-            }
-            Method::Ipm => super::ipm::run(self, nlp, start, t0),
-        };
+        let method = self.resolve(start);
+        let mut sol = self.run_method(method, nlp, start, t0);
+        sol.info.method = method;
+        let mut sol = self.hand_over(method, nlp, start, t0, sol);
         sol.info.time_total = t0.elapsed().as_secs_f64();
         debug_assert!(
             sol.x.len() == n && sol.lambda.len() == m || sol.status == Status::InvalidProblem
         );
         let summary = format!(
             "{}: {:?} after {} iterations, objective {:.10e}, inf_pr {:.2e}, inf_du {:.2e}, {:.3} s",
-            match self.settings.method {
-                Method::Sqp => "SQP",
+            match sol.info.method {
                 Method::Ipm => "IPM",
+                _ => "SQP",
             },
             sol.status, sol.info.iterations, sol.objective, sol.info.constraint_violation, sol.info.inf_du,
             sol.info.time_total
@@ -165,13 +162,39 @@ impl Sqp {
 }
 
 impl Sqp {
-    /// After an SQP solve that ended on a failure a different method may
-    /// survive (a QP or the Hessian regularisation failed, the line search
-    /// or the elastic mode got stuck), the interior-point method solves the
-    /// problem from the same start (`ipm_fallback`). Its solution is
-    /// returned when it succeeds, the SQP's otherwise; the log says so.
+    /// The method `method = auto` picks: the SQP from a start with
+    /// multipliers (an earlier solution of the same problem, where it
+    /// converges in a few steps), the interior-point method otherwise.
+    fn resolve(&self, start: &WarmStart) -> Method {
+        match self.settings.method {
+            Method::Auto if start.lambda.is_some() => Method::Sqp,
+            Method::Auto => Method::Ipm,
+            m => m,
+        }
+    }
+
+    /// One solve by `method` (`Sqp` or `Ipm`).
+    fn run_method(
+        &mut self,
+        method: Method,
+        nlp: &mut dyn Nlp,
+        start: &WarmStart,
+        t0: Instant,
+    ) -> Solution {
+        match method {
+            Method::Ipm => super::ipm::run(self, nlp, start, t0),
+            _ => run(self, nlp, start, t0),
+        }
+    }
+
+    /// After a solve that ended on a failure the other method may survive
+    /// (a QP or the regularisation failed, the line search or the elastic
+    /// mode got stuck, the iterations ran out), the other method solves the
+    /// problem from the same start (`method_fallback`). Its solution is
+    /// returned when it succeeds, the first one otherwise; the log says so.
     fn hand_over(
         &mut self,
+        first: Method,
         nlp: &mut dyn Nlp,
         start: &WarmStart,
         t0: Instant,
@@ -184,9 +207,15 @@ impl Sqp {
                 | Status::Infeasible
                 | Status::MaxIterations
         );
-        if !(self.settings.ipm_fallback && recoverable) {
+        if !(self.settings.method_fallback && recoverable)
+            || t0.elapsed().as_secs_f64() >= self.settings.max_time
+        {
             return sol;
         }
+        let (second, names) = match first {
+            Method::Ipm => (Method::Sqp, ("IPM", "SQP")),
+            _ => (Method::Ipm, ("SQP", "IPM")),
+        };
         let (status, iterations) = (sol.status, sol.info.iterations);
         let why = sol
             .message
@@ -196,20 +225,23 @@ impl Sqp {
         self.emit(
             PrintLevel::Summary,
             &format!(
-                "SQP: {status:?} after {iterations} iterations{why}; the interior-point method solves from the same start"
+                "{}: {status:?} after {iterations} iterations{why}; the {} solves from the same start",
+                names.0,
+                if second == Method::Ipm { "interior-point method" } else { "SQP" }
             ),
         );
-        let mut ipm = super::ipm::run(self, nlp, start, t0);
-        ipm.info.handed_over = Some((status, iterations));
-        ipm.info.iterations += iterations;
-        if ipm.status.is_success() {
-            ipm
+        let mut other = self.run_method(second, nlp, start, t0);
+        other.info.handed_over = Some((status, iterations));
+        other.info.iterations += iterations;
+        if other.status.is_success() {
+            other.info.method = second;
+            other
         } else {
             self.emit(
                 PrintLevel::Summary,
                 &format!(
-                    "IPM: {:?} as well; the SQP's last iterate is kept",
-                    ipm.status
+                    "{}: {:?} as well; the {}'s last iterate is kept",
+                    names.1, other.status, names.0
                 ),
             );
             sol

@@ -71,3 +71,42 @@ fn an_unbounded_problem_ends_diverging() {
     assert_eq!(sol.status, Status::DivergingIterates);
     assert!(sol.x[0] > 1e7, "x = {:?}", sol.x);
 }
+
+/// Rosenbrock's function without constraints or bounds (m = 0): f* = 0 at
+/// (1, 1) (analytic), from the classic start (−1.2, 1); f to 1e-12, x to
+/// 1e-6.
+struct Rosenbrock;
+impl Problem for Rosenbrock {
+    const NAME: &'static str = "rosenbrock";
+    const N: usize = 2;
+    const M: usize = 0;
+    fn x0() -> Vec<f64> {
+        vec![-1.2, 1.0]
+    }
+    fn cbounds() -> (Vec<f64>, Vec<f64>) {
+        (vec![], vec![])
+    }
+    fn f<D: DualNum<Primitive = f64> + Copy>(x: &[D]) -> D {
+        (x[1] - x[0] * x[0]).powi(2) * 100.0 + (-x[0] + 1.0).powi(2)
+    }
+    fn c<D: DualNum<Primitive = f64> + Copy>(_x: &[D]) -> Vec<D> {
+        vec![]
+    }
+}
+
+#[test]
+fn an_unconstrained_problem_is_solved() {
+    let mut nlp = dense::<Rosenbrock>();
+    let sol = Sqp::new(ipm()).expect("valid").solve(&mut nlp);
+    eprintln!(
+        "rosenbrock: {:?}, x = {:?}, {}",
+        sol.status, sol.x, sol.info
+    );
+    assert_eq!(sol.status, Status::Solved);
+    assert!(sol.objective.abs() <= 1e-12, "f = {}", sol.objective);
+    assert!(
+        (sol.x[0] - 1.0).abs() <= 1e-6 && (sol.x[1] - 1.0).abs() <= 1e-6,
+        "{:?}",
+        sol.x
+    );
+}

@@ -466,8 +466,10 @@ settings_table! {
         /// Consecutive acceptable iterations after which the solve stops
         /// with `SolvedToAcceptableLevel`.
         acceptable_iter: usize = 15, AtLeastOne;
-        /// Maximum number of SQP iterations.
-        max_iter: usize = 200, Any;
+        /// Maximum number of iterations of a method (IPOPT: 3000). The
+        /// Goddard rocket of `models/bench/` needs 221 interior-point
+        /// iterations on Radau 50×3.
+        max_iter: usize = 500, Any;
         /// Wall-clock limit in seconds.
         max_time: f64 = f64::INFINITY, Positive;
         /// The solve ends with `DivergingIterates` when the largest |x| of

@@ -5,7 +5,9 @@
 //! file's header: the brachistochrone 1.8016031 (analytic cycloid; 1e-5
 //! relative), orbit raising r(tf) = 1.5252776 (Bryson & Ho 1975; 1e-3
 //! relative), shuttle reentry θ(tf) = 34.1412° (Betts 2010, ex. 6.1; 1e-3
-//! relative). Both models maximise, so the objective is the negated answer.
+//! relative), the Goddard rocket h(tf) = 1.01283 (COPS 3.0; 1e-3 relative, by
+//! the interior-point method on Radau). The models maximise, so the
+//! objective is the negated answer.
 
 use mdl::api::Interpreter;
 use mdl::driver::{solve_model, SolveOptions};
@@ -38,11 +40,15 @@ fn solve(file: &str, kind: TranscriptionKind, method: Method) -> f64 {
     out.solution.objective
 }
 
+fn relative(got: f64, answer: f64) -> f64 {
+    ((got - answer) / answer).abs()
+}
+
 fn check(file: &str, answer: f64, tol: f64) {
     for kind in [TranscriptionKind::Radau, TranscriptionKind::GaussLobatto] {
         for method in [Method::Sqp, Method::Ipm] {
             let got = solve(file, kind, method);
-            let err = ((got - answer) / answer).abs();
+            let err = relative(got, answer);
             assert!(
                 err <= tol,
                 "{file} {kind:?} {method:?}: {got} vs {answer} ({err:e})"
@@ -68,4 +74,11 @@ fn shuttle_reentry_crossrange() {
         -34.1412_f64.to_radians(),
         1e-3,
     );
+}
+
+#[test]
+fn goddard_rocket_by_the_interior_point_method() {
+    let file = "models/bench/goddard.mdl";
+    let got = solve(file, TranscriptionKind::Radau, Method::Ipm);
+    assert!(relative(got, -1.012_83) <= 1e-3, "{got}");
 }

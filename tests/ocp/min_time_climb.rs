@@ -4,7 +4,8 @@
 //! interpolants): tf = 325.08 s (Radau 15x3), 325.78 s (Gauss–Lobatto 12x3),
 //! 324.63 s (Radau 60x3); tolerance 0.1 %. The interior-point method is held
 //! to 1e-6 of Dymos' and CasADi + IPOPT's 325.0793191 s on Radau 15x3; the
-//! SQP reaches another local minimum there, 325.0873 s (2.5e-5 above).
+//! SQP reaches another local minimum there, 325.0873 s (2.5e-5 above). The
+//! other tests use the default method.
 
 use mdl::api::Interpreter;
 use mdl::driver::{solve_model, SolveOptions};
@@ -27,31 +28,22 @@ fn solve(kind: TranscriptionKind, segments: usize, method: Method) -> mdl::drive
     solve_model(&m.model, &o).expect("transcribes")
 }
 
-fn check(kind: TranscriptionKind, segments: usize, reference: f64, acceptable: bool) {
-    check_with(kind, segments, (reference, 1e-3), acceptable, Method::Sqp);
+fn check(kind: TranscriptionKind, segments: usize, reference: f64) {
+    check_with(kind, segments, (reference, 1e-3), Method::Auto);
 }
 
 fn check_with(
     kind: TranscriptionKind,
     segments: usize,
     (reference, tol): (f64, f64),
-    acceptable: bool,
     method: Method,
 ) {
     let out = solve(kind, segments, method);
-    if acceptable {
-        assert!(
-            out.solution.status.is_success(),
-            "{kind:?} {segments}x3: {}",
-            out.file.status
-        );
-    } else {
-        assert_eq!(
-            out.file.status,
-            mdl::solve::Status::Solved,
-            "{kind:?} {segments}x3"
-        );
-    }
+    assert_eq!(
+        out.file.status,
+        mdl::solve::Status::Solved,
+        "{kind:?} {segments}x3"
+    );
     let tf = out.file.phases[0].tf;
     let rel = (tf - reference).abs() / reference;
     eprintln!(
@@ -67,7 +59,12 @@ fn check_with(
 
 #[test]
 fn radau_15_segments() {
-    check(TranscriptionKind::Radau, 15, 325.08, false);
+    check(TranscriptionKind::Radau, 15, 325.08);
+}
+
+#[test]
+fn radau_15_segments_sqp() {
+    check_with(TranscriptionKind::Radau, 15, (325.08, 1e-3), Method::Sqp);
 }
 
 #[test]
@@ -76,31 +73,16 @@ fn radau_15_segments_ipm_matches_dymos() {
         TranscriptionKind::Radau,
         15,
         (325.079_319_1, 1e-6),
-        false,
-        Method::Ipm,
-    );
-}
-
-#[test]
-fn radau_60_segments_ipm() {
-    check_with(
-        TranscriptionKind::Radau,
-        60,
-        (324.63, 1e-3),
-        false,
         Method::Ipm,
     );
 }
 
 #[test]
 fn gauss_lobatto_12_segments() {
-    check(TranscriptionKind::GaussLobatto, 12, 325.78, false);
+    check(TranscriptionKind::GaussLobatto, 12, 325.78);
 }
 
-/// On 60 segments the scaled dual infeasibility stalls near 3e-8 (the QP's
-/// accuracy) with steps of 1e-12, so the solver ends at
-/// `SolvedToAcceptableLevel`; the answer is checked all the same.
 #[test]
 fn radau_60_segments() {
-    check(TranscriptionKind::Radau, 60, 324.63, true);
+    check(TranscriptionKind::Radau, 60, 324.63);
 }

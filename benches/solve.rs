@@ -201,6 +201,7 @@ fn report() {
                 match method {
                     Method::Sqp => "sqp",
                     Method::Ipm => "ipm",
+                    Method::Auto => "auto",
                 },
                 f.n_variables,
                 f.iterations,

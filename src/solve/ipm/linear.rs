@@ -341,6 +341,26 @@ mod tests {
         KktSystem::new(2, 1, (&[0, 1, 1], &[0, 0, 1]), (&[0, 0], &[0, 1])).expect("pattern")
     }
 
+    /// Factors `[W + δ_w I, Jᵀ; J, −δ_c]` with `W = diag(w1, w2)` (plus
+    /// the static regularisation), `J = [1, 1]`, no bound terms.
+    fn factor(
+        k: &mut KktSystem,
+        (w1, w2): (f64, f64),
+        delta_w: f64,
+        delta_c: f64,
+        fixed: [bool; 2],
+    ) -> Inertia {
+        k.factor(
+            &[w1, 0.0, w2],
+            &[1.0, 1.0],
+            &[0.0; 2],
+            delta_w,
+            &[0.0],
+            (delta_c, &[true]),
+            (&fixed, &[false]),
+        )
+    }
+
     /// With W = I the reduced Hessian is positive: inertia (2, 1). With
     /// W = diag(1, −3) the reduced Hessian Zᵀ W Z = (1 − 3)/2 < 0 for
     /// Z = (1, −1)/√2: inertia (1, 2), which the shift δ_w = 3 corrects
@@ -348,38 +368,11 @@ mod tests {
     #[test]
     fn the_inertia_is_read_from_the_pivots() {
         let mut k = system();
-        let none = [false, false];
-        let off = [false];
-        let pert = [true];
-        let a = k.factor(
-            &[1.0, 0.0, 1.0],
-            &[1.0, 1.0],
-            &[0.0; 2],
-            0.0,
-            &[0.0],
-            (1e-8, &pert),
-            (&none, &off),
-        );
+        let a = factor(&mut k, (1.0, 1.0), 0.0, 1e-8, [false, false]);
         assert_eq!(a, Inertia::Correct);
-        let b = k.factor(
-            &[1.0, 0.0, -3.0],
-            &[1.0, 1.0],
-            &[0.0; 2],
-            0.0,
-            &[0.0],
-            (1e-8, &pert),
-            (&none, &off),
-        );
+        let b = factor(&mut k, (1.0, -3.0), 0.0, 1e-8, [false, false]);
         assert_eq!(b, Inertia::Wrong);
-        let c = k.factor(
-            &[1.0, 0.0, -3.0],
-            &[1.0, 1.0],
-            &[0.0; 2],
-            3.0,
-            &[0.0],
-            (1e-8, &pert),
-            (&none, &off),
-        );
+        let c = factor(&mut k, (1.0, -3.0), 3.0, 1e-8, [false, false]);
         assert_eq!(c, Inertia::Correct);
     }
 
@@ -389,16 +382,7 @@ mod tests {
     #[test]
     fn the_refined_solve_removes_the_regularisation() {
         let mut k = system();
-        let none = [false, false];
-        let inertia = k.factor(
-            &[1.0, 0.0, 1.0],
-            &[1.0, 1.0],
-            &[0.0; 2],
-            0.0,
-            &[0.0],
-            (1e-4, &[true]),
-            (&none, &[false]),
-        );
+        let inertia = factor(&mut k, (1.0, 1.0), 0.0, 1e-4, [false, false]);
         assert_eq!(inertia, Inertia::Correct);
         // rhs = −[∇f; c − 1] = [0, 0, 1].
         let mut v = vec![0.0, 0.0, 1.0];
@@ -414,15 +398,7 @@ mod tests {
     fn fixed_variables_are_decoupled() {
         let mut k = system();
         let fixed = [false, true];
-        let inertia = k.factor(
-            &[1.0, 0.0, 1.0],
-            &[1.0, 1.0],
-            &[0.0; 2],
-            0.0,
-            &[0.0],
-            (1e-8, &[true]),
-            (&fixed, &[false]),
-        );
+        let inertia = factor(&mut k, (1.0, 1.0), 0.0, 1e-8, fixed);
         assert_eq!(inertia, Inertia::Correct);
         let mut v = vec![0.0, 0.0, 1.0];
         assert!(k.solve(&mut v));

@@ -43,6 +43,10 @@ pub enum AeroError {
          (check the mesh for collapsed or coincident panels)"
     )]
     SingularMatrix { pivot: usize, value: f64 },
+    /// A sweep whose angles are not finite, whose step is not positive, whose end is
+    /// below its start or which has too many angles.
+    #[error("{0}")]
+    BadSweep(String),
     /// Arrays whose sizes do not fit together (a programming error of the caller).
     #[error("dimension mismatch: {0}")]
     Dimension(String),

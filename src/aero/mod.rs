@@ -45,5 +45,5 @@ pub use planform::{
 pub use polar::{PolarFit, EXPLORER_CD_PAR};
 pub use static_eval::{StaticError, StaticEvaluator, StaticFailure, Statics};
 pub use svg::{lift_distribution_svg, planform_svg};
-pub use sweep::{sweep, Sweep, SweepRow, SweepSettings};
+pub use sweep::{sweep, sweep_angles, Sweep, SweepRow, SweepSettings};
 pub use vlm::{StripLoad, Vlm, VlmSolution};

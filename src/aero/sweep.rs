@@ -15,6 +15,7 @@ use super::fast_vlm::FastVlm;
 use super::mesh::Mesh;
 use super::polar::{PolarFit, EXPLORER_CD_PAR};
 use super::svg::polyline;
+use crate::syntax::limits::MAX_SWEEP_ANGLES;
 
 /// The sweep and the fit (angles in degrees).
 #[derive(Clone, Debug, PartialEq)]
@@ -68,16 +69,50 @@ pub struct Sweep {
     pub rows: Vec<SweepRow>,
 }
 
+/// The number of angles of the sweep `start` to `end` in steps of `step` (deg).
+///
+/// Errors: an angle or step that is not finite, a step that is not positive, an end below
+/// the start, more than [`MAX_SWEEP_ANGLES`] angles.
+pub fn sweep_angles(start: f64, end: f64, step: f64) -> Result<usize, AeroError> {
+    for (what, v) in [
+        ("the first sweep angle", start),
+        ("the last sweep angle", end),
+        ("the sweep step", step),
+    ] {
+        if !v.is_finite() {
+            return Err(AeroError::BadSweep(format!(
+                "{what} is {v} deg; it must be a finite number"
+            )));
+        }
+    }
+    if step <= 0.0 {
+        return Err(AeroError::BadSweep(format!(
+            "the sweep step is {step} deg; it must be positive"
+        )));
+    }
+    if end < start {
+        return Err(AeroError::BadSweep(format!(
+            "the sweep ends at {end} deg, below its start {start} deg"
+        )));
+    }
+    let count = ((end - start) / step + 1e-9).floor() + 1.0;
+    if count > MAX_SWEEP_ANGLES as f64 {
+        return Err(AeroError::BadSweep(format!(
+            "the sweep {start} to {end} deg in steps of {step} deg has {count} angles, more \
+             than the limit of {MAX_SWEEP_ANGLES}"
+        )));
+    }
+    Ok(count as usize)
+}
+
 /// Runs the sweep on one lattice (one factorisation for all angles, [`FastVlm`]).
 ///
-/// Errors: a non-finite or non-positive step, an empty range, more than 10⁵ angles, the
-/// lattice errors, an undetermined fit.
+/// Errors: those of [`sweep_angles`], a non-finite fit angle, the lattice errors, an
+/// undetermined fit.
 pub fn sweep(mesh: Mesh<f64>, settings: &SweepSettings) -> Result<Sweep, AeroError> {
     let s = settings;
+    let count = sweep_angles(s.alpha_start, s.alpha_end, s.alpha_step)?;
     for (what, v) in [
-        ("the first sweep angle", s.alpha_start),
-        ("the last sweep angle", s.alpha_end),
-        ("the sweep step", s.alpha_step),
         ("the first fit angle", s.alpha_fit.0),
         ("the second fit angle", s.alpha_fit.1),
     ] {
@@ -88,19 +123,6 @@ pub fn sweep(mesh: Mesh<f64>, settings: &SweepSettings) -> Result<Sweep, AeroErr
             });
         }
     }
-    if s.alpha_step <= 0.0 || s.alpha_end < s.alpha_start {
-        return Err(AeroError::Dimension(format!(
-            "the sweep {} to {} deg in steps of {} deg has no angles (the step must be \
-             positive and the end not below the start)",
-            s.alpha_start, s.alpha_end, s.alpha_step
-        )));
-    }
-    let count = ((s.alpha_end - s.alpha_start) / s.alpha_step + 1e-9).floor() + 1.0;
-    if count > 1e5 {
-        return Err(AeroError::Dimension(format!(
-            "the sweep has {count} angles; at most 100000 are allowed"
-        )));
-    }
     let vlm = FastVlm::new(mesh)?;
     let fit = PolarFit::from_vlm_fast(
         &vlm,
@@ -108,8 +130,8 @@ pub fn sweep(mesh: Mesh<f64>, settings: &SweepSettings) -> Result<Sweep, AeroErr
         s.alpha_fit.1.to_radians(),
         s.cd_par,
     )?;
-    let mut rows = Vec::with_capacity(count as usize);
-    for i in 0..count as usize {
+    let mut rows = Vec::with_capacity(count);
+    for i in 0..count {
         let alpha_deg = s.alpha_start + i as f64 * s.alpha_step;
         let sol = vlm.analyse(alpha_deg.to_radians())?;
         let cl_fit = fit.cl(alpha_deg.to_radians());

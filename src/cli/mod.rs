@@ -120,7 +120,7 @@ pub enum Command {
         from: f64,
         #[arg(long = "to", default_value_t = 14.0, allow_negative_numbers = true)]
         to: f64,
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         step: f64,
         /// The two fit angles (deg).
         #[arg(long, num_args = 2, default_values_t = [2.0, 6.0], allow_negative_numbers = true)]
@@ -184,6 +184,9 @@ pub enum CliError {
     Assignment(String),
     #[error("--set {0}: expected a number")]
     SetNotANumber(String),
+    /// Arguments that parse but do not fit together (exit code 2, as clap's errors).
+    #[error("{0}")]
+    Usage(String),
 }
 
 impl From<crate::results::ReadError> for CliError {
@@ -204,6 +207,10 @@ pub fn main() -> i32 {
     let color = cli.color.unwrap_or_else(|| std::io::stderr().is_terminal());
     match run(cli.command, color) {
         Ok(code) => code,
+        Err(CliError::Usage(m)) => {
+            eprintln!("error: {m}");
+            2
+        }
         Err(e) => {
             if let CliError::App(a) = &e {
                 if let Some(d) = a.diagnostics() {
@@ -438,6 +445,9 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
             cd_par,
             out,
         } => {
+            crate::aero::sweep_angles(from, to, step).map_err(|e| {
+                CliError::Usage(format!("--from {from} --to {to} --step {step}: {e}"))
+            })?;
             let req = app::SweepRequest {
                 solution,
                 wing,

@@ -18,8 +18,8 @@ use std::collections::HashMap;
 struct PhaseBody {
     /// `der` rates by state (`None` where the equation failed), with the equation's span.
     rates: HashMap<usize, (Option<ExprId>, Span)>,
-    /// `solve` residuals by algebraic variable.
-    residuals: HashMap<usize, ExprId>,
+    /// `solve` residuals by algebraic variable (`None` where the equation failed).
+    residuals: HashMap<usize, Option<ExprId>>,
     /// First span of each equation (`der x`, `solve z`).
     eq_spans: HashMap<String, Span>,
     constraints: Vec<ir::Constraint>,
@@ -27,6 +27,8 @@ struct PhaseBody {
     transcription: Option<ir::Transcription>,
     transcription_seen: bool,
     time: Option<ir::TimeSpec>,
+    /// A `time` entry was checked (whether or not it checked out).
+    time_seen: bool,
     ok: bool,
 }
 
@@ -245,6 +247,9 @@ impl<'a> Checker<'a> {
         let (mut states, controls, mut algebraics) =
             self.phase_variables(p, &mut ctx, ph, &mut body);
         let Some(time) = body.time else {
+            if body.time_seen {
+                return None;
+            }
             self.emit(
                 Diagnostic::error(
                     codes::NO_TIME,
@@ -343,10 +348,12 @@ impl<'a> Checker<'a> {
                 }
                 ok
             }
-            ast::PhaseEntry::Time(v) if body.time.is_none() => self
-                .lower_time(ctx, v, tu)
-                .map(|t| body.time = Some(t))
-                .is_some(),
+            ast::PhaseEntry::Time(v) if !body.time_seen => {
+                body.time_seen = true;
+                self.lower_time(ctx, v, tu)
+                    .map(|t| body.time = Some(t))
+                    .is_some()
+            }
             _ => true,
         };
         body.ok &= ok;
@@ -437,14 +444,16 @@ impl<'a> Checker<'a> {
         let a = self.lower_scalar(ctx, &s.lhs);
         let b = self.lower_scalar(ctx, &s.rhs);
         let (Some(a), Some(b)) = (a, b) else {
+            body.residuals.insert(i, None);
             return false;
         };
         if a.1 != b.1 && self.b.as_const(a.0) != Some(0.0) {
             self.mismatch("a `solve` equation", (s.lhs.span, a.1), (s.rhs.span, b.1));
+            body.residuals.insert(i, None);
             return false;
         }
-        body.residuals
-            .insert(i, self.b.binary(ir::BinOp::Sub, a.0, b.0));
+        let r = self.b.binary(ir::BinOp::Sub, a.0, b.0);
+        body.residuals.insert(i, Some(r));
         true
     }
 

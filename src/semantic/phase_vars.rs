@@ -8,7 +8,7 @@ use super::units::Unit;
 use crate::diagnostics::{Diagnostic, Span};
 use crate::ir::{self, Bounds, ExprId, VarRef, Where};
 use crate::syntax::ast;
-use crate::syntax::limits::{MAX_ORDER, MAX_SEGMENTS};
+use crate::syntax::limits::{MAX_BSPLINE_ORDER, MAX_BSPLINE_POINTS, MAX_ORDER, MAX_SEGMENTS};
 use std::collections::HashMap;
 
 impl<'a> Checker<'a> {
@@ -305,11 +305,38 @@ impl<'a> Checker<'a> {
                     return None;
                 };
                 let points = self.eval_count(ctx, pe, "`points`")?;
+                if points > MAX_BSPLINE_POINTS {
+                    self.emit(
+                        Diagnostic::error(
+                            codes::CONTROL_PARAM,
+                            format!(
+                                "{points} B-spline points is more than the limit of {MAX_BSPLINE_POINTS}"
+                            ),
+                        )
+                        .with_primary(pe.span, "too many points")
+                        .with_hint("tens of points describe a control history; use more segments for accuracy"),
+                    );
+                    return None;
+                }
                 let order = match args.get("order") {
                     Some(e) => self.eval_count(ctx, e, "`order`")?,
                     None => 4,
                 };
-                if order < 1 || points < order {
+                let ospan = args.get("order").map_or(cp.span, |e| e.span);
+                if order == 0 || order > MAX_BSPLINE_ORDER {
+                    self.emit(
+                        Diagnostic::error(
+                            codes::CONTROL_PARAM,
+                            format!(
+                                "bad B-spline order {order}: the order must be from 1 to {MAX_BSPLINE_ORDER}"
+                            ),
+                        )
+                        .with_primary(ospan, "this order")
+                        .with_note("the order is the degree + 1: 4 is cubic, 1 piecewise constant"),
+                    );
+                    return None;
+                }
+                if points < order {
                     self.emit(
                         Diagnostic::error(codes::CONTROL_PARAM, format!("a B-spline of order {order} needs at least {order} points, found {points}"))
                             .with_primary(cp.span, "too few points")
@@ -387,7 +414,7 @@ impl<'a> Checker<'a> {
         ctx: &mut Ctx,
         v: &ast::VarDecl,
         i: usize,
-        residual: Option<ExprId>,
+        residual: Option<Option<ExprId>>,
     ) -> Option<ir::Algebraic> {
         let p = ctx.scope.phase?;
         let u = self.phases[p].algebraics[i].1;
@@ -412,6 +439,7 @@ impl<'a> Checker<'a> {
             );
             return None;
         };
+        let residual = residual?; // its equation failed (already reported)
         let unit = self.unit_display(v.unit.as_ref(), Some(u), u.dim);
         Some(ir::Algebraic {
             name: v.name.name.clone(),

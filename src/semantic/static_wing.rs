@@ -14,6 +14,9 @@ use crate::diagnostics::{Diagnostic, Span};
 use crate::interp::bspline::BSplineBasis;
 use crate::ir::{self, ExprId, ExprNode, Source, SplineDef, VarRef, WingSpacing};
 use crate::syntax::ast;
+use crate::syntax::limits::{
+    MAX_BSPLINE_ORDER, MAX_BSPLINE_POINTS, MAX_CHORDWISE_PANELS, MAX_PANELS, MAX_SPANWISE_PANELS,
+};
 
 fn dim_name(d: Dim) -> &'static str {
     if d == Dim::LENGTH {
@@ -128,7 +131,19 @@ impl<'a> Checker<'a> {
                             knots = Some((v, a.value.span));
                         }
                         "order" => {
-                            order = Some(self.eval_count(ctx, &a.value, "a B-spline order")?)
+                            let o = self.eval_count(ctx, &a.value, "a B-spline order")?;
+                            if o > MAX_BSPLINE_ORDER {
+                                self.bad_wing(
+                                    a.value.span,
+                                    format!(
+                                        "the {} B-spline has order {o}; the highest order is {MAX_BSPLINE_ORDER}",
+                                        f.key.name
+                                    ),
+                                    "this order",
+                                );
+                                return None;
+                            }
+                            order = Some(o)
                         }
                         _ => {
                             self.bad_wing(
@@ -141,6 +156,17 @@ impl<'a> Checker<'a> {
                     }
                 }
                 let n = points.len();
+                if n > MAX_BSPLINE_POINTS {
+                    self.bad_wing(
+                        positional[0].value.span,
+                        format!(
+                            "the {} B-spline has {n} control points, more than the limit of {MAX_BSPLINE_POINTS}",
+                            f.key.name
+                        ),
+                        "too many control points",
+                    );
+                    return None;
+                }
                 let (knots, order, kspan) = match knots {
                     Some((k, ks)) => {
                         let mult = k.iter().take_while(|&&v| Some(&v) == k.first()).count();
@@ -161,6 +187,17 @@ impl<'a> Checker<'a> {
                         }
                     }
                 };
+                if order > MAX_BSPLINE_ORDER {
+                    self.bad_wing(
+                        kspan,
+                        format!(
+                            "the {} B-spline has order {order}; the highest order is {MAX_BSPLINE_ORDER}",
+                            f.key.name
+                        ),
+                        "this order",
+                    );
+                    return None;
+                }
                 match BSplineBasis::new(knots.clone(), order) {
                     Err(e) => {
                         self.bad_wing(
@@ -239,6 +276,19 @@ impl<'a> Checker<'a> {
                         );
                         return None;
                     }
+                    let max = if key == "spanwise" {
+                        MAX_SPANWISE_PANELS
+                    } else {
+                        MAX_CHORDWISE_PANELS
+                    };
+                    if n > max {
+                        self.bad_wing(
+                            a.value.span,
+                            format!("{n} {key} panels is more than the limit of {max}"),
+                            "too many panels",
+                        );
+                        return None;
+                    }
                     if key == "spanwise" {
                         ns = n
                     } else {
@@ -266,6 +316,17 @@ impl<'a> Checker<'a> {
                     return None;
                 }
             }
+        }
+        if ns * nc > MAX_PANELS {
+            self.bad_wing(
+                f.value.span,
+                format!(
+                    "{ns} x {nc} = {} panels is more than the limit of {MAX_PANELS}",
+                    ns * nc
+                ),
+                "too many panels",
+            );
+            return None;
         }
         Some((ns, nc, sp))
     }

@@ -48,3 +48,31 @@ pub const MAX_SEGMENTS: usize = 2000;
 /// Lagrange interpolation on more than a few tens of nodes is ill-conditioned,
 /// and more segments are the way to more accuracy.
 pub const MAX_ORDER: usize = 20;
+
+/// Most spanwise panels of a wing's mesh (`panels(spanwise = N)`), E602 past
+/// it. The lattice's influence matrix is dense in the panels (memory grows
+/// with their square, its factorisation with their cube), while a wing's
+/// loads converge with tens of spanwise panels.
+pub const MAX_SPANWISE_PANELS: usize = 1000;
+
+/// Most chordwise panels of a wing's mesh (`panels(chordwise = M)`), E602
+/// past it: the lift and induced drag converge with a few.
+pub const MAX_CHORDWISE_PANELS: usize = 100;
+
+/// Most panels of one wing's mesh (spanwise × chordwise), E602 past it: the
+/// dense influence matrix of 5000 panels is 200 MB (and its derivatives hold
+/// more of that size), where the Explorer wing has 40 panels.
+pub const MAX_PANELS: usize = 5000;
+
+/// Most control points of a B-spline (a control's `bspline(points = N)`, E412;
+/// a wing's `bspline(points)`, E602): every point is an NLP variable or a
+/// design variable, and a shape or a control history is described by tens.
+pub const MAX_BSPLINE_POINTS: usize = 1000;
+
+/// Highest B-spline order (E412, E602): the cost of every evaluation grows
+/// with the square of the order, and 4 (cubic) is the usual one.
+pub const MAX_BSPLINE_ORDER: usize = 20;
+
+/// Most angles of `mdl sweep` (a usage error past it): each is one
+/// vortex-lattice solve, and a polar is plotted with tens.
+pub const MAX_SWEEP_ANGLES: usize = 10_000;

@@ -74,3 +74,70 @@ fn segments_past_the_limit_are_an_error_before_anything_is_allocated() {
     assert!(err.contains("E408"), "{err}");
     assert!(err.contains("seg.mdl:18:36"), "{err}");
 }
+
+#[test]
+fn bad_sweep_angles_are_a_usage_error_before_the_model_is_loaded() {
+    let d = temp_dir("sweep-limits");
+    let out = d.join("o");
+    let out = out.to_str().expect("utf8");
+    let cases = [
+        ("0", "the sweep step is 0 deg; it must be positive"),
+        ("-1", "the sweep step is -1 deg; it must be positive"),
+        (
+            "nan",
+            "the sweep step is NaN deg; it must be a finite number",
+        ),
+        (
+            "inf",
+            "the sweep step is inf deg; it must be a finite number",
+        ),
+        ("1e-9", "more than the limit of 10000"),
+    ];
+    for (step, msg) in cases {
+        let (status, err) = run(&[
+            "sweep",
+            "models/explorer/wing_drag_min.mdl",
+            "--step",
+            step,
+            "--out",
+            out,
+        ]);
+        assert_eq!(status, 2, "--step {step}: {err}");
+        assert!(err.contains(msg), "--step {step}: {err}");
+        assert!(!err.contains("dimension mismatch"), "--step {step}: {err}");
+    }
+    let (status, err) = run(&[
+        "sweep",
+        "models/explorer/wing_drag_min.mdl",
+        "--from",
+        "5",
+        "--to",
+        "1",
+        "--out",
+        out,
+    ]);
+    assert_eq!(status, 2, "{err}");
+    assert!(
+        err.contains("the sweep ends at 1 deg, below its start 5 deg"),
+        "{err}"
+    );
+    assert!(
+        !out.is_empty() && !std::path::Path::new(out).exists(),
+        "nothing written"
+    );
+}
+
+#[test]
+fn a_wing_mesh_past_the_limit_through_mdl_check_is_a_located_error() {
+    let d = temp_dir("panels-limit");
+    let text = std::fs::read_to_string("models/explorer/wing_drag_min.mdl")
+        .expect("model")
+        .replace("spanwise = 20", "spanwise = 1000000");
+    let f = d.join("panels.mdl");
+    std::fs::write(&f, text).expect("write");
+    let (status, err) = run(&["check", f.to_str().expect("utf8")]);
+    assert_eq!(status, 1, "{err}");
+    assert!(err.contains("E602"), "{err}");
+    assert!(err.contains("panels.mdl:26:34"), "{err}");
+    assert!(err.contains("more than the limit of 1000"), "{err}");
+}

@@ -19,6 +19,7 @@ mod input_text;
 mod semantic_items;
 mod semantic_lowering;
 mod semantic_models;
+mod size_limits;
 mod syntax_errors;
 mod syntax_fuzz;
 mod syntax_parse;

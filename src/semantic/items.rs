@@ -356,6 +356,19 @@ impl<'a> Checker<'a> {
                     );
                     return None;
                 }
+                if n > crate::syntax::limits::MAX_DESIGN_SIZE {
+                    self.emit(
+                        Diagnostic::error(
+                            codes::BAD_NUMBER,
+                            format!(
+                                "a design vector of {n} elements is more than the limit of {}",
+                                crate::syntax::limits::MAX_DESIGN_SIZE
+                            ),
+                        )
+                        .with_primary(e.span, "too many elements"),
+                    );
+                    return None;
+                }
                 Some(n)
             }
             None => None,

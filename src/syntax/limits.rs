@@ -76,3 +76,8 @@ pub const MAX_BSPLINE_ORDER: usize = 20;
 /// Most angles of `mdl sweep` (a usage error past it): each is one
 /// vortex-lattice solve, and a polar is plotted with tens.
 pub const MAX_SWEEP_ANGLES: usize = 10_000;
+
+/// Largest design vector (`design x[N]`), E104 past it: every element is an
+/// NLP variable with its own bounds and derivatives, and the design vectors
+/// of an aircraft have tens of elements.
+pub const MAX_DESIGN_SIZE: usize = 100_000;

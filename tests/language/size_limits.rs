@@ -1,5 +1,5 @@
 //! Sizes a model sets past the limits of `mdl::syntax::limits` (wing panels,
-//! B-spline control points and orders) are one located error, reported
+//! B-spline control points and orders, design vectors) are one located error, reported
 //! before the mesh or the parameterisation is built; and an error that
 //! makes something else fail is reported once, not again as what failed
 //! after it (a failed `duration` is not a missing `time`, a failed wing
@@ -190,4 +190,16 @@ fn a_failed_wing_is_not_also_a_missing_solve_equation() {
         "0, chordwise",
         "the mesh needs at least one spanwise panel",
     );
+}
+
+#[test]
+fn a_design_vector_past_the_limit_is_e104_at_the_size() {
+    let n = mdl::syntax::limits::MAX_DESIGN_SIZE;
+    let ok = format!("model limits\ndesign x[{n}] = 0 in [0, 1]\nminimize x[0]\n");
+    assert_eq!(diagnostics(&ok).0, vec![], "at the limit it loads");
+    for m in [n + 1, 100_000_000, 1_000_000_000] {
+        let src = format!("model limits\ndesign x[{m}] = 0 in [0, 1]\nminimize x[0]\n");
+        let limit = format!("a design vector of {m} elements is more than the limit of {n}");
+        expect_one("design", &src, "E104", &m.to_string(), &limit);
+    }
 }

@@ -62,11 +62,14 @@ impl<'a> Checker<'a> {
                         .ok()
                         .flatten()
                         .unwrap_or(Unit::named("s").unwrap_or(Unit::ONE));
-                    if u.dim != Dim::TIME {
+                    if u.dim != Dim::TIME && !u.dim.is_dimensionless() {
                         self.emit(
                             Diagnostic::error(
                                 codes::UNIT_MISMATCH,
-                                format!("the time unit must be a time, found `{}`", u.dim),
+                                format!(
+                                    "the time unit must be a time, or `1` for a dimensionless problem; found `{}`",
+                                    u.dim
+                                ),
                             )
                             .with_primary(
                                 v.unit.as_ref().map_or(v.span, |u| u.span),
@@ -406,14 +409,21 @@ impl<'a> Checker<'a> {
                 true
             }
             Some((_, dim)) => {
-                self.emit(
-                    Diagnostic::error(
-                        codes::UNIT_MISMATCH,
-                        format!("unit mismatch in `der {}`: expected `{want}` (state unit per time), found `{dim}`", d.state.name),
-                    )
-                    .with_primary(d.value.span, format!("this has unit `{dim}`"))
-                    .with_label(d.state.span, format!("`der {}` has unit `{want}`", d.state.name)),
-                );
+                let mut diag = Diagnostic::error(
+                    codes::UNIT_MISMATCH,
+                    format!("unit mismatch in `der {}`: expected `{want}` (state unit per time), found `{dim}`", d.state.name),
+                )
+                .with_primary(d.value.span, format!("this has unit `{dim}`"))
+                .with_label(d.state.span, format!("`der {}` has unit `{want}`", d.state.name));
+                // A rate with the state's own unit: a dimensionless problem
+                // written without `[1]` on its time.
+                if tdim == Dim::TIME && dim == self.phases[p].states[i].1.dim {
+                    diag = diag.with_hint(
+                        "the phase's time is in seconds (`time t` without a unit means `[s]`); \
+                         for a dimensionless problem write `time t [1]`",
+                    );
+                }
+                self.emit(diag);
                 body.rates.insert(i, (None, d.span));
                 false
             }

@@ -15,6 +15,7 @@ mod bench;
 mod brachistochrone;
 mod controls;
 mod convergence;
+mod dimensionless;
 mod grid;
 mod min_time_climb;
 mod nodes;

@@ -319,7 +319,13 @@ fn summarise(
         model: model.name.clone(),
         status: sol.status,
         message,
-        objective: sol.objective,
+        // In the model's sense: the NLP minimises the negated terms of a
+        // `maximize`.
+        objective: if model.objective.as_ref().is_some_and(|o| o.maximize) {
+            -sol.objective
+        } else {
+            sol.objective
+        },
         iterations: sol.info.iterations,
         solve_time_s: transcription_s + st.time_total,
         timings: Timings {

@@ -37,6 +37,11 @@ fn solve(file: &str, kind: TranscriptionKind, method: Method) -> f64 {
         "{file} {kind:?} {method:?}: {}",
         out.file.status
     );
+    // The results hold the objective in the model's sense; the NLP
+    // minimises the negated value of a `maximize`.
+    let maximize = m.model.objective.as_ref().is_some_and(|o| o.maximize);
+    let sign = if maximize { -1.0 } else { 1.0 };
+    assert_eq!(out.file.objective, sign * out.solution.objective);
     out.solution.objective
 }
 

@@ -198,11 +198,7 @@ fn report() {
             println!(
                 "{:<34} {:>4} {:>6} {:>6} {:>16.10} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>11.1} {:>9.3}  {}",
                 c.name,
-                match method {
-                    Method::Sqp => "sqp",
-                    Method::Ipm => "ipm",
-                    Method::Auto => "auto",
-                },
+                method.label(),
                 f.n_variables,
                 f.iterations,
                 f.objective,

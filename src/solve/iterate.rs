@@ -54,6 +54,14 @@ impl Iterate {
         self.f.is_finite() && all_finite(&self.g) && all_finite(&self.c) && all_finite(&self.jac)
     }
 
+    /// The objective, its gradient, the constraints and the Jacobian at `x`.
+    pub fn evaluate(&mut self, p: &mut Scaled) {
+        self.f = p.objective(&self.x);
+        p.gradient(&self.x, &mut self.g);
+        p.constraints(&self.x, &mut self.c);
+        p.jacobian(&self.x, &mut self.jac);
+    }
+
     /// `∇f + Jᵀλ` for the multipliers `lam` into `out`.
     pub fn grad_lagrangian(&self, b: &Bounds, lam: &[f64], out: &mut [f64]) {
         grad_lagrangian(&b.jr, &b.jc, &self.jac, &self.g, lam, out);

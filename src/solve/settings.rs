@@ -416,6 +416,18 @@ word_setting! {
     }
 }
 
+impl Method {
+    /// The method's name in the log: `SQP` or `IPM` (`auto` before it is
+    /// resolved).
+    pub fn label(self) -> &'static str {
+        match self {
+            Method::Auto => "auto",
+            Method::Sqp => "SQP",
+            Method::Ipm => "IPM",
+        }
+    }
+}
+
 // The library default of `Info::method` (the enum is made by `word_setting!`).
 #[allow(clippy::derivable_impls)]
 impl Default for Method {

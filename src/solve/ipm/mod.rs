@@ -122,6 +122,31 @@ impl Layout {
         }
     }
 
+    /// `c_j(x) − s_j` (inequalities), `c_j − gl_j` (equalities), 0 (rows off).
+    pub fn residual(&self, c: &[f64], y: &[f64], j: usize) -> f64 {
+        if self.off[j] {
+            0.0
+        } else if self.eq[j] {
+            c[j] - self.lo[self.n + j]
+        } else {
+            c[j] - y[self.n + j]
+        }
+    }
+
+    /// `θ = ‖c(x) − s‖₁` at `(c, y)`.
+    pub fn theta(&self, c: &[f64], y: &[f64]) -> f64 {
+        (0..self.m).map(|j| self.residual(c, y, j).abs()).sum()
+    }
+
+    /// Sets the slacks of the rows without bounds to `c`: they only track it.
+    pub fn track_free_rows(&self, c: &[f64], y: &mut [f64]) {
+        for j in 0..self.m {
+            if self.off[j] {
+                y[self.n + j] = c[j];
+            }
+        }
+    }
+
     /// The value an interior point takes for `v` (IPOPT's `bound_push` and
     /// `bound_frac`, §3.6): at least `κ₁ max(1, |l|)` and `κ₂ (u − l)`
     /// inside each bound.
@@ -157,22 +182,6 @@ pub(crate) struct State {
 }
 
 impl State {
-    /// `c_j(x) − s_j` (inequalities), `c_j − gl_j` (equalities), 0 (rows off).
-    pub fn residual(&self, l: &Layout, c: &[f64], y: &[f64], j: usize) -> f64 {
-        if l.off[j] {
-            0.0
-        } else if l.eq[j] {
-            c[j] - l.lo[l.n + j]
-        } else {
-            c[j] - y[l.n + j]
-        }
-    }
-
-    /// `θ = ‖c(x) − s‖₁` at `(c, y)`.
-    pub fn theta(&self, l: &Layout, c: &[f64], y: &[f64]) -> f64 {
-        (0..l.m).map(|j| self.residual(l, c, y, j).abs()).sum()
-    }
-
     /// The barrier function `φ_μ` at `(f, y)` (`NaN` outside the bounds).
     pub fn barrier(&self, l: &Layout, f: f64, y: &[f64]) -> f64 {
         let mu = self.mu;
@@ -270,7 +279,7 @@ impl State {
             }
         }
         for j in 0..m {
-            pr = pr.max(self.residual(l, &self.it.c, &self.y, j).abs());
+            pr = pr.max(l.residual(&self.it.c, &self.y, j).abs());
             l1 += self.it.lam[j].abs();
         }
         let s_d = (l1 / (m + 2 * n).max(1) as f64).max(100.0) / 100.0;
@@ -531,7 +540,7 @@ impl Trial {
                 self.y[l.n + j] = self.c[j];
             }
         }
-        self.theta = st.theta(l, &self.c, &self.y);
+        self.theta = l.theta(&self.c, &self.y);
         self.phi = if self.f.is_finite() && self.c.iter().all(|v| v.is_finite()) {
             st.barrier(l, self.f, &self.y)
         } else {
@@ -589,7 +598,7 @@ fn line_search(
     s: &SqpSettings,
 ) -> Search {
     let (n, m) = (l.n, l.m);
-    let theta = st.theta(l, &st.it.c, &st.y);
+    let theta = l.theta(&st.it.c, &st.y);
     let phi = st.barrier(l, st.it.f, &st.y);
     let gd: f64 = (0..n + m)
         .map(|k| {
@@ -665,9 +674,7 @@ fn second_order_correction(
 ) -> Option<f64> {
     let (n, m) = (l.n, l.m);
     let mut csoc: Vec<f64> = (0..m)
-        .map(|j| {
-            alpha_max * st.residual(l, &st.it.c, &st.y, j) + st.residual(l, &trial.c, &trial.y, j)
-        })
+        .map(|j| alpha_max * l.residual(&st.it.c, &st.y, j) + l.residual(&trial.c, &trial.y, j))
         .collect();
     let mut theta_old = trial.theta;
     let mut ds = Direction::new(n, m);
@@ -690,7 +697,7 @@ fn second_order_correction(
         }
         theta_old = trial.theta;
         for j in 0..m {
-            csoc[j] = alpha_soc * csoc[j] + st.residual(l, &trial.c, &trial.y, j);
+            csoc[j] = alpha_soc * csoc[j] + l.residual(&trial.c, &trial.y, j);
         }
     }
     None
@@ -756,10 +763,7 @@ fn interior_start(
     }
     if y[..n] != it.x[..] {
         it.x.copy_from_slice(&y[..n]);
-        it.f = p.objective(&it.x);
-        p.gradient(&it.x, &mut it.g);
-        p.constraints(&it.x, &mut it.c);
-        p.jacobian(&it.x, &mut it.jac);
+        it.evaluate(p);
     }
     for j in 0..m {
         y[n + j] = if l.eq[j] {
@@ -805,9 +809,9 @@ fn interior_start(
     for j in 0..m {
         if l.off[j] {
             it.lam[j] = 0.0;
-            y[n + j] = it.c[j];
         }
     }
+    l.track_free_rows(&it.c, &mut y);
     State {
         it,
         y,
@@ -911,7 +915,7 @@ pub(crate) fn iterate(
         theta: 0.0,
         phi: 0.0,
     };
-    let theta0 = st.theta(l, &st.it.c, &st.y);
+    let theta0 = l.theta(&st.it.c, &st.y);
     let mut filter = Filter::new(theta0, 1e4);
     let mut info = IterationInfo {
         iter: 0,
@@ -970,7 +974,7 @@ pub(crate) fn iterate(
         let tau = s.ipm_tau_min.max(1.0 - st.mu);
         iter += 1;
         newton.stationarity(b, l, &st, &mut gradl);
-        let res: Vec<f64> = (0..m).map(|j| st.residual(l, &st.it.c, &st.y, j)).collect();
+        let res: Vec<f64> = (0..m).map(|j| l.residual(&st.it.c, &st.y, j)).collect();
         let searched = loop {
             let searched =
                 if newton.factor(p, l, &st, s) && newton.direction(p, l, &st, &res, &mut d) {
@@ -1016,7 +1020,7 @@ pub(crate) fn iterate(
                 if stop.is_some() {
                     return ended(Status::LineSearchFailed, iter, st, r);
                 }
-                let theta = st.theta(l, &st.it.c, &st.y);
+                let theta = l.theta(&st.it.c, &st.y);
                 let phi = st.barrier(l, st.it.f, &st.y);
                 match restoration::restore(p, b, l, &mut st, theta, s, t0) {
                     restoration::Outcome::Restored { iterations } => {

@@ -177,15 +177,8 @@ fn adopt(
         }
     }
     st.it.x.copy_from_slice(&st.y[..n]);
-    st.it.f = p.objective(&st.it.x);
-    p.gradient(&st.it.x, &mut st.it.g);
-    p.constraints(&st.it.x, &mut st.it.c);
-    p.jacobian(&st.it.x, &mut st.it.jac);
-    for j in 0..m {
-        if l.off[j] {
-            st.y[n + j] = st.it.c[j];
-        }
-    }
+    st.it.evaluate(p);
+    l.track_free_rows(&st.it.c, &mut st.y);
     st.it.lam =
         least_squares_multipliers(b, &st.it, s.multiplier_init_max).unwrap_or_else(|| vec![0.0; m]);
 }
@@ -216,7 +209,7 @@ pub(crate) fn restore(
         if l.off[j] {
             continue;
         }
-        let r = st.residual(l, &st.it.c, &st.y, j);
+        let r = l.residual(&st.it.c, &st.y, j);
         rmax = rmax.max(r.abs());
         let a = (mu - RHO * r) / (2.0 * RHO);
         let nn = a + (a * a + mu * r / (2.0 * RHO)).sqrt();

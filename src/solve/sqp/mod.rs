@@ -149,10 +149,7 @@ impl Sqp {
         );
         let summary = format!(
             "{}: {:?} after {} iterations, objective {:.10e}, inf_pr {:.2e}, inf_du {:.2e}, {:.3} s",
-            match sol.info.method {
-                Method::Ipm => "IPM",
-                _ => "SQP",
-            },
+            sol.info.method.label(),
             sol.status, sol.info.iterations, sol.objective, sol.info.constraint_violation, sol.info.inf_du,
             sol.info.time_total
         );
@@ -212,9 +209,9 @@ impl Sqp {
         {
             return sol;
         }
-        let (second, names) = match first {
-            Method::Ipm => (Method::Sqp, ("IPM", "SQP")),
-            _ => (Method::Ipm, ("SQP", "IPM")),
+        let second = match first {
+            Method::Ipm => Method::Sqp,
+            _ => Method::Ipm,
         };
         let (status, iterations) = (sol.status, sol.info.iterations);
         let why = sol
@@ -226,8 +223,8 @@ impl Sqp {
             PrintLevel::Summary,
             &format!(
                 "{}: {status:?} after {iterations} iterations{why}; the {} solves from the same start",
-                names.0,
-                if second == Method::Ipm { "interior-point method" } else { "SQP" }
+                first.label(),
+                second.label()
             ),
         );
         let mut other = self.run_method(second, nlp, start, t0);
@@ -241,7 +238,9 @@ impl Sqp {
                 PrintLevel::Summary,
                 &format!(
                     "{}: {:?} as well; the {}'s last iterate is kept",
-                    names.1, other.status, names.0
+                    second.label(),
+                    other.status,
+                    first.label()
                 ),
             );
             sol

@@ -421,6 +421,7 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
                 }),
                 segments,
                 order,
+                phases: vec![],
             };
             let args = SolveArgs {
                 file,

@@ -4,6 +4,7 @@
 
 use crate::ir::{Model, SettingValue};
 pub mod evaluation;
+mod refine;
 pub mod simulate;
 
 use crate::ocp::solution::{histories, seed_from, PhaseHistory};
@@ -56,6 +57,57 @@ settings_table! {
         /// (`ocp::consistent`), unless it is an exact restart; off keeps the
         /// algebraic guesses as written.
         consistent_algebraics: bool = true, Any;
+        /// Mesh refinement: the largest segment error accepted (the
+        /// estimate `mesh_error` of solution.json); after each solve, the
+        /// segments above it get more points or are split (ph), and the
+        /// model is solved again from the interpolated solution. `0` solves
+        /// the grid as given.
+        refine: f64 = 0.0, NonNegative;
+        /// Refinement stops (outcome `SegmentCap`) rather than solve a grid
+        /// of more segments than this, over all phases.
+        max_segments: usize = 500, AtLeastOne;
+        /// Refinement solves at most this many grids, the first included
+        /// (outcome `PassLimit`).
+        refine_passes: usize = 20, AtLeastOne;
+        /// The smallest segment order refinement gives a split segment.
+        refine_min_order: usize = 3, AtLeastOne;
+        /// The largest order refinement raises a segment to; above it the
+        /// segment is split.
+        refine_max_order: usize = 14, AtLeastOne;
+    }
+}
+
+impl TranscriptionSettings {
+    /// Checks every field against its range and the refinement's orders
+    /// against each other and the grid's limits.
+    fn validate(&self) -> Result<(), DriverError> {
+        let invalid = |name: &str, message: String| DriverError::Setting {
+            name: name.to_string(),
+            message,
+        };
+        if let Some((name, value, range)) = self.check_ranges() {
+            return Err(invalid(name, format!("{value} {}", range.reason())));
+        }
+        let max = crate::ocp::grid::MAX_ORDER;
+        if self.refine_max_order > max {
+            return Err(invalid(
+                "refine_max_order",
+                format!(
+                    "{} is above the largest order, {max}",
+                    self.refine_max_order
+                ),
+            ));
+        }
+        if self.refine_min_order < 2 || self.refine_min_order > self.refine_max_order {
+            return Err(invalid(
+                "refine_min_order",
+                format!(
+                    "{} must be at least 2 and at most refine_max_order ({})",
+                    self.refine_min_order, self.refine_max_order
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -166,29 +218,119 @@ impl SolveOutcome {
     }
 }
 
-/// Transcribes and solves `model`.
+/// Transcribes and solves `model`; with the `refine` setting, refines the
+/// grid until its error estimate is within it (`refine.rs`).
 pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, DriverError> {
-    let start = Instant::now();
     let mut settings = opts.settings.clone();
     let mut tset = TranscriptionSettings::default();
     for (name, value) in model.solver.entries.iter().chain(&opts.overrides) {
         apply_setting(&mut settings, &mut tset, name, value)?;
     }
-    let mut sqp = Sqp::new(settings).map_err(|e| DriverError::Settings(e.to_string()))?;
-    let mut tr = match &opts.statics {
-        Some(statics) => transcribe_with(model, statics, &opts.grid)?,
-        None => transcribe(model, &opts.grid)?,
+    tset.validate()?;
+    let run = Run {
+        model,
+        opts,
+        settings: &settings,
+        tset: &tset,
     };
-    tr.nlp.set_convexify(tset.hessian_blocks);
-    // Starting point: the transcription's guess, or an earlier solution.
-    let mut x_full = tr.nlp.initial_full();
-    let mut warm = WarmStart::default();
-    let mut exact_restart = false;
-    match opts.init.as_slice() {
-        [] => {}
-        [init] if init.variables.len() == x_full.len() && same_grid(init, &tr) => {
+    let first = run.solve_grid(&opts.grid, Start::Init(&opts.init))?;
+    if tset.refine > 0.0 {
+        refine::refine(&run, first)
+    } else {
+        Ok(first)
+    }
+}
+
+/// What every solve of one [`solve_model`] shares.
+pub(crate) struct Run<'a> {
+    pub(crate) model: &'a Model,
+    pub(crate) opts: &'a SolveOptions,
+    pub(crate) settings: &'a SqpSettings,
+    pub(crate) tset: &'a TranscriptionSettings,
+}
+
+/// Where a solve starts.
+pub(crate) enum Start<'a> {
+    /// The transcription's guess, or earlier solution files over it.
+    Init(&'a [SolutionFile]),
+    /// A solution on another grid of the same model (a refinement pass).
+    Previous(&'a Transcribed, &'a [f64]),
+}
+
+impl Run<'_> {
+    /// Transcribes the model on `grid` and solves it from `from`.
+    pub(crate) fn solve_grid(
+        &self,
+        grid: &GridOverride,
+        from: Start,
+    ) -> Result<SolveOutcome, DriverError> {
+        let (model, opts, tset) = (self.model, self.opts, self.tset);
+        let start = Instant::now();
+        let mut sqp =
+            Sqp::new(self.settings.clone()).map_err(|e| DriverError::Settings(e.to_string()))?;
+        let mut tr = match &opts.statics {
+            Some(statics) => transcribe_with(model, statics, grid)?,
+            None => transcribe(model, grid)?,
+        };
+        tr.nlp.set_convexify(tset.hessian_blocks);
+        let mut x_full = tr.nlp.initial_full();
+        let mut warm = WarmStart::default();
+        let exact_restart = match from {
+            Start::Init(files) => seed_from_files(model, &tr, files, &mut x_full, &mut warm),
+            Start::Previous(old, x_old) => {
+                crate::ocp::mesh::seed(old, x_old, &tr, &mut x_full);
+                false
+            }
+        };
+        if !exact_restart && tset.consistent_algebraics {
+            crate::ocp::consistent::make_algebraics_consistent(&tr, model, &mut x_full);
+        }
+        // Keep the start inside the bounds.
+        let x0 = tr.nlp.reduce_into_bounds(&x_full);
+        let transcription_s = start.elapsed().as_secs_f64();
+        warm.x = x0;
+        let mut solution = sqp.solve_from(&mut tr.nlp, &warm);
+        let x_full = tr.nlp.reduction().expand(&solution.x);
+        if solution.status == crate::solve::Status::EvaluationError {
+            let why = evaluation::describe(evaluation::Failure {
+                model,
+                tr: &mut tr,
+                x: &solution.x,
+                x_full: &x_full,
+                sources: opts.sources.as_deref(),
+                iteration: solution.info.iterations,
+            });
+            if let Some(why) = why {
+                solution.message = Some(match solution.message.take() {
+                    Some(m) => format!("{why}; {m}"),
+                    None => why,
+                });
+            }
+        }
+        let file = summarise(model, &tr, &solution, &x_full, transcription_s);
+        Ok(SolveOutcome {
+            file,
+            solution,
+            transcribed: tr,
+            x_full,
+        })
+    }
+}
+
+/// Sets the starting point from earlier solution files: one on the same
+/// grid as it is, with its multipliers (returns true: an exact restart);
+/// otherwise each file by name over the ones before it.
+fn seed_from_files(
+    model: &Model,
+    tr: &Transcribed,
+    files: &[SolutionFile],
+    x_full: &mut [f64],
+    warm: &mut WarmStart,
+) -> bool {
+    match files {
+        [] => false,
+        [init] if init.variables.len() == x_full.len() && same_grid(init, tr) => {
             x_full.copy_from_slice(&init.variables);
-            exact_restart = true;
             let mu = &init.multipliers;
             if mu.constraints.len() == tr.nlp.m()
                 && mu.lower_bounds.len() == tr.nlp.n()
@@ -198,53 +340,22 @@ pub fn solve_model(model: &Model, opts: &SolveOptions) -> Result<SolveOutcome, D
                 warm.z_lower = Some(mu.lower_bounds.clone());
                 warm.z_upper = Some(mu.upper_bounds.clone());
             }
+            true
         }
         files => {
-            // By name, each file over the ones before it.
             for init in files {
                 let prev: Vec<PhaseHistory> =
                     init.phases.iter().map(|p| p.history.clone()).collect();
-                seed_from(&tr, model, &prev, &mut x_full);
+                seed_from(tr, model, &prev, x_full);
                 for (d, &j) in model.designs.iter().zip(&tr.design_vars) {
                     if let Some(v) = init.design.get(&d.name) {
                         x_full[j] = v / d.reference;
                     }
                 }
             }
+            false
         }
     }
-    if !exact_restart && tset.consistent_algebraics {
-        crate::ocp::consistent::make_algebraics_consistent(&tr, model, &mut x_full);
-    }
-    // Keep the start inside the bounds.
-    let x0 = tr.nlp.reduce_into_bounds(&x_full);
-    let transcription_s = start.elapsed().as_secs_f64();
-    warm.x = x0;
-    let mut solution = sqp.solve_from(&mut tr.nlp, &warm);
-    let x_full = tr.nlp.reduction().expand(&solution.x);
-    if solution.status == crate::solve::Status::EvaluationError {
-        let why = evaluation::describe(evaluation::Failure {
-            model,
-            tr: &mut tr,
-            x: &solution.x,
-            x_full: &x_full,
-            sources: opts.sources.as_deref(),
-            iteration: solution.info.iterations,
-        });
-        if let Some(why) = why {
-            solution.message = Some(match solution.message.take() {
-                Some(m) => format!("{why}; {m}"),
-                None => why,
-            });
-        }
-    }
-    let file = summarise(model, &tr, &solution, &x_full, transcription_s);
-    Ok(SolveOutcome {
-        file,
-        solution,
-        transcribed: tr,
-        x_full,
-    })
 }
 
 /// Whether a solution file was written on the same grid as `tr`.
@@ -254,23 +365,54 @@ fn same_grid(init: &SolutionFile, tr: &Transcribed) -> bool {
             a.name == b.name
                 && a.segments == b.transcription.segments
                 && a.order == b.transcription.order
+                && (a.segment_orders.is_empty() || a.segment_orders == b.grid.orders)
+                && (a.segment_ends.is_empty()
+                    || a.segment_ends
+                        .iter()
+                        .zip(&b.grid.segment_ends)
+                        .all(|(x, y)| (x - y).abs() <= 1e-12))
         })
 }
 
-/// The grid a solution file was written on, as overrides (single-phase
-/// models; several phases keep their model grids).
+/// The grid a solution file was written on, as overrides: every phase's
+/// transcription where the file records its segment orders and ends (phases
+/// in the model's order), and for a single phase also its kind, segments and
+/// order (files written before segment orders were recorded).
 pub fn grid_of(init: &SolutionFile) -> GridOverride {
+    let kind_of = |p: &crate::results::PhaseSummary| {
+        if p.transcription == "radau" {
+            crate::ir::TranscriptionKind::Radau
+        } else {
+            crate::ir::TranscriptionKind::GaussLobatto
+        }
+    };
+    let phases = init
+        .phases
+        .iter()
+        .map(|p| {
+            let n = p.segments;
+            (p.segment_orders.len() == n && p.segment_ends.len() == n + 1).then(|| {
+                crate::ir::Transcription {
+                    kind: kind_of(p),
+                    segments: n,
+                    order: p.order,
+                    segment_ends: Some(p.segment_ends.clone()),
+                    segment_orders: Some(p.segment_orders.clone()),
+                }
+            })
+        })
+        .collect();
     match init.phases.as_slice() {
         [p] => GridOverride {
-            kind: Some(if p.transcription == "radau" {
-                crate::ir::TranscriptionKind::Radau
-            } else {
-                crate::ir::TranscriptionKind::GaussLobatto
-            }),
+            kind: Some(kind_of(p)),
             segments: Some(p.segments),
             order: Some(p.order),
+            phases,
         },
-        _ => GridOverride::default(),
+        _ => GridOverride {
+            phases,
+            ..GridOverride::default()
+        },
     }
 }
 
@@ -353,6 +495,8 @@ fn summarise(
         violated,
         variables: x_full.to_vec(),
         multipliers: restart_multipliers(sol),
+        mesh_error: crate::ocp::mesh::estimate(tr, model, x_full),
+        refinement: None,
     }
 }
 
@@ -401,8 +545,10 @@ fn phase_summaries(tr: &Transcribed, hist: Vec<PhaseHistory>) -> Vec<PhaseSummar
                 crate::ir::TranscriptionKind::Radau => "radau".into(),
                 crate::ir::TranscriptionKind::GaussLobatto => "gauss-lobatto".into(),
             },
-            segments: pm.transcription.segments,
-            order: pm.transcription.order,
+            segments: pm.grid.num_segments,
+            order: pm.grid.order,
+            segment_orders: pm.grid.orders.clone(),
+            segment_ends: pm.grid.segment_ends.clone(),
             t0: h.t0,
             duration: h.duration,
             tf: h.t0 + h.duration,

@@ -152,6 +152,19 @@ pub struct Transcription {
     pub order: usize,
     /// Segment ends in [-1, 1] (segments + 1 values), `None` for equal segments.
     pub segment_ends: Option<Vec<f64>>,
+    /// The order of every segment (mesh refinement), `None` for `order` in all.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub segment_orders: Option<Vec<usize>>,
+}
+
+impl Transcription {
+    /// The order of every segment.
+    pub fn orders(&self) -> Vec<usize> {
+        match &self.segment_orders {
+            Some(o) if o.len() == self.segments => o.clone(),
+            _ => vec![self.order; self.segments],
+        }
+    }
 }
 
 /// Time of a phase: start and duration, each fixed or free within bounds.

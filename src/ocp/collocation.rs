@@ -322,6 +322,29 @@ pub fn second_differentiation_matrix(
     Ok(interpolation_matrix(from, to)? * (&d * &d))
 }
 
+/// Integration matrix on `nodes` (square): `I_jk = ∫_{nodes[0]}^{nodes[j]} l_k(σ) dσ`
+/// for the Lagrange basis `l_k` on the nodes, so `∫_{nodes[0]}^{nodes[j]} p = Σ_k
+/// I_jk p(nodes[k])` for every polynomial of degree `< nodes.len()`. Each integral is
+/// an `m`-point Legendre–Gauss rule on `[nodes[0], nodes[j]]` (exact to degree
+/// `2m − 1`).
+pub fn integration_matrix(nodes: &[f64]) -> Result<DMatrix<f64>, CollocationError> {
+    let m = nodes.len();
+    let gauss = lg(m.max(1))?;
+    let mut out = DMatrix::zeros(m, m);
+    for j in 1..m {
+        let (a, b) = (nodes[0], nodes[j]);
+        let half = 0.5 * (b - a);
+        let points: Vec<f64> = gauss.nodes.iter().map(|&x| a + half * (x + 1.0)).collect();
+        let l = interpolation_matrix(nodes, &points)?;
+        for (q, w) in gauss.weights.iter().enumerate() {
+            for k in 0..m {
+                out[(j, k)] += half * w * l[(q, k)];
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Generalised Hermite interpolation matrices through the values and first
 /// derivatives at `m` given nodes (degree `2m − 1`), evaluated at other points, as
 /// Dymos' `hermite_matrices` defines them (Herman & Conway 1996). With the Lagrange

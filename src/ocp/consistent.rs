@@ -36,6 +36,116 @@ pub struct ConsistencyReport {
     pub residual_after: f64,
 }
 
+/// The Newton solve of a phase's algebraic variables at one point, from the
+/// node function's residual outputs.
+pub(crate) struct PointSolver<'a> {
+    tape: &'a crate::ad::Tape,
+    plan: JacobianPlan,
+    /// `(Jacobian entry, residual, algebraic)` of every d(residual)/d(algebraic).
+    entries: Vec<(usize, usize, usize)>,
+    residuals: &'a [usize],
+    algebraics: &'a [usize],
+}
+
+/// The outcome of [`PointSolver::solve`].
+pub(crate) struct PointSolve {
+    /// Largest residual before and after.
+    pub(crate) before: f64,
+    pub(crate) after: f64,
+    pub(crate) converged: bool,
+}
+
+impl<'a> PointSolver<'a> {
+    /// The solver of `pm`'s algebraic variables, `None` when the phase has none.
+    pub(crate) fn new(pm: &'a crate::ocp::transcribe::PhaseMap) -> Option<Self> {
+        let ni = &pm.node_fn.inputs;
+        let na = ni.algebraics.len();
+        let residuals = &pm.node_fn.outputs.residuals;
+        if na == 0 || residuals.len() != na {
+            return None;
+        }
+        let tape = &pm.node_fn.tape;
+        let plan = JacobianPlan::new(tape);
+        let entries = plan
+            .pattern()
+            .iter()
+            .enumerate()
+            .filter_map(|(e, (row, col))| {
+                let ri = residuals.iter().position(|&o| o == row)?;
+                let ci = ni.algebraics.iter().position(|&p| p == col)?;
+                Some((e, ri, ci))
+            })
+            .collect();
+        Some(PointSolver {
+            tape,
+            plan,
+            entries,
+            residuals,
+            algebraics: &ni.algebraics,
+        })
+    }
+
+    /// Damped Newton on the algebraic entries of the node-function `inputs`
+    /// (updated in place when the residual decreases).
+    pub(crate) fn solve(&self, inputs: &mut [f64]) -> PointSolve {
+        let na = self.algebraics.len();
+        let mut y = vec![0.0; self.tape.n_outputs()];
+        let mut vals = vec![0.0; self.plan.nnz()];
+        let residual = |inp: &[f64], y: &mut [f64], vals: &mut [f64]| -> f64 {
+            self.plan.eval_with_values(self.tape, inp, vals, y);
+            self.residuals
+                .iter()
+                .map(|&o| y[o].abs())
+                .fold(0.0, f64::max)
+        };
+        let r0 = residual(inputs, &mut y, &mut vals);
+        let mut rn = r0;
+        let mut z: Vec<f64> = self.algebraics.iter().map(|&p| inputs[p]).collect();
+        for _ in 0..MAX_NEWTON {
+            if !(rn > RESIDUAL_TOL) {
+                break;
+            }
+            let mut jm = nalgebra::DMatrix::<f64>::zeros(na, na);
+            for &(e, ri, ci) in &self.entries {
+                jm[(ri, ci)] += vals[e];
+            }
+            let r = nalgebra::DVector::from_iterator(na, self.residuals.iter().map(|&o| y[o]));
+            let Some(step) = jm.lu().solve(&r) else {
+                break;
+            };
+            // Backtracking on the residual's max norm.
+            let mut t = 1.0;
+            let mut improved = false;
+            for _ in 0..12 {
+                for (a, &p) in self.algebraics.iter().enumerate() {
+                    inputs[p] = z[a] - t * step[a];
+                }
+                let rt = residual(inputs, &mut y, &mut vals);
+                if rt.is_finite() && rt < rn {
+                    rn = rt;
+                    improved = true;
+                    break;
+                }
+                t *= 0.5;
+            }
+            if !improved {
+                for (a, &p) in self.algebraics.iter().enumerate() {
+                    inputs[p] = z[a];
+                }
+                break;
+            }
+            for (a, &p) in self.algebraics.iter().enumerate() {
+                z[a] = inputs[p];
+            }
+        }
+        PointSolve {
+            before: r0,
+            after: rn,
+            converged: rn <= RESIDUAL_TOL,
+        }
+    }
+}
+
 /// Solves the algebraic variables of every phase at every node of `x_full`
 /// (assembly indexing) in place.
 pub fn make_algebraics_consistent(
@@ -45,82 +155,26 @@ pub fn make_algebraics_consistent(
 ) -> ConsistencyReport {
     let mut rep = ConsistencyReport::default();
     for (pi, (pm, phase)) in tr.phases.iter().zip(&model.phases).enumerate() {
-        let ni = &pm.node_fn.inputs;
-        let na = ni.algebraics.len();
-        if na == 0 || pm.node_fn.outputs.residuals.len() != na {
+        let Some(solver) = PointSolver::new(pm) else {
             continue;
-        }
-        let tape = &pm.node_fn.tape;
-        let plan = JacobianPlan::new(tape);
-        let res_out = &pm.node_fn.outputs.residuals;
+        };
+        let ni = &pm.node_fn.inputs;
         let maps = &tr.phase_inputs[pi];
         let nn = pm.nodes.len();
-        // Jacobian entries that are d(residual)/d(algebraic).
-        let entries: Vec<(usize, usize, usize)> = plan
-            .pattern()
-            .iter()
-            .enumerate()
-            .filter_map(|(e, (row, col))| {
-                let ri = res_out.iter().position(|&o| o == row)?;
-                let ci = ni.algebraics.iter().position(|&p| p == col)?;
-                Some((e, ri, ci))
-            })
-            .collect();
-        let mut y = vec![0.0; tape.n_outputs()];
-        let mut vals = vec![0.0; plan.nnz()];
         let mut inputs = vec![0.0; ni.n];
         for k in 0..nn {
             for (i, v) in inputs.iter_mut().enumerate() {
                 *v = eval_map(&maps[i * nn + k], x_full);
             }
-            let residual = |inp: &[f64], y: &mut [f64], vals: &mut [f64]| -> f64 {
-                plan.eval_with_values(tape, inp, vals, y);
-                res_out.iter().map(|&o| y[o].abs()).fold(0.0, f64::max)
-            };
-            let r0 = residual(&inputs, &mut y, &mut vals);
-            rep.residual_before = rep.residual_before.max(r0);
-            let mut rn = r0;
-            let mut z: Vec<f64> = ni.algebraics.iter().map(|&p| inputs[p]).collect();
-            for _ in 0..MAX_NEWTON {
-                if !(rn > RESIDUAL_TOL) {
-                    break;
-                }
-                let mut jm = nalgebra::DMatrix::<f64>::zeros(na, na);
-                for &(e, ri, ci) in &entries {
-                    jm[(ri, ci)] += vals[e];
-                }
-                let r = nalgebra::DVector::from_iterator(na, res_out.iter().map(|&o| y[o]));
-                let Some(step) = jm.lu().solve(&r) else {
-                    break;
-                };
-                // Backtracking on the residual's max norm.
-                let mut t = 1.0;
-                let mut improved = false;
-                for _ in 0..12 {
-                    for (a, &p) in ni.algebraics.iter().enumerate() {
-                        inputs[p] = z[a] - t * step[a];
-                    }
-                    let rt = residual(&inputs, &mut y, &mut vals);
-                    if rt.is_finite() && rt < rn {
-                        rn = rt;
-                        improved = true;
-                        break;
-                    }
-                    t *= 0.5;
-                }
-                if !improved {
-                    break;
-                }
-                for (a, &p) in ni.algebraics.iter().enumerate() {
-                    z[a] = inputs[p];
-                }
-            }
+            let r = solver.solve(&mut inputs);
+            rep.residual_before = rep.residual_before.max(r.before);
+            let z: Vec<f64> = ni.algebraics.iter().map(|&p| inputs[p]).collect();
             let in_bounds = phase
                 .algebraics
                 .iter()
                 .zip(&z)
                 .all(|(alg, &v)| v >= alg.bounds.lower && v <= alg.bounds.upper);
-            if rn <= RESIDUAL_TOL && in_bounds {
+            if r.converged && in_bounds {
                 for (a, per_node) in pm.algebraics.iter().enumerate() {
                     if let [(j, c)] = per_node[k].terms.as_slice() {
                         if *c != 0.0 {
@@ -129,10 +183,10 @@ pub fn make_algebraics_consistent(
                     }
                 }
                 rep.solved += 1;
-                rep.residual_after = rep.residual_after.max(rn);
+                rep.residual_after = rep.residual_after.max(r.after);
             } else {
                 rep.kept += 1;
-                rep.residual_after = rep.residual_after.max(r0);
+                rep.residual_after = rep.residual_after.max(r.before);
             }
         }
     }

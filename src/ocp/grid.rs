@@ -11,7 +11,7 @@
 //!
 //! # Nodes
 //! Nodes are numbered segment by segment, **uncompressed**: every segment has
-//! `nodes_per_segment` consecutive nodes, and a boundary between segments appears
+//! consecutive nodes (its order fixes how many), and a boundary between segments appears
 //! twice (last node of segment s and first node of segment s + 1, same τ).
 //! * Radau order n: `n + 1` nodes a segment (n LGR nodes, then σ = +1). State
 //!   discretisation: all n + 1; collocation: the first n; control input: the first n.
@@ -69,11 +69,56 @@ pub enum GridError {
     Collocation(#[from] CollocationError),
 }
 
-/// The collocation scheme shared by every segment of the grid.
+/// The collocation scheme of a segment.
 #[derive(Clone, Debug)]
 pub enum SegmentScheme {
     Radau(RadauSegment),
     Lobatto(LobattoSegment),
+}
+
+/// One segment's scheme in segment tau: nodes, quadrature weights and the
+/// local indices of the state discretisation, collocation and control
+/// input nodes.
+struct LocalScheme {
+    scheme: SegmentScheme,
+    nodes: Vec<f64>,
+    weights: Vec<f64>,
+    disc: Vec<usize>,
+    col: Vec<usize>,
+    ctrl: Vec<usize>,
+}
+
+impl LocalScheme {
+    fn new(kind: TranscriptionKind, order: usize) -> Result<Self, GridError> {
+        Ok(match kind {
+            TranscriptionKind::Radau => {
+                let seg = RadauSegment::new(order)?;
+                let nodes = seg.nodes.clone();
+                let mut weights = seg.weights.clone();
+                weights.push(0.0);
+                let col: Vec<usize> = (0..order).collect();
+                LocalScheme {
+                    scheme: SegmentScheme::Radau(seg),
+                    nodes,
+                    weights,
+                    disc: (0..=order).collect(),
+                    ctrl: col.clone(),
+                    col,
+                }
+            }
+            TranscriptionKind::GaussLobatto => {
+                let seg = LobattoSegment::new(order)?;
+                LocalScheme {
+                    nodes: seg.nodes.clone(),
+                    weights: seg.weights.clone(),
+                    disc: seg.disc.clone(),
+                    col: seg.col.clone(),
+                    ctrl: (0..order).collect(),
+                    scheme: SegmentScheme::Lobatto(seg),
+                }
+            }
+        })
+    }
 }
 
 /// Node indices (into the phase's node list) of one segment.
@@ -90,19 +135,22 @@ pub struct SegmentLayout {
     pub control_input: Vec<usize>,
 }
 
-/// A phase grid; see the module documentation for the conventions.
+/// A phase grid; see the module documentation for the conventions. Segments
+/// may differ in order (mesh refinement raises the order segment by segment).
 #[derive(Clone, Debug)]
 pub struct Grid {
     pub kind: TranscriptionKind,
     pub num_segments: usize,
+    /// The largest segment order.
     pub order: usize,
+    /// The order of every segment.
+    pub orders: Vec<usize>,
     /// Segment boundaries in phase tau, `num_segments + 1` values from −1 to 1.
     pub segment_ends: Vec<f64>,
     /// `(τ_b − τ_a)/2` per segment: the fraction of the phase duration, and `dτ/dσ`.
     pub segment_fractions: Vec<f64>,
-    /// The per-segment collocation scheme (nodes in σ, matrices).
-    pub scheme: SegmentScheme,
-    pub nodes_per_segment: usize,
+    /// The collocation scheme of every segment (nodes in σ, matrices).
+    pub schemes: Vec<SegmentScheme>,
     /// Phase tau of every node.
     pub tau: Vec<f64>,
     /// Segment tau of every node.
@@ -140,6 +188,16 @@ impl Grid {
         order: usize,
         segment_ends: Option<&[f64]>,
     ) -> Result<Grid, GridError> {
+        Grid::with_orders(kind, &vec![order; segments], segment_ends)
+    }
+
+    /// [`Grid::new`] with an order per segment (`orders.len()` segments).
+    pub fn with_orders(
+        kind: TranscriptionKind,
+        orders: &[usize],
+        segment_ends: Option<&[f64]>,
+    ) -> Result<Grid, GridError> {
+        let segments = orders.len();
         if segments == 0 {
             return Err(GridError::NoSegments);
         }
@@ -147,44 +205,39 @@ impl Grid {
             TranscriptionKind::Radau => (MIN_ORDER, MAX_ORDER),
             TranscriptionKind::GaussLobatto => (3, MAX_ORDER - 1),
         };
-        if order < min || order > max {
-            return Err(GridError::OrderOutOfRange { order, min, max });
-        }
-        if kind == TranscriptionKind::GaussLobatto && order.is_multiple_of(2) {
-            return Err(GridError::EvenLobattoOrder(order));
+        for &order in orders {
+            if order < min || order > max {
+                return Err(GridError::OrderOutOfRange { order, min, max });
+            }
+            if kind == TranscriptionKind::GaussLobatto && order.is_multiple_of(2) {
+                return Err(GridError::EvenLobattoOrder(order));
+            }
         }
         let ends = check_segment_ends(segments, segment_ends)?;
         let fractions: Vec<f64> = ends.windows(2).map(|w| 0.5 * (w[1] - w[0])).collect();
-
-        let (scheme, local_nodes, local_disc, local_col, local_ctrl, local_w) = match kind {
-            TranscriptionKind::Radau => {
-                let seg = RadauSegment::new(order)?;
-                let nodes = seg.nodes.clone();
-                let mut w = seg.weights.clone();
-                w.push(0.0);
-                let disc: Vec<usize> = (0..=order).collect();
-                let col: Vec<usize> = (0..order).collect();
-                let ctrl = col.clone();
-                (SegmentScheme::Radau(seg), nodes, disc, col, ctrl, w)
+        // One scheme per distinct order, cloned into the segments.
+        let mut by_order: Vec<(usize, LocalScheme)> = vec![];
+        for &order in orders {
+            if !by_order.iter().any(|(o, _)| *o == order) {
+                by_order.push((order, LocalScheme::new(kind, order)?));
             }
-            TranscriptionKind::GaussLobatto => {
-                let seg = LobattoSegment::new(order)?;
-                let (nodes, w) = (seg.nodes.clone(), seg.weights.clone());
-                let (disc, col) = (seg.disc.clone(), seg.col.clone());
-                let ctrl: Vec<usize> = (0..order).collect();
-                (SegmentScheme::Lobatto(seg), nodes, disc, col, ctrl, w)
-            }
+        }
+        let local = |order: usize| -> &LocalScheme {
+            &by_order
+                .iter()
+                .find(|(o, _)| *o == order)
+                .expect("a scheme for every order")
+                .1
         };
-        let npseg = local_nodes.len();
-        let n_all = npseg * segments;
+        let n_all: usize = orders.iter().map(|&o| local(o).nodes.len()).sum();
         let mut g = Grid {
             kind,
             num_segments: segments,
-            order,
+            order: orders.iter().copied().max().unwrap_or(0),
+            orders: orders.to_vec(),
             segment_ends: ends.clone(),
             segment_fractions: fractions.clone(),
-            scheme,
-            nodes_per_segment: npseg,
+            schemes: Vec::with_capacity(segments),
             tau: Vec::with_capacity(n_all),
             stau: Vec::with_capacity(n_all),
             segment_of_node: Vec::with_capacity(n_all),
@@ -198,9 +251,12 @@ impl Grid {
             quadrature_weights: Vec::with_capacity(n_all),
         };
         let shared_control = kind == TranscriptionKind::GaussLobatto;
-        for s in 0..segments {
-            let base = s * npseg;
-            for (k, &sigma) in local_nodes.iter().enumerate() {
+        let mut base = 0;
+        for (s, &order) in orders.iter().enumerate() {
+            let ls = local(order);
+            let npseg = ls.nodes.len();
+            g.schemes.push(ls.scheme.clone());
+            for (k, &sigma) in ls.nodes.iter().enumerate() {
                 g.stau.push(sigma);
                 let tau = if k == 0 {
                     ends[s]
@@ -211,14 +267,15 @@ impl Grid {
                 };
                 g.tau.push(tau);
                 g.segment_of_node.push(s);
-                g.quadrature_weights.push(local_w[k] * fractions[s]);
+                g.quadrature_weights.push(ls.weights[k] * fractions[s]);
             }
             let layout = SegmentLayout {
                 nodes: base..base + npseg,
-                state_disc: local_disc.iter().map(|&k| base + k).collect(),
-                col: local_col.iter().map(|&k| base + k).collect(),
-                control_input: local_ctrl.iter().map(|&k| base + k).collect(),
+                state_disc: ls.disc.iter().map(|&k| base + k).collect(),
+                col: ls.col.iter().map(|&k| base + k).collect(),
+                control_input: ls.ctrl.iter().map(|&k| base + k).collect(),
             };
+            base += npseg;
             for (j, &node) in layout.state_disc.iter().enumerate() {
                 g.state_disc.push(node);
                 let shared = s > 0 && j == 0;
@@ -244,6 +301,11 @@ impl Grid {
             g.segments.push(layout);
         }
         Ok(g)
+    }
+
+    /// Number of nodes of segment `s`.
+    pub fn nodes_in(&self, s: usize) -> usize {
+        self.segments[s].nodes.len()
     }
 
     pub fn num_nodes(&self) -> usize {
@@ -282,7 +344,7 @@ impl Grid {
     /// `points × num_nodes` matrix interpolating values given at every node to the
     /// phase-tau `points`: Lagrange polynomial through all nodes of the segment that
     /// contains the point ([`Grid::segment_of_tau`]). Exact for anything that is a
-    /// polynomial of degree < `nodes_per_segment` per segment: node-wise controls, Radau
+    /// polynomial of degree < the segment's number of nodes: node-wise controls, Radau
     /// states (degree n); for Gauss–Lobatto states (Hermite degree n, n nodes) it is
     /// the degree n − 1 interpolant through the disc and collocation values.
     pub fn interpolation_matrix(&self, points: &[f64]) -> Result<SparseMatrix, GridError> {

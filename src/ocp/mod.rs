@@ -5,6 +5,7 @@ pub mod consistent;
 pub mod controls;
 pub mod external;
 pub mod grid;
+pub mod mesh;
 pub mod node_fn;
 pub mod solution;
 pub mod structured;

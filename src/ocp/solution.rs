@@ -149,6 +149,17 @@ pub fn histories(tr: &Transcribed, model: &Model, x_full: &[f64]) -> Vec<PhaseHi
         .collect()
 }
 
+/// Sets the variable behind `m` so that the map's value is `value`, when `m`
+/// is a scaled copy of one variable (other maps and non-finite values are
+/// left alone).
+pub fn set_map(x: &mut [f64], m: &InputMap, value: f64) {
+    if let [(j, c)] = m.terms.as_slice() {
+        if *c != 0.0 && value.is_finite() {
+            x[*j] = (value - m.constant) / c;
+        }
+    }
+}
+
 /// Sets `x_full` (assembly indexing) from earlier histories: every variable
 /// that is a plain scaled copy of a phase quantity (states, node-wise
 /// controls, algebraic variables, time) takes the earlier value interpolated
@@ -156,13 +167,7 @@ pub fn histories(tr: &Transcribed, model: &Model, x_full: &[f64]) -> Vec<PhaseHi
 /// Greville-like position. Phases and quantities are matched by name; what
 /// has no match keeps its value.
 pub fn seed_from(tr: &Transcribed, model: &Model, prev: &[PhaseHistory], x_full: &mut [f64]) {
-    let set = |x: &mut [f64], m: &InputMap, value: f64| {
-        if let [(j, c)] = m.terms.as_slice() {
-            if *c != 0.0 && value.is_finite() {
-                x[*j] = (value - m.constant) / c;
-            }
-        }
-    };
+    let set = set_map;
     for (pm, phase) in tr.phases.iter().zip(&model.phases) {
         let Some(h) = prev.iter().find(|h| h.name == pm.name) else {
             continue;

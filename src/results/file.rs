@@ -2,6 +2,7 @@
 //! earlier solution files are read back by `--init`, `mdl simulate` and the
 //! `results` declarations of later studies.
 
+use crate::ocp::mesh::PhaseError;
 use crate::ocp::solution::PhaseHistory;
 use crate::solve::Status;
 use serde::{Deserialize, Serialize};
@@ -69,6 +70,69 @@ pub struct SolutionFile {
     /// to warm-start a solve on the same grid.
     #[serde(default)]
     pub multipliers: Multipliers,
+    /// The error estimate of the grid, per phase and segment
+    /// (`crate::ocp::mesh::estimate`).
+    #[serde(default)]
+    pub mesh_error: Vec<PhaseError>,
+    /// The passes of a mesh refinement (`refine` setting), the last one this
+    /// solution's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refinement: Option<Refinement>,
+}
+
+/// How a mesh refinement ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RefineOutcome {
+    /// Every segment's error is within the tolerance.
+    Converged,
+    /// The next grid would have had more segments than `max_segments`.
+    SegmentCap,
+    /// `refine_passes` solves were made.
+    PassLimit,
+    /// A pass's solve did not succeed; its solution is the one written.
+    SolveFailed,
+}
+
+impl RefineOutcome {
+    /// What it means, for the summary and the report.
+    pub fn describe(self) -> &'static str {
+        match self {
+            RefineOutcome::Converged => "every segment within the tolerance",
+            RefineOutcome::SegmentCap => {
+                "stopped at the segment cap (`max_segments`) above the tolerance"
+            }
+            RefineOutcome::PassLimit => {
+                "stopped at the pass limit (`refine_passes`) above the tolerance"
+            }
+            RefineOutcome::SolveFailed => "stopped: a pass's solve did not succeed",
+        }
+    }
+}
+
+/// One solve of a mesh refinement.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RefinePass {
+    /// Segments of all phases together.
+    pub segments: usize,
+    /// The segment orders of each phase.
+    pub orders: Vec<Vec<usize>>,
+    pub n_variables: usize,
+    pub status: Status,
+    pub objective: f64,
+    pub max_error: f64,
+    pub iterations: usize,
+    pub solve_time_s: f64,
+}
+
+/// A mesh refinement: its tolerance, how it ended and its passes.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Refinement {
+    pub tolerance: f64,
+    pub max_segments: usize,
+    pub outcome: RefineOutcome,
+    pub passes: Vec<RefinePass>,
+    /// The time of all passes together.
+    pub total_time_s: f64,
 }
 
 impl SolutionFile {
@@ -123,6 +187,13 @@ impl SolutionFile {
         fix_all(&mut self.multipliers.constraints);
         fix_all(&mut self.multipliers.lower_bounds);
         fix_all(&mut self.multipliers.upper_bounds);
+        for p in &mut self.mesh_error {
+            fix(&mut p.max_error);
+            p.segments.iter_mut().for_each(|s| fix(&mut s.error));
+        }
+        if let Some(r) = &mut self.refinement {
+            r.passes.iter_mut().for_each(|p| fix(&mut p.max_error));
+        }
     }
 
     /// The first value a solve would start from that is not finite: a
@@ -164,7 +235,14 @@ pub struct PhaseSummary {
     pub name: String,
     pub transcription: String,
     pub segments: usize,
+    /// The largest segment order (all of them unless refined).
     pub order: usize,
+    /// The order of every segment and the segment ends in phase tau
+    /// (`segments + 1` values from −1 to 1).
+    #[serde(default)]
+    pub segment_orders: Vec<usize>,
+    #[serde(default)]
+    pub segment_ends: Vec<f64>,
     pub t0: f64,
     pub duration: f64,
     pub tf: f64,

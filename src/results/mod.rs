@@ -17,6 +17,9 @@ mod status;
 /// The time histories a solution holds (read back from the transcription by `ocp`).
 pub use crate::ocp::solution::{PhaseHistory, Series};
 pub use dir::{write_synced, DirError, ResultDir};
-pub use file::{ConstraintReport, Multipliers, PhaseSummary, SolutionFile, Timings};
+pub use file::{
+    ConstraintReport, Multipliers, PhaseSummary, RefineOutcome, RefinePass, Refinement,
+    SolutionFile, Timings,
+};
 pub use io::{read_init, read_solution, timeseries_csv, write_atomic, write_solution, ReadError};
 pub use simulation::{PhaseSimulation, SimReport};

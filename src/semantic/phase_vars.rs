@@ -567,6 +567,7 @@ impl<'a> Checker<'a> {
             segments,
             order,
             segment_ends,
+            segment_orders: None,
         })
     }
 

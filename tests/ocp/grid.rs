@@ -13,7 +13,7 @@ fn radau_layout() {
     let ends = [-1.0, -0.2, 0.3, 1.0];
     let g = Grid::new(Radau, 3, 3, Some(&ends)).unwrap();
     assert_eq!(g.num_nodes(), 12);
-    assert_eq!(g.nodes_per_segment, 4);
+    assert_eq!(g.nodes_in(0), 4);
     assert_eq!(g.num_state_inputs(), 10);
     assert_eq!(g.col.len(), 9);
     assert_eq!(g.num_control_inputs(), 9);

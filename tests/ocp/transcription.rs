@@ -36,6 +36,7 @@ fn transcription(kind: TranscriptionKind, segments: usize, order: usize) -> Tran
         segments,
         order,
         segment_ends: None,
+        segment_orders: None,
     }
 }
 

@@ -97,6 +97,8 @@ pub struct PhaseMap {
     pub block: usize,
     pub transcription: Transcription,
     pub nodes: Vec<NodeInfo>,
+    /// The phase's grid (segments, their orders and nodes).
+    pub grid: crate::ocp::grid::Grid,
     /// Nodes in time order without the duplicated segment starts: the rows of
     /// the time series.
     pub unique_nodes: Vec<usize>,
@@ -139,16 +141,27 @@ pub struct Transcribed {
     pub phase_inputs: Vec<Vec<InputMap>>,
 }
 
-/// Per-phase overrides of the grid (the command line's `--transcription`,
-/// `--segments`, `--order`).
+/// Overrides of the grid: the command line's `--transcription`,
+/// `--segments`, `--order` for every phase, and whole transcriptions of
+/// single phases (a refined mesh) over those.
 #[derive(Clone, Debug, Default)]
 pub struct GridOverride {
     pub kind: Option<TranscriptionKind>,
     pub segments: Option<usize>,
     pub order: Option<usize>,
+    /// `phases[i]`: the transcription of phase i, if given.
+    pub phases: Vec<Option<Transcription>>,
 }
 
 impl GridOverride {
+    /// The transcription of phase `index` declared as `t`.
+    pub fn for_phase(&self, index: usize, t: &Transcription) -> Transcription {
+        match self.phases.get(index) {
+            Some(Some(given)) => given.clone(),
+            _ => self.apply(t),
+        }
+    }
+
     pub fn apply(&self, t: &Transcription) -> Transcription {
         let mut t = t.clone();
         if let Some(k) = self.kind {
@@ -158,10 +171,14 @@ impl GridOverride {
             if Some(s) != t.segment_ends.as_ref().map(|e| e.len() - 1) {
                 t.segment_ends = None;
             }
+            if s != t.segments {
+                t.segment_orders = None;
+            }
             t.segments = s;
         }
         if let Some(o) = self.order {
             t.order = o;
+            t.segment_orders = None;
         }
         t
     }
@@ -248,7 +265,7 @@ pub fn transcribe_with(
             model,
             index: pi,
             phase,
-            transcription: grid.apply(&phase.transcription),
+            transcription: grid.for_phase(pi, &phase.transcription),
             design_maps: &design_maps,
             extra: &terms.extra[pi],
             integrands: &terms.integrands[pi],

@@ -36,8 +36,6 @@ pub(super) struct Layout {
     pub(super) grid: Grid,
     pub(super) nodes: Vec<NodeInfo>,
     pub(super) nseg: usize,
-    /// Nodes per segment.
-    pub(super) nloc: usize,
 }
 
 impl Layout {
@@ -59,9 +57,8 @@ impl Layout {
             Some(_) => return Err(phase_err(phase, "segment ends need at least two values")),
             None => None,
         };
-        let grid = Grid::new(tr.kind, nseg, tr.order, ends.as_deref())
+        let grid = Grid::with_orders(tr.kind, &tr.orders(), ends.as_deref())
             .map_err(|e| phase_err(phase, e.to_string()))?;
-        let nloc = grid.nodes_per_segment;
         let nodes: Vec<NodeInfo> = (0..grid.num_nodes())
             .map(|k| {
                 let seg = grid.segment_of_node[k];
@@ -74,17 +71,17 @@ impl Layout {
                 }
             })
             .collect();
-        Ok(Layout {
-            grid,
-            nodes,
-            nseg,
-            nloc,
-        })
+        Ok(Layout { grid, nodes, nseg })
     }
 
     /// The node of local node `l` of segment `j`.
     pub(super) fn node_of(&self, j: usize, l: usize) -> usize {
-        j * self.nloc + l
+        self.grid.segments[j].nodes.start + l
+    }
+
+    /// The last node of segment `j`.
+    pub(super) fn last_of(&self, j: usize) -> usize {
+        self.grid.segments[j].nodes.end - 1
     }
 
     /// The nodes in time order without the duplicated segment starts.
@@ -189,6 +186,7 @@ pub(super) fn transcribe_phase(
             block,
             transcription: spec.transcription.clone(),
             nodes: layout.nodes,
+            grid: layout.grid,
             unique_nodes,
             t0: vars.t0,
             duration: vars.duration,
@@ -227,7 +225,7 @@ fn time_vars(phase: &Phase, asm: &mut Assembly) -> (InputMap, InputMap) {
 /// shared between neighbours; the phase's first and last nodes take the
 /// initial and final bounds too.
 fn state_vars(pname: &str, st: &State, layout: &Layout, asm: &mut Assembly) -> Vec<InputMap> {
-    let (nodes, nseg, nloc) = (&layout.nodes, layout.nseg, layout.nloc);
+    let (nodes, nseg) = (&layout.nodes, layout.nseg);
     let nn = nodes.len();
     let r = st.reference;
     let mut per_node: Vec<Option<InputMap>> = vec![None; nn];
@@ -249,11 +247,11 @@ fn state_vars(pname: &str, st: &State, layout: &Layout, asm: &mut Assembly) -> V
         scaled_var(asm, format!("{pname}.{}[{k}]", st.name), b, r, g).1
     };
     for j in 0..nseg {
-        for l in 0..nloc {
+        for l in 0..layout.grid.nodes_in(j) {
             let k = layout.node_of(j, l);
             if l == 0 && j > 0 {
                 // Shared with the previous segment's last node.
-                per_node[k] = per_node[layout.node_of(j - 1, nloc - 1)].clone();
+                per_node[k] = per_node[layout.last_of(j - 1)].clone();
                 continue;
             }
             per_node[k] = Some(add_state_var(k, asm));
@@ -432,7 +430,7 @@ impl Continuity<'_> {
                 phase: Some(self.pi),
                 kind,
                 rows: vec![rr],
-                nodes: vec![self.layout.node_of(j, self.layout.nloc - 1)],
+                nodes: vec![self.layout.last_of(j)],
             });
         }
     }

@@ -59,7 +59,7 @@ impl PhaseRows<'_> {
                 inodes: vec![],
             };
             for j in 0..self.layout.nseg {
-                match &self.layout.grid.scheme {
+                match &self.layout.grid.schemes[j] {
                     SegmentScheme::Radau(rs) => self.radau_segment(j, rs, &mut s, asm),
                     SegmentScheme::Lobatto(lo) => self.lobatto_segment(j, lo, &mut s, asm),
                 }
@@ -93,7 +93,7 @@ impl PhaseRows<'_> {
                 0.0,
                 0.0,
             );
-            for m in 0..layout.nloc {
+            for m in 0..layout.grid.nodes_in(j) {
                 add_map(asm, row, &s.maps[layout.node_of(j, m)], rs.d[(l, m)] / dref);
             }
             asm.couple(row, self.block, k, s.g, -1.0 / dref);

@@ -27,6 +27,7 @@ fn options(kind: TranscriptionKind, segments: usize, order: usize) -> SolveOptio
             kind: Some(kind),
             segments: Some(segments),
             order: Some(order),
+            ..GridOverride::default()
         },
         ..SolveOptions::default()
     };

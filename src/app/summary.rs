@@ -96,6 +96,37 @@ pub fn summary(model: &Model) -> String {
     s
 }
 
+/// The largest segment error of a solution: its phase and segment.
+pub struct WorstSegment {
+    pub index: usize,
+    pub order: usize,
+    pub error: f64,
+    pub state: String,
+}
+
+/// The segment with the largest error estimate (a NaN estimate first).
+pub fn worst_segment(f: &SolutionFile) -> Option<(String, WorstSegment)> {
+    let mut worst: Option<(String, WorstSegment)> = None;
+    for p in &f.mesh_error {
+        for (index, seg) in p.segments.iter().enumerate() {
+            let better = match &worst {
+                None => true,
+                Some((_, w)) => !w.error.is_nan() && (seg.error.is_nan() || seg.error > w.error),
+            };
+            if better {
+                let w = WorstSegment {
+                    index,
+                    order: seg.order,
+                    error: seg.error,
+                    state: seg.state.clone().unwrap_or_else(|| "-".into()),
+                };
+                worst = Some((p.phase.clone(), w));
+            }
+        }
+    }
+    worst
+}
+
 pub(super) fn plural(n: usize) -> &'static str {
     if n == 1 {
         ""
@@ -126,8 +157,37 @@ pub fn solve_summary(f: &SolutionFile) -> String {
     for p in &f.phases {
         let _ = writeln!(
             s,
-            "phase {}: t0 = {:.6} s, duration = {:.6} s, tf = {:.6} s ({} {}x{})",
-            p.name, p.t0, p.duration, p.tf, p.transcription, p.segments, p.order
+            "phase {}: t0 = {:.6} s, duration = {:.6} s, tf = {:.6} s ({} {})",
+            p.name,
+            p.t0,
+            p.duration,
+            p.tf,
+            p.transcription,
+            p.grid_text()
+        );
+    }
+    if let Some(r) = &f.refinement {
+        let first = r.passes.first().map_or(0, |p| p.segments);
+        let last = r.passes.last().map_or(0, |p| p.segments);
+        let _ = writeln!(
+            s,
+            "refinement to {:.1e}: {:?} ({}) after {} pass{}, {first} -> {last} segments, {:.3} s in all",
+            r.tolerance,
+            r.outcome,
+            r.outcome.describe(),
+            r.passes.len(),
+            if r.passes.len() == 1 { "" } else { "es" },
+            r.total_time_s
+        );
+    }
+    if let Some((phase, seg)) = worst_segment(f) {
+        let _ = writeln!(
+            s,
+            "mesh error estimate: {:.2e} (phase {phase}, segment {} of order {}, state {})",
+            seg.error,
+            seg.index + 1,
+            seg.order,
+            seg.state
         );
     }
     for (k, v) in &f.design {

@@ -85,6 +85,15 @@ pub enum Command {
         /// Read the model's `results NAME` from DIR: --results NAME=DIR.
         #[arg(long = "results", value_name = "NAME=DIR")]
         results: Vec<String>,
+        /// Refine the grid until every segment's error estimate is at most
+        /// TOL (ph: more points where the solution is smooth, split segments
+        /// where it is not); the same as --solver refine=TOL.
+        #[arg(long, value_name = "TOL")]
+        refine: Option<f64>,
+        /// With --refine: stop rather than solve a grid of more than N
+        /// segments over all phases (default 500); --solver max_segments=N.
+        #[arg(long, value_name = "N")]
+        max_segments: Option<usize>,
     },
     /// Run a sequence file: solve each `study` in order into OUT/NAME, each
     /// reading the results of the studies it names.
@@ -410,10 +419,18 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
             order,
             init,
             set,
-            solver,
+            mut solver,
             quiet,
             results,
+            refine,
+            max_segments,
         } => {
+            if let Some(tol) = refine {
+                solver.push(format!("refine={tol}"));
+            }
+            if let Some(n) = max_segments {
+                solver.push(format!("max_segments={n}"));
+            }
             let grid = GridOverride {
                 kind: transcription.map(|t| match t {
                     TranscriptionArg::Radau => TranscriptionKind::Radau,

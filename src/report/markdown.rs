@@ -41,8 +41,12 @@ pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
     for p in &f.phases {
         let _ = writeln!(
             s,
-            "| phase `{}` | tf = {:.4} s, duration {:.4} s ({} {}×{}) |",
-            p.name, p.tf, p.duration, p.transcription, p.segments, p.order
+            "| phase `{}` | tf = {:.4} s, duration {:.4} s ({} {}) |",
+            p.name,
+            p.tf,
+            p.duration,
+            p.transcription,
+            p.grid_text()
         );
     }
     let t = &f.timings;
@@ -103,6 +107,7 @@ pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
         }
         s.push('\n');
     }
+    mesh_section(&mut s, f);
     let figs = figures(dir);
     if !figs.is_empty() {
         let _ = writeln!(s, "## Figures\n");
@@ -111,6 +116,70 @@ pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
         }
     }
     s
+}
+
+/// The grid's error estimate and the passes of a refinement.
+fn mesh_section(s: &mut String, f: &SolutionFile) {
+    if f.mesh_error.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "## Mesh
+
+Error estimate of the collocated states between the nodes (relative, per segment):
+"
+    );
+    for p in &f.mesh_error {
+        let worst = p
+            .segments
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.error.total_cmp(&b.1.error));
+        if let Some((i, seg)) = worst {
+            let _ = writeln!(
+                s,
+                "- phase `{}`: {:.2e}, in segment {} of {} (order {}, state `{}`)",
+                p.phase,
+                p.max_error,
+                i + 1,
+                p.segments.len(),
+                seg.order,
+                seg.state.as_deref().unwrap_or("-")
+            );
+        }
+    }
+    s.push('\n');
+    let Some(r) = &f.refinement else {
+        return;
+    };
+    let _ = writeln!(
+        s,
+        "Refinement to {:.1e}: **{:?}**, {}; {:.3} s in all.\n",
+        r.tolerance,
+        r.outcome,
+        r.outcome.describe(),
+        r.total_time_s
+    );
+    let _ = writeln!(
+        s,
+        "| pass | segments | variables | status | iterations | objective | max error | time (s) |\n|---|---|---|---|---|---|---|---|"
+    );
+    for (k, p) in r.passes.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {:.8} | {:.2e} | {:.3} |",
+            k + 1,
+            p.segments,
+            p.n_variables,
+            p.status,
+            p.iterations,
+            p.objective,
+            p.max_error,
+            p.solve_time_s
+        );
+    }
+    s.push('\n');
 }
 
 /// Markdown comparing the studies of a sequence side by side, plus one

@@ -38,6 +38,13 @@ pub fn write_results_into(dir: ResultDir, file: &SolutionFile) -> std::io::Resul
         write_synced(&p, svg.as_bytes())?;
         written.push(p);
     }
+    if file.refinement.is_some() {
+        for (h, mesh) in phases.iter().zip(&file.mesh_error) {
+            let p = stage.join(format!("{}_mesh.svg", h.name));
+            write_synced(&p, plot::mesh_plot(h, mesh).as_bytes())?;
+            written.push(p);
+        }
+    }
     dir.carry_over()?;
     // Last, so that it lists every figure in the folder (also those other
     // commands wrote there, e.g. a planform or a PTMS graph).

@@ -47,8 +47,34 @@ fn panel_grid(
 pub fn grid_plot(title: &str, x: &[f64], series: &[&Series]) -> String {
     panel_grid(title, 22, series.len(), (360, 260), |i, area| {
         if let Some(s) = series.get(i) {
-            let _ = draw_series(area, x, s);
+            let _ = draw_series(area, x, s, &[]);
         }
+    })
+}
+
+/// The states of a phase with its segment boundaries (grey vertical lines)
+/// and, in the last panel, the error estimate of every segment (log10, at
+/// the segment's middle).
+pub fn mesh_plot(h: &PhaseHistory, mesh: &crate::ocp::mesh::PhaseError) -> String {
+    let at = |tau: f64| h.t0 + 0.5 * (tau + 1.0) * h.duration;
+    let bounds: Vec<f64> = mesh.segments.iter().skip(1).map(|s| at(s.tau[0])).collect();
+    let mids: Vec<f64> = mesh
+        .segments
+        .iter()
+        .map(|s| at(0.5 * (s.tau[0] + s.tau[1])))
+        .collect();
+    let errors = Series {
+        name: "log10(segment error)".into(),
+        unit: "1".into(),
+        values: mesh.segments.iter().map(|s| s.error.log10()).collect(),
+    };
+    let n = h.states.len();
+    let title = format!("phase {}: {} segments", h.name, mesh.segments.len());
+    panel_grid(&title, 20, n + 1, (360, 260), |i, area| {
+        let _ = match h.states.get(i) {
+            Some(s) => draw_series(area, &h.time, s, &bounds),
+            None => draw_series(area, &mids, &errors, &bounds),
+        };
     })
 }
 
@@ -74,10 +100,12 @@ fn range(v: &[f64]) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// One series against `x`, with grey vertical lines at `marks`.
 fn draw_series<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     x: &[f64],
     s: &Series,
+    marks: &[f64],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (x0, x1) = range(x);
     let (y0, y1) = range(&s.values);
@@ -92,6 +120,11 @@ fn draw_series<DB: DrawingBackend>(
         .x_desc("time [s]")
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
+    chart.draw_series(
+        marks
+            .iter()
+            .map(|&t| PathElement::new(vec![(t, y0), (t, y1)], BLACK.mix(0.25))),
+    )?;
     let pts: Vec<(f64, f64)> = x.iter().copied().zip(s.values.iter().copied()).collect();
     chart.draw_series(LineSeries::new(pts.clone(), &BLUE))?;
     chart.draw_series(pts.iter().map(|&p| Circle::new(p, 2, BLUE.filled())))?;

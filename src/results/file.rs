@@ -248,3 +248,26 @@ pub struct PhaseSummary {
     pub tf: f64,
     pub history: PhaseHistory,
 }
+
+impl PhaseSummary {
+    /// `20x3`, or for segments of several orders `27 segments of order 3-13`.
+    pub fn grid_text(&self) -> String {
+        let (lo, hi) = (
+            self.segment_orders
+                .iter()
+                .copied()
+                .min()
+                .unwrap_or(self.order),
+            self.segment_orders
+                .iter()
+                .copied()
+                .max()
+                .unwrap_or(self.order),
+        );
+        if lo == hi {
+            format!("{}x{}", self.segments, self.order)
+        } else {
+            format!("{} segments of order {lo}-{hi}", self.segments)
+        }
+    }
+}

@@ -22,6 +22,7 @@ fn solve(file: &str, kind: TranscriptionKind, method: Method) -> f64 {
             kind: Some(kind),
             segments: None,
             order: None,
+            ..GridOverride::default()
         },
         ..SolveOptions::default()
     };

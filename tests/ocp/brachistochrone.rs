@@ -17,6 +17,7 @@ fn opts(kind: TranscriptionKind) -> SolveOptions {
             kind: Some(kind),
             segments: Some(10),
             order: Some(3),
+            ..GridOverride::default()
         },
         ..SolveOptions::default()
     };

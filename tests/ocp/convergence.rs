@@ -20,7 +20,7 @@ fn rate(t: f64) -> f64 {
 /// Returns (max error at segment ends, max error at all state nodes).
 fn radau_errors(segments: usize, n: usize) -> (f64, f64) {
     let g = Grid::new(Radau, segments, n, None).unwrap();
-    let SegmentScheme::Radau(seg) = &g.scheme else {
+    let SegmentScheme::Radau(seg) = &g.schemes[0] else {
         unreachable!()
     };
     let (t0, dur) = (0.0, 2.0);
@@ -48,7 +48,7 @@ fn radau_errors(segments: usize, n: usize) -> (f64, f64) {
 /// first. Returns the max error at the segment ends.
 fn lobatto_error(segments: usize, n: usize) -> f64 {
     let g = Grid::new(GaussLobatto, segments, n, None).unwrap();
-    let SegmentScheme::Lobatto(seg) = &g.scheme else {
+    let SegmentScheme::Lobatto(seg) = &g.schemes[0] else {
         unreachable!()
     };
     let (t0, dur) = (0.0, 2.0);

@@ -20,6 +20,7 @@ fn solve(kind: TranscriptionKind, segments: usize, method: Method) -> mdl::drive
             kind: Some(kind),
             segments: Some(segments),
             order: Some(3),
+            ..GridOverride::default()
         },
         ..SolveOptions::default()
     };

@@ -55,7 +55,7 @@ pub fn grid_plot(title: &str, x: &[f64], series: &[&Series]) -> String {
 /// The states of a phase with its segment boundaries (grey vertical lines)
 /// and, in the last panel, the error estimate of every segment (log10, at
 /// the segment's middle).
-pub fn mesh_plot(h: &PhaseHistory, mesh: &crate::ocp::mesh::PhaseError) -> String {
+pub fn mesh_plot(h: &PhaseHistory, mesh: &crate::results::PhaseError) -> String {
     let at = |tau: f64| h.t0 + 0.5 * (tau + 1.0) * h.duration;
     let bounds: Vec<f64> = mesh.segments.iter().skip(1).map(|s| at(s.tau[0])).collect();
     let mids: Vec<f64> = mesh

@@ -15,6 +15,7 @@ pub mod simulation;
 mod status;
 
 /// The time histories a solution holds (read back from the transcription by `ocp`).
+pub use crate::ocp::mesh::{PhaseError, SegmentError};
 pub use crate::ocp::solution::{PhaseHistory, Series};
 pub use dir::{write_synced, DirError, ResultDir};
 pub use file::{

@@ -1,15 +1,16 @@
 //! The mesh error estimate and ph refinement (`ocp::mesh`, `driver::refine`).
 //!
 //! * The estimate against the true error of the brachistochrone, whose
-//!   solution is the cycloid through (0, 10) and (10, 5) (analytic, its
-//!   angle solved here by bisection to 1e-15; tf = 1.8016031 s): on three Radau grids the estimated and true largest
-//!   relative state errors agree within a factor of 10 ("the same order of
-//!   magnitude"), and both fall as the grid is refined.
+//!   solution is the cycloid through (0, 10) and (10, 5) (analytic, its angle
+//!   solved here by bisection to 1e-15; tf = 1.8016031 s): on three Radau
+//!   grids the estimated and true largest relative state errors agree within
+//!   a factor of 3 (the issue asks for the same order of magnitude), and both
+//!   fall as the grid is refined.
 //! * B2 refined from 5 Radau segments to 1e-6 (issue 20): converged, every
 //!   segment within 1e-6, tf within 2e-5 (relative) of the uniform 120x3 grid's,
 //!   with fewer NLP variables than the uniform 60x3 grid (1 079).
 //! * The shuttle reentry refined from 10 segments to 1e-6: θ(tf) within
-//!   1e-4 deg of 34.1412° (Betts 2010, Table 6.3: 34.1412°).
+//!   1e-4 deg of 34.1412° (Betts 2010, example 6.1).
 //! * A refinement that would need more segments than `max_segments` stops
 //!   with `SegmentCap`; two linked phases are refined each on their own grid.
 

@@ -193,9 +193,9 @@ fn initial_value(model: &Model, f: &Function, v: VarRef, b: Bounds) -> f64 {
     let x = match (v, phase) {
         (VarRef::Design(i), _) => model.designs.get(i).map_or(0.0, |d| d.init),
         (VarRef::Param(i), _) => model.params.get(i).map_or(0.0, |p| p.value),
-        (VarRef::State(i), Some(p)) => p.states.get(i).map_or(0.0, |s| s.guess.0),
-        (VarRef::Control(i), Some(p)) => p.controls.get(i).map_or(0.0, |s| s.guess.0),
-        (VarRef::Algebraic(i), Some(p)) => p.algebraics.get(i).map_or(0.0, |s| s.guess.0),
+        (VarRef::State(i), Some(p)) => p.states.get(i).map_or(0.0, |s| s.guess.start()),
+        (VarRef::Control(i), Some(p)) => p.controls.get(i).map_or(0.0, |s| s.guess.start()),
+        (VarRef::Algebraic(i), Some(p)) => p.algebraics.get(i).map_or(0.0, |s| s.guess.start()),
         (VarRef::Time, Some(p)) | (VarRef::T0, Some(p)) => p.time.t0_guess,
         (VarRef::Duration, Some(p)) => p.time.duration_guess,
         _ => {

@@ -57,6 +57,96 @@ pub enum VarRef {
     Arg(usize),
 }
 
+/// The initial guess of a phase variable: values at points of the phase's
+/// normalised time `s` in [0, 1] (0 at t0, 1 at tf), linear in between and
+/// constant beyond the first and last point. One point is a constant, two at
+/// 0 and 1 a straight line; `guess [a, b, c]` spaces its points equally, a
+/// guess from a table or an earlier solution puts them at its own times.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Guess {
+    /// Increasing points of normalised time.
+    pub s: Vec<f64>,
+    /// The value (SI) at each point.
+    pub values: Vec<f64>,
+}
+
+impl Guess {
+    /// The same value over the whole phase.
+    pub fn constant(v: f64) -> Self {
+        Guess {
+            s: vec![0.0],
+            values: vec![v],
+        }
+    }
+
+    /// A straight line from `a` at t0 to `b` at tf.
+    pub fn line(a: f64, b: f64) -> Self {
+        Guess {
+            s: vec![0.0, 1.0],
+            values: vec![a, b],
+        }
+    }
+
+    /// Values at equally spaced times from t0 to tf (one value: a constant).
+    pub fn equally_spaced(values: Vec<f64>) -> Self {
+        let n = values.len();
+        let s = match n {
+            0 | 1 => vec![0.0; n],
+            _ => (0..n).map(|i| i as f64 / (n - 1) as f64).collect(),
+        };
+        Guess { s, values }
+    }
+
+    /// Values at the times `t` (increasing), mapped onto the phase: `t[0]`
+    /// to t0 and the last time to tf.
+    pub fn at_times(t: &[f64], values: Vec<f64>) -> Self {
+        let (t0, t1) = (t[0], t[t.len() - 1]);
+        let span = t1 - t0;
+        let s = t
+            .iter()
+            .map(|&ti| if span > 0.0 { (ti - t0) / span } else { 0.0 })
+            .collect();
+        Guess { s, values }
+    }
+
+    /// The guess at normalised time `s`.
+    pub fn at(&self, s: f64) -> f64 {
+        let (p, v) = (&self.s, &self.values);
+        let n = v.len();
+        if n == 0 {
+            return 0.0;
+        }
+        if n == 1 || s <= p[0] {
+            return v[0];
+        }
+        if s >= p[n - 1] {
+            return v[n - 1];
+        }
+        let k = p.partition_point(|&x| x <= s).clamp(1, n - 1);
+        let w = (s - p[k - 1]) / (p[k] - p[k - 1]);
+        v[k - 1] + w * (v[k] - v[k - 1])
+    }
+
+    /// The guess at t0.
+    pub fn start(&self) -> f64 {
+        self.at(0.0)
+    }
+
+    /// The guess at tf.
+    pub fn end(&self) -> f64 {
+        self.at(1.0)
+    }
+
+    /// The smallest and largest value.
+    pub fn range(&self) -> (f64, f64) {
+        self.values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+}
+
 /// A closed interval; `f64::INFINITY` stands for "no bound".
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Bounds {
@@ -187,8 +277,8 @@ pub struct State {
     /// Value at the initial / final time: fixed, bounded, or free (`Bounds::FREE`).
     pub initial: Bounds,
     pub final_: Bounds,
-    /// Initial-guess values at t0 and tf (the guess is linear in time between them).
-    pub guess: (f64, f64),
+    /// Initial guess over the phase.
+    pub guess: Guess,
     pub reference: f64,
     pub defect_ref: f64,
     /// Right-hand side of `der name = ...`.
@@ -218,7 +308,7 @@ pub struct Control {
     pub unit: String,
     pub bounds: Bounds,
     pub param: ControlParam,
-    pub guess: (f64, f64),
+    pub guess: Guess,
     pub reference: f64,
     #[serde(skip)]
     pub span: Span,
@@ -230,7 +320,7 @@ pub struct Algebraic {
     pub name: String,
     pub unit: String,
     pub bounds: Bounds,
-    pub guess: (f64, f64),
+    pub guess: Guess,
     pub reference: f64,
     pub residual: ExprId,
     /// Scaling of the residual equation.

@@ -172,15 +172,15 @@ fn sample(model: &Model, phase: usize, v: VarRef, rng: &mut SplitMix) -> f64 {
             None => (1.0, crate::ir::Bounds::FREE),
         },
         VarRef::State(i) => match ph.and_then(|p| p.states.get(i)) {
-            Some(s) => (s.guess.0, s.bounds),
+            Some(s) => (s.guess.start(), s.bounds),
             None => (1.0, crate::ir::Bounds::FREE),
         },
         VarRef::Control(i) => match ph.and_then(|p| p.controls.get(i)) {
-            Some(c) => (c.guess.0, c.bounds),
+            Some(c) => (c.guess.start(), c.bounds),
             None => (1.0, crate::ir::Bounds::FREE),
         },
         VarRef::Algebraic(i) => match ph.and_then(|p| p.algebraics.get(i)) {
-            Some(a) => (a.guess.0, a.bounds),
+            Some(a) => (a.guess.start(), a.bounds),
             None => (1.0, crate::ir::Bounds::FREE),
         },
         _ => (0.0, crate::ir::Bounds::FREE),

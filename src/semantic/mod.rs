@@ -307,7 +307,8 @@ impl<'a> Checker<'a> {
                 (&t.name, Sym::Table(k))
             }
             ast::Item::Phase(ph) => {
-                let s = self.declare_phase(ph, &scope.module);
+                let mut s = self.declare_phase(ph, &scope.module);
+                s.dir = m.dir.clone();
                 self.phases.push(s);
                 phases.push((ph, scope.module.clone()));
                 (&ph.name, Sym::Phase(self.phases.len() - 1))

@@ -154,24 +154,97 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// A variable's guess (SI) from its `guess` attribute: a value, a line
+    /// `a to b`, equally spaced values `[a, b, c]`, a CSV file's columns or
+    /// an earlier study's history (`u` is the variable's unit).
     pub(super) fn guess(
         &mut self,
         ctx: &mut Ctx,
         g: &ast::Guess,
         u: Unit,
         us: Option<Span>,
-    ) -> Option<(f64, f64)> {
-        let a = self.eval_scalar(ctx, &g.from, Some(u), us, "a guess")?;
-        let b = match &g.to {
-            Some(t) => self.eval_scalar(ctx, t, Some(u), us, "a guess")?,
-            None => a,
-        };
-        Some((a, b))
+    ) -> Option<ir::Guess> {
+        match &g.kind {
+            ast::GuessKind::Values { from, to } => {
+                let first = self.eval_const(ctx, from, Some(u), us, "a guess")?;
+                let values: Vec<f64> = first
+                    .ids()
+                    .iter()
+                    .filter_map(|&i| self.b.as_const(i))
+                    .collect();
+                match (&first.val, to) {
+                    (Val::S(_), None) => Some(ir::Guess::constant(values[0])),
+                    (Val::S(_), Some(t)) => {
+                        let b = self.eval_scalar(ctx, t, Some(u), us, "a guess")?;
+                        Some(ir::Guess::line(values[0], b))
+                    }
+                    (Val::V(_), None) if !values.is_empty() => {
+                        Some(ir::Guess::equally_spaced(values))
+                    }
+                    (Val::V(_), _) => {
+                        self.emit(
+                            Diagnostic::error(
+                                codes::INDEX,
+                                "a guess of values `[a, b, …]` takes no `to`",
+                            )
+                            .with_primary(g.span, "values at equally spaced times, then `to`")
+                            .with_hint("write `guess [a, b, c]` or `guess a to b`"),
+                        );
+                        None
+                    }
+                }
+            }
+            ast::GuessKind::Csv { path, tcol, col } => {
+                let p = ctx.scope.phase?;
+                let dir = self.phases[p].dir.clone();
+                let tu = self.phases[p].time_unit.or(Unit::named("s"))?;
+                let text = self.read_data(&dir, path)?;
+                match crate::interp::csv::read_columns(&text, &tcol.name, &col.name) {
+                    Ok((t, v)) => {
+                        let t: Vec<f64> = t.iter().map(|&x| tu.as_difference().to_si(x)).collect();
+                        let v = v.iter().map(|&x| u.to_si(x)).collect();
+                        Some(ir::Guess::at_times(&t, v))
+                    }
+                    Err(e) => {
+                        self.emit(
+                            Diagnostic::error(
+                                codes::TABLE_DATA,
+                                format!("bad guess data in `{}`: {e}", path.value),
+                            )
+                            .with_primary(g.span, "the guess comes from here")
+                            .with_note(
+                                "the time column is in the phase time's unit, the values in \
+                                 the variable's declared unit",
+                            ),
+                        );
+                        None
+                    }
+                }
+            }
+            ast::GuessKind::History { results, series } => {
+                let (t, v) = self.history_series(results, series)?;
+                if t.is_empty() || v.iter().any(|x| !x.is_finite()) {
+                    self.emit(
+                        Diagnostic::error(
+                            codes::RESULTS,
+                            format!(
+                                "the history `{}` of `{}` has no finite values to guess from",
+                                series.name, results.name
+                            ),
+                        )
+                        .with_primary(g.span, "the guess comes from here")
+                        .with_hint("solve that study again, or write a `guess` of values"),
+                    );
+                    return None;
+                }
+                Some(ir::Guess::at_times(&t, v))
+            }
+        }
     }
 
     /// Default guess: the fixed end values, else the bounds' midpoint (or the
     /// finite bound), else 0.
-    pub(super) fn default_guess(init: Bounds, fin: Bounds, bounds: Bounds) -> (f64, f64) {
+    pub(super) fn default_guess(init: Bounds, fin: Bounds, bounds: Bounds) -> ir::Guess {
         let mid = |b: Bounds| match (b.lower.is_finite(), b.upper.is_finite()) {
             (true, true) => Some(0.5 * (b.lower + b.upper)),
             (true, false) => Some(b.lower),
@@ -181,7 +254,7 @@ impl<'a> Checker<'a> {
         let whole = mid(bounds).unwrap_or(0.0);
         let a = mid(init).unwrap_or(whole);
         let b = mid(fin).unwrap_or(a);
-        (a, b)
+        ir::Guess::line(a, b)
     }
 
     pub(super) fn check_within(

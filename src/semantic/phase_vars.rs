@@ -70,7 +70,18 @@ impl<'a> Checker<'a> {
             return None;
         }
         let duration_guess = match &a.guess {
-            Some(g) => self.guess(ctx, g, u.as_difference(), us)?.0,
+            Some(ast::Guess {
+                kind: ast::GuessKind::Values { from, to: None },
+                ..
+            }) => self.eval_scalar(ctx, from, Some(u.as_difference()), us, "a guess")?,
+            Some(g) => {
+                self.emit(
+                    Diagnostic::error(codes::BAD_TIME, "a time's guess is one duration")
+                        .with_primary(g.span, "not a single value")
+                        .with_hint("write `guess 100 [s]`: the phase's duration"),
+                );
+                return None;
+            }
             None if duration.upper.is_finite() => 0.5 * (duration.lower + duration.upper),
             None => {
                 self.emit(
@@ -84,7 +95,7 @@ impl<'a> Checker<'a> {
                 return None;
             }
         };
-        let (t0_guess, _) = Self::default_guess(t0, Bounds::FREE, Bounds::FREE);
+        let t0_guess = Self::default_guess(t0, Bounds::FREE, Bounds::FREE).start();
         let reference = self.reference(ctx, a.reference.as_ref(), u, us)?;
         Some(ir::TimeSpec {
             name: v.name.name.clone(),
@@ -235,7 +246,7 @@ impl<'a> Checker<'a> {
         };
         let bspan = a.bounds.as_ref().map_or(v.span, |b| b.span);
         if let Some(g) = &a.guess {
-            for x in [guess.0, guess.1] {
+            for &x in &guess.values {
                 if x < bounds.lower || x > bounds.upper {
                     self.out_of_bounds(
                         g.span,
@@ -584,15 +595,15 @@ impl<'a> Checker<'a> {
         )];
         for (i, s) in ph.states.iter().enumerate() {
             inputs.push((s.name.clone(), VarRef::State(i)));
-            input_bounds.push(finite(s.bounds, around(s.guess)));
+            input_bounds.push(finite(s.bounds, around(s.guess.range())));
         }
         for (i, c) in ph.controls.iter().enumerate() {
             inputs.push((c.name.clone(), VarRef::Control(i)));
-            input_bounds.push(finite(c.bounds, around(c.guess)));
+            input_bounds.push(finite(c.bounds, around(c.guess.range())));
         }
         for (i, a) in ph.algebraics.iter().enumerate() {
             inputs.push((a.name.clone(), VarRef::Algebraic(i)));
-            input_bounds.push(finite(a.bounds, around(a.guess)));
+            input_bounds.push(finite(a.bounds, around(a.guess.range())));
         }
         for (i, q) in self.model.params.iter().enumerate() {
             inputs.push((q.name.clone(), VarRef::Param(i)));

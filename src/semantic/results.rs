@@ -162,6 +162,32 @@ impl<'a> Checker<'a> {
         method: Method1,
         extrap: Extrapolation,
     ) -> Option<ir::Table> {
+        let (xs, ys) = self.history_series(results, series)?;
+        match Table1D::new(xs, ys, method, extrap) {
+            Ok(tb) => Some(ir::Table::One(Arc::new(tb))),
+            Err(e) => {
+                self.emit(
+                    Diagnostic::error(
+                        codes::RESULTS,
+                        format!(
+                            "bad history `{}` for table `{}`: {e}",
+                            series.name, t.name.name
+                        ),
+                    )
+                    .with_primary(t.source.span, "the table's points come from here"),
+                );
+                None
+            }
+        }
+    }
+
+    /// The time history `phase.var` of the results `results` (SI): times
+    /// strictly increasing and the values at them.
+    pub fn history_series(
+        &mut self,
+        results: &ast::Ident,
+        series: &ast::Ident,
+    ) -> Option<(Vec<f64>, Vec<f64>)> {
         let sol = self.solution_of(results)?;
         let Some((phase, var)) = series.name.split_once('.') else {
             self.emit(
@@ -227,22 +253,7 @@ impl<'a> Checker<'a> {
             xs.push(x);
             ys.push(v);
         }
-        match Table1D::new(xs, ys, method, extrap) {
-            Ok(tb) => Some(ir::Table::One(Arc::new(tb))),
-            Err(e) => {
-                self.emit(
-                    Diagnostic::error(
-                        codes::RESULTS,
-                        format!(
-                            "bad history `{}` for table `{}`: {e}",
-                            series.name, t.name.name
-                        ),
-                    )
-                    .with_primary(t.source.span, "the table's points come from here"),
-                );
-                None
-            }
-        }
+        Some((xs, ys))
     }
 
     /// `result(NAME, phase.duration | phase.t0 | phase.tf)`: a time of an

@@ -151,6 +151,9 @@ pub struct PhaseScope {
     pub states: Vec<(String, Unit)>,
     pub controls: Vec<(String, Unit)>,
     pub algebraics: Vec<(String, Unit)>,
+    /// The directory of the file that declares the phase (data paths of its
+    /// guesses are relative to it).
+    pub dir: std::path::PathBuf,
 }
 
 /// The context of one expression walk.

@@ -247,7 +247,11 @@ impl<'a> Checker<'a> {
     }
 
     /// Reads a data file relative to `dir`; a missing file is E301 on the path.
-    fn read_data(&mut self, dir: &std::path::Path, path: &ast::StrLit) -> Option<String> {
+    pub(super) fn read_data(
+        &mut self,
+        dir: &std::path::Path,
+        path: &ast::StrLit,
+    ) -> Option<String> {
         let full = dir.join(&path.value);
         match std::fs::read_to_string(&full) {
             Ok(s) => Some(s),

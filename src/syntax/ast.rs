@@ -518,7 +518,7 @@ pub struct VarAttrs {
     pub duration: Option<BoundarySpec>,
     /// `bounds_attr = { "in" ~ bounds }`: bounds at every node.
     pub bounds: Option<Bounds>,
-    /// `guess_attr = { "guess" ~ arith ~ ("to" ~ arith)? }`.
+    /// `guess_attr = { "guess" ~ (csv_source | history_source | arith ~ ("to" ~ arith)?) }`.
     pub guess: Option<Guess>,
     /// `ref_attr = { "ref" ~ arith }`.
     pub reference: Option<Expr>,
@@ -546,12 +546,29 @@ pub enum BoundaryKind {
     Free,
 }
 
-/// `guess A` or `guess A to B` (linear from A to B).
+/// A variable's initial guess over its phase.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Guess {
-    pub from: Expr,
-    pub to: Option<Expr>,
+    pub kind: GuessKind,
     pub span: Span,
+}
+
+/// Where an initial guess comes from.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum GuessKind {
+    /// `guess A` (constant), `guess A to B` (a straight line from t0 to tf) or
+    /// `guess [A, B, C, …]` (values at equally spaced times, linear between).
+    Values { from: Expr, to: Option<Expr> },
+    /// `guess csv("file.csv", tcol, col)`: the column `col` against the time
+    /// column `tcol`, both in their declared units, the first row at t0 and
+    /// the last at tf.
+    Csv {
+        path: StrLit,
+        tcol: Ident,
+        col: Ident,
+    },
+    /// `guess history(study, phase.var)`: an earlier study's time history.
+    History { results: Ident, series: Ident },
 }
 
 /// How a control is parameterised: `control_param = { ("bspline" | "nodes") ~ "(" ~ args? ~ ")" }`.

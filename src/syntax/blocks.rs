@@ -302,21 +302,32 @@ impl<'t> Cx<'t> {
                     let b = self.bounds(self.first(q)?);
                     self.once(&mut a.bounds, b, qspan, "in");
                 }
-                // guess_attr = { "guess" ~ arith ~ ("to" ~ arith)? }
+                // guess_attr = { "guess" ~ (csv_source | history_source | arith ~ ("to" ~ arith)?) }
                 Rule::guess_attr => {
                     let mut gi = kids(q).into_iter();
-                    let from = self.expr(gi.next()?);
-                    let to = gi.next().map(|t| self.expr(t));
-                    self.once(
-                        &mut a.guess,
-                        Guess {
-                            from,
-                            to,
-                            span: qspan,
+                    let first = gi.next()?;
+                    let kind = match first.as_rule() {
+                        Rule::csv_source => {
+                            let mut it = kids(first).into_iter();
+                            GuessKind::Csv {
+                                path: self.string(it.next()?),
+                                tcol: self.column(it.next()?),
+                                col: self.column(it.next()?),
+                            }
+                        }
+                        Rule::history_source => {
+                            let mut it = kids(first).into_iter();
+                            GuessKind::History {
+                                results: self.ident(it.next()?),
+                                series: self.ident(it.next()?),
+                            }
+                        }
+                        _ => GuessKind::Values {
+                            from: self.expr(first),
+                            to: gi.next().map(|t| self.expr(t)),
                         },
-                        qspan,
-                        "guess",
-                    );
+                    };
+                    self.once(&mut a.guess, Guess { kind, span: qspan }, qspan, "guess");
                 }
                 // ref_attr = { "ref" ~ arith }
                 Rule::ref_attr => {

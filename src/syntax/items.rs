@@ -383,7 +383,7 @@ impl<'t> Cx<'t> {
     }
 
     // column = _{ ident | string }
-    fn column(&self, p: Pair<'t, Rule>) -> Ident {
+    pub(crate) fn column(&self, p: Pair<'t, Rule>) -> Ident {
         match p.as_rule() {
             Rule::string => {
                 let s = self.string(p);

@@ -485,7 +485,14 @@ fn every_phase_entry() {
         (sx(&b.lo), sx(&b.hi)),
         ("50".to_string(), "400".to_string())
     );
-    assert_eq!(sx(&t.attrs.guess.as_ref().unwrap().from), "300");
+    let Some(Guess {
+        kind: GuessKind::Values { from, to: None },
+        ..
+    }) = &t.attrs.guess
+    else {
+        panic!("{:?}", t.attrs.guess)
+    };
+    assert_eq!(sx(from), "300");
     assert_eq!(sx(t.attrs.reference.as_ref().unwrap()), "100");
     assert_eq!(
         text(src, t.span),
@@ -511,9 +518,15 @@ fn every_phase_entry() {
         })
     ));
     assert_eq!(sx(&v.attrs.bounds.as_ref().unwrap().hi), "inf");
-    let g = v.attrs.guess.as_ref().unwrap();
+    let Some(Guess {
+        kind: GuessKind::Values { from, to },
+        ..
+    }) = &v.attrs.guess
+    else {
+        panic!("{:?}", v.attrs.guess)
+    };
     assert_eq!(
-        (sx(&g.from), g.to.as_ref().map(sx)),
+        (sx(from), to.as_ref().map(sx)),
         ("135.964".to_string(), Some("300".to_string()))
     );
 

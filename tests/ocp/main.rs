@@ -17,6 +17,7 @@ mod controls;
 mod convergence;
 mod dimensionless;
 mod grid;
+mod guess;
 mod mesh;
 mod min_time_climb;
 mod nodes;

@@ -252,7 +252,7 @@ fn zero_capacitance_vertex_is_an_algebraic_variable() {
         (p.states[0].name.as_str(), p.algebraics[0].name.as_str()),
         ("w.T", "n.T")
     );
-    assert_eq!(p.algebraics[0].guess.0, 300.0);
+    assert_eq!(p.algebraics[0].guess.start(), 300.0);
     let c = rhs(&m);
     for tw in [360.0, 300.0, 281.5] {
         let mut x = point(&m, &[tw], &[300.0]);

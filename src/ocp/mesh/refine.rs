@@ -47,7 +47,7 @@ pub fn refine_phase(
     limits: OrderLimits,
 ) -> Option<Transcription> {
     let odd = t.kind == TranscriptionKind::GaussLobatto;
-    let fit = |n: usize| if odd && n % 2 == 0 { n + 1 } else { n };
+    let fit = |n: usize| if odd && n.is_multiple_of(2) { n + 1 } else { n };
     let (min, max) = (fit(limits.min), limits.max);
     let mut ends = vec![grid.segment_ends[0]];
     let mut orders = vec![];

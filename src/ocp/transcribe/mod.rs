@@ -216,10 +216,6 @@ fn scaled_var(
     (j, InputMap::var(j, reference))
 }
 
-fn guess_at(g: (f64, f64), s: f64) -> f64 {
-    g.0 + s * (g.1 - g.0)
-}
-
 /// Transcribes every phase of `model`, its model-level constraints and its
 /// objective, with evaluators of its static blocks built for this transcription.
 pub fn transcribe(model: &Model, grid: &GridOverride) -> Result<Transcribed, TranscribeError> {

@@ -5,8 +5,7 @@
 
 use super::rows::PhaseRows;
 use super::{
-    guess_at, intersect, phase_err, scaled_var, NodeInfo, PhaseMap, RowGroup, RowKind,
-    TranscribeError,
+    intersect, phase_err, scaled_var, NodeInfo, PhaseMap, RowGroup, RowKind, TranscribeError,
 };
 use crate::interp::bspline::BSplineBasis;
 use crate::ir::{Algebraic, Control, ControlParam, ExprId, Model, Phase, State, Transcription};
@@ -242,7 +241,7 @@ fn state_vars(pname: &str, st: &State, layout: &Layout, asm: &mut Assembly) -> V
         } else if k == nn - 1 && st.final_.is_fixed() {
             st.final_.lower
         } else {
-            guess_at(st.guess, nodes[k].s)
+            st.guess.at(nodes[k].s)
         };
         scaled_var(asm, format!("{pname}.{}[{k}]", st.name), b, r, g).1
     };
@@ -369,7 +368,7 @@ fn node_wise_control(
     let vars: Vec<usize> = (0..rows.num_inputs)
         .map(|q| {
             let k = grid.control_input[q];
-            let g = guess_at(ctl.guess, nodes[k].s);
+            let g = ctl.guess.at(nodes[k].s);
             scaled_var(asm, format!("{pname}.{}[{q}]", ctl.name), ctl.bounds, r, g).0
         })
         .collect();
@@ -462,7 +461,7 @@ fn bspline_control(
                 format!("{pname}.{}.cp[{p}]", ctl.name),
                 ctl.bounds,
                 r,
-                guess_at(ctl.guess, s),
+                ctl.guess.at(s),
             )
             .0
         })
@@ -498,7 +497,7 @@ fn algebraic_vars(phase: &Phase, nodes: &[NodeInfo], asm: &mut Assembly) -> Vec<
         .map(|a: &Algebraic| {
             (0..nodes.len())
                 .map(|k| {
-                    let g = guess_at(a.guess, nodes[k].s);
+                    let g = a.guess.at(nodes[k].s);
                     scaled_var(
                         asm,
                         format!("{pname}.{}[{k}]", a.name),

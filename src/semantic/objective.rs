@@ -275,16 +275,69 @@ impl<'a> Checker<'a> {
             );
             return;
         }
+        // A link joins the end of one phase to the start of another: the left
+        // side's end unless `initial(...)`/`final(...)` say otherwise.
+        let reversed = match (a.at, b.at) {
+            (None | Some(Where::Final), None | Some(Where::Initial)) => false,
+            (Some(Where::Initial), None | Some(Where::Final)) | (None, Some(Where::Final)) => true,
+            _ => {
+                let end = |w: Option<Where>| match w {
+                    Some(Where::Initial) => "start",
+                    _ => "end",
+                };
+                self.emit(
+                    Diagnostic::error(
+                        codes::LINK,
+                        format!(
+                            "a link joins the end of one phase to the start of another; this one \
+                             joins the {} of `{}` to the {} of `{}`",
+                            end(a.at),
+                            self.phases[pa].name,
+                            end(b.at),
+                            self.phases[pb].name
+                        ),
+                    )
+                    .with_primary(l.span, "both sides at the same end")
+                    .with_hint("write `link final(a.x) = initial(b.x)` (or `link a.x = b.x`)"),
+                );
+                return;
+            }
+        };
+        let (from_phase, from, to_phase, to) = if reversed {
+            (pb, y.0, pa, x.0)
+        } else {
+            (pa, x.0, pb, y.0)
+        };
+        if a.at.is_none() && b.at.is_none() && from_phase > to_phase {
+            let (first, later) = (&self.phases[to_phase].name, &self.phases[from_phase].name);
+            self.emit(
+                Diagnostic::warning(
+                    codes::LINK_ORDER,
+                    format!(
+                        "this link makes `{first}` start where `{later}` ends, but `{first}` is \
+                         declared first"
+                    ),
+                )
+                .with_primary(
+                    l.span,
+                    format!("the end of `{later}` = the start of `{first}`"),
+                )
+                .with_hint(format!(
+                    "if `{first}` comes first in time, swap the sides; to keep this meaning, \
+                     write `link final({later}.…) = initial({first}.…)`"
+                )),
+            );
+        }
         let label = self
             .text(l.span)
             .split_whitespace()
             .collect::<Vec<_>>()
             .join(" ");
         self.model.linkages.push(ir::Linkage {
-            from_phase: pa,
-            from: x.0,
-            to_phase: pb,
-            to: y.0,
+            from_phase,
+            from,
+            to_phase,
+            to,
             label,
         });
     }

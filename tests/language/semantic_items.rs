@@ -90,6 +90,30 @@ fn links_and_settings() {
     assert!(matches!(s[2], (ref k, SettingValue::Text(ref t)) if k == "hessian" && t == "exact"));
 }
 
+/// A link joins the end of one phase to the start of another: the left side's
+/// end unless `initial(...)`/`final(...)` say which; the reverse of the
+/// declaration order is a warning (W411), two ends of one kind an error.
+#[test]
+fn links_join_an_end_to_a_start() {
+    let two = format!("{PHASE}{}", PHASE.replace("phase f", "phase g"));
+    let ends = |link: &str| {
+        let l = load_in(Path::new("."), &format!("{two}{link}\n")).expect("loads");
+        let k = &l.model.linkages[0];
+        let warnings: Vec<_> = l.warnings.iter().map(|d| d.code).collect();
+        ((k.from_phase, k.to_phase), warnings)
+    };
+    assert_eq!(ends("link final(f.x) = initial(g.x)"), ((0, 1), vec![]));
+    assert_eq!(ends("link initial(g.x) = final(f.x)"), ((0, 1), vec![]));
+    assert_eq!(ends("link g.x = final(f.x)"), ((0, 1), vec![]));
+    assert_eq!(ends("link g.x = f.x"), ((1, 0), vec!["W411"]));
+    assert_eq!(ends("link final(g.x) = initial(f.x)"), ((1, 0), vec![]));
+    let err = load_in(
+        Path::new("."),
+        &format!("{two}link final(f.x) = final(g.x)\n"),
+    );
+    assert_eq!(err.err(), Some(vec!["E411"]));
+}
+
 #[test]
 fn declared_partials() {
     let m = load(

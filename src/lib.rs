@@ -43,3 +43,9 @@ pub mod semantic;
 pub mod sim;
 pub mod solve;
 pub mod syntax;
+
+/// The README's Rust examples, compiled and run with the doctests (its other
+/// examples are run by `tests/cli/docs_examples.rs`).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

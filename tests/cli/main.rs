@@ -13,6 +13,7 @@
 mod commands;
 #[path = "../common/mod.rs"]
 mod common;
+mod docs_examples;
 mod explorer_studies;
 mod failures;
 mod input_limits;

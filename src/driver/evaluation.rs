@@ -252,7 +252,7 @@ impl<'a> Leaves<'a> {
             .designs
             .iter()
             .zip(&f.tr.design_vars)
-            .map(|(d, &j)| f.x_full[j] * d.reference)
+            .map(|(d, &j)| d.value(f.x_full[j]))
             .collect();
         let (node_values, inputs) = match (phase, node) {
             (Some(p), Some(k)) => {

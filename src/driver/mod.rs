@@ -349,7 +349,7 @@ fn seed_from_files(
                 seed_from(tr, model, &prev, x_full);
                 for (d, &j) in model.designs.iter().zip(&tr.design_vars) {
                     if let Some(v) = init.design.get(&d.name) {
-                        x_full[j] = v / d.reference;
+                        x_full[j] = d.scaled(*v);
                     }
                 }
             }
@@ -431,13 +431,13 @@ fn summarise(
         .designs
         .iter()
         .zip(&tr.design_vars)
-        .map(|(d, &j)| (d.name.clone(), x_full[j] * d.reference))
+        .map(|(d, &j)| (d.name.clone(), d.value(x_full[j])))
         .collect();
     let design_values: Vec<f64> = model
         .designs
         .iter()
         .zip(&tr.design_vars)
-        .map(|(d, &j)| x_full[j] * d.reference)
+        .map(|(d, &j)| d.value(x_full[j]))
         .collect();
     let statics = crate::ocp::external::static_output_values(model, &design_values)
         .unwrap_or_default()

@@ -187,11 +187,25 @@ pub struct DesignVar {
     pub index: Option<usize>,
     pub init: f64,
     pub bounds: Bounds,
-    /// Scaling reference (`ref`): the optimiser sees `value / reference`.
+    /// Scaling reference (`ref`) and offset (`ref0`): the optimiser sees
+    /// `(value − ref0) / reference`.
     pub reference: f64,
+    pub ref0: f64,
     pub unit: String,
     #[serde(skip)]
     pub span: Span,
+}
+
+impl DesignVar {
+    /// The value of the optimiser's scaled variable `x`.
+    pub fn value(&self, x: f64) -> f64 {
+        self.ref0 + self.reference * x
+    }
+
+    /// The optimiser's scaled variable for the value `v`.
+    pub fn scaled(&self, v: f64) -> f64 {
+        (v - self.ref0) / self.reference
+    }
 }
 
 /// Interpolated tables, loaded and validated by `semantic`.
@@ -279,7 +293,9 @@ pub struct State {
     pub final_: Bounds,
     /// Initial guess over the phase.
     pub guess: Guess,
+    /// Scaling (`ref`, `ref0`): the optimiser sees `(value − ref0) / reference`.
     pub reference: f64,
+    pub ref0: f64,
     pub defect_ref: f64,
     /// Right-hand side of `der name = ...`.
     pub rate: ExprId,
@@ -309,7 +325,9 @@ pub struct Control {
     pub bounds: Bounds,
     pub param: ControlParam,
     pub guess: Guess,
+    /// Scaling (`ref`, `ref0`): the optimiser sees `(value − ref0) / reference`.
     pub reference: f64,
+    pub ref0: f64,
     #[serde(skip)]
     pub span: Span,
 }
@@ -321,7 +339,9 @@ pub struct Algebraic {
     pub unit: String,
     pub bounds: Bounds,
     pub guess: Guess,
+    /// Scaling (`ref`, `ref0`): the optimiser sees `(value − ref0) / reference`.
     pub reference: f64,
+    pub ref0: f64,
     pub residual: ExprId,
     /// Scaling of the residual equation.
     pub residual_ref: f64,

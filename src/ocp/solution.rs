@@ -221,7 +221,7 @@ pub fn seed_from(tr: &Transcribed, model: &Model, prev: &[PhaseHistory], x_full:
                     } else {
                         0.0
                     };
-                    x_full[j] = h.at_s(&series.values, s) / ctl.reference;
+                    x_full[j] = (h.at_s(&series.values, s) - ctl.ref0) / ctl.reference;
                 }
             }
         }

@@ -393,6 +393,10 @@ impl<'a> Checker<'a> {
             )?),
             None => None,
         };
+        let ref0 = match &d.ref0 {
+            Some(r) => Some(self.eval_scalar(ctx, r, unit, us, "a `ref0` value")?),
+            None => None,
+        };
         let value = value?;
         let dim = unit.map_or(value.dim, |u| u.dim);
         let spread = |c: &mut Self, t: &Typed, span: Span, what: &str| -> Option<Vec<f64>> {
@@ -459,6 +463,7 @@ impl<'a> Checker<'a> {
                 init: init[i],
                 bounds: bnd,
                 reference: reference.unwrap_or(1.0),
+                ref0: ref0.unwrap_or(0.0),
                 unit: unit_s.clone(),
                 span: d.span,
             });

@@ -298,6 +298,30 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// A `ref0` scaling offset, a value in the variable's unit `u` (0 when
+    /// absent).
+    pub(super) fn ref0(
+        &mut self,
+        ctx: &mut Ctx,
+        e: Option<&ast::Expr>,
+        u: Unit,
+        us: Option<Span>,
+    ) -> Option<f64> {
+        let Some(e) = e else { return Some(0.0) };
+        let v = self.eval_scalar(ctx, e, Some(u), us, "a `ref0` value")?;
+        if !v.is_finite() {
+            self.emit(
+                Diagnostic::error(
+                    codes::BAD_NUMBER,
+                    format!("a scaling offset must be finite, found {v}"),
+                )
+                .with_primary(e.span, "bad offset"),
+            );
+            return None;
+        }
+        Some(v)
+    }
+
     /// Checks phase `p`'s body. Returns `None` if anything in it failed.
     pub fn lower_phase(
         &mut self,

@@ -155,6 +155,7 @@ impl<'a> Checker<'a> {
             None => Self::default_guess(initial, final_, bounds),
         };
         let reference = self.reference(ctx, a.reference.as_ref(), u, us)?;
+        let ref0 = self.ref0(ctx, a.ref0.as_ref(), u, us)?;
         let defect_ref = match &a.defect_ref {
             Some(_) => self.reference(ctx, a.defect_ref.as_ref(), u, us)?,
             None => reference,
@@ -193,6 +194,7 @@ impl<'a> Checker<'a> {
             final_,
             guess,
             reference,
+            ref0,
             defect_ref,
             rate,
             span: v.span,
@@ -260,6 +262,7 @@ impl<'a> Checker<'a> {
             }
         }
         let reference = self.reference(ctx, a.reference.as_ref(), u, us)?;
+        let ref0 = self.ref0(ctx, a.ref0.as_ref(), u, us)?;
         let param = match &a.param {
             None => ir::ControlParam::NodeWise {
                 continuity: true,
@@ -275,6 +278,7 @@ impl<'a> Checker<'a> {
             param,
             guess,
             reference,
+            ref0,
             span: v.span,
         })
     }
@@ -436,6 +440,7 @@ impl<'a> Checker<'a> {
             None => Self::default_guess(Bounds::FREE, Bounds::FREE, bounds),
         };
         let reference = self.reference(ctx, v.attrs.reference.as_ref(), u, us)?;
+        let ref0 = self.ref0(ctx, v.attrs.ref0.as_ref(), u, us)?;
         let Some(residual) = residual else {
             self.emit(
                 Diagnostic::error(
@@ -458,6 +463,7 @@ impl<'a> Checker<'a> {
             bounds,
             guess,
             reference,
+            ref0,
             residual,
             residual_ref: 1.0,
             span: v.span,

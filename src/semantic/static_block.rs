@@ -218,6 +218,7 @@ impl<'a> Checker<'a> {
             init: 0.0,
             bounds: ir::Bounds::FREE,
             reference: 1.0,
+            ref0: 0.0,
             unit: if dim == Dim::NONE {
                 "1".into()
             } else {

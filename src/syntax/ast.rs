@@ -317,6 +317,8 @@ pub struct DesignDecl {
     pub bounds: Option<Bounds>,
     /// `ref` scaling value.
     pub reference: Option<Expr>,
+    /// `ref0` scaling offset.
+    pub ref0: Option<Expr>,
     pub span: Span,
 }
 
@@ -522,6 +524,8 @@ pub struct VarAttrs {
     pub guess: Option<Guess>,
     /// `ref_attr = { "ref" ~ arith }`.
     pub reference: Option<Expr>,
+    /// `ref0_attr = { "ref0" ~ arith }`.
+    pub ref0: Option<Expr>,
     /// `defect_ref_attr = { "defect_ref" ~ arith }`.
     pub defect_ref: Option<Expr>,
     /// `bspline(…)` or `nodes(…)` (controls only).

@@ -46,9 +46,19 @@ impl VarKind {
     fn allowed(self) -> &'static [&'static str] {
         match self {
             VarKind::Time => &["initial", "final", "duration", "guess", "ref"],
-            VarKind::State => &["initial", "final", "in", "guess", "ref", "defect_ref"],
-            VarKind::Control => &["initial", "final", "in", "guess", "ref", "bspline", "nodes"],
-            VarKind::Algebraic => &["in", "guess", "ref"],
+            VarKind::State => &[
+                "initial",
+                "final",
+                "in",
+                "guess",
+                "ref",
+                "ref0",
+                "defect_ref",
+            ],
+            VarKind::Control => &[
+                "initial", "final", "in", "guess", "ref", "ref0", "bspline", "nodes",
+            ],
+            VarKind::Algebraic => &["in", "guess", "ref", "ref0"],
         }
     }
 }
@@ -333,6 +343,11 @@ impl<'t> Cx<'t> {
                 Rule::ref_attr => {
                     let r = self.expr(self.first(q)?);
                     self.once(&mut a.reference, r, qspan, "ref");
+                }
+                // ref0_attr = { "ref0" ~ arith }
+                Rule::ref0_attr => {
+                    let r = self.expr(self.first(q)?);
+                    self.once(&mut a.ref0, r, qspan, "ref0");
                 }
                 // defect_ref_attr = { "defect_ref" ~ arith }
                 Rule::defect_ref_attr => {

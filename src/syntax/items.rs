@@ -256,6 +256,7 @@ impl<'t> Cx<'t> {
         let mut value = None;
         let mut bounds: Option<Bounds> = None;
         let mut reference: Option<Expr> = None;
+        let mut ref0: Option<Expr> = None;
         for q in it {
             let qspan = self.span(&q);
             match q.as_rule() {
@@ -270,6 +271,11 @@ impl<'t> Cx<'t> {
                     let r = self.expr(self.first(q)?);
                     self.once(&mut reference, r, qspan, "ref");
                 }
+                // ref0_attr = { "ref0" ~ arith }
+                Rule::ref0_attr => {
+                    let r = self.expr(self.first(q)?);
+                    self.once(&mut ref0, r, qspan, "ref0");
+                }
                 _ => value = Some(self.expr(q)),
             }
         }
@@ -280,6 +286,7 @@ impl<'t> Cx<'t> {
             value: value?,
             bounds,
             reference,
+            ref0,
             span,
         })
     }

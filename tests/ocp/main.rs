@@ -21,4 +21,5 @@ mod guess;
 mod mesh;
 mod min_time_climb;
 mod nodes;
+mod scaling;
 mod transcription;

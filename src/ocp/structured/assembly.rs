@@ -26,6 +26,13 @@ impl InputMap {
             terms: vec![(var, coeff)],
         }
     }
+    /// `offset + coeff · x[var]`.
+    pub fn affine(var: usize, coeff: f64, offset: f64) -> Self {
+        InputMap {
+            constant: offset,
+            terms: vec![(var, coeff)],
+        }
+    }
 }
 
 /// A constraint row: `lower <= row <= upper`.

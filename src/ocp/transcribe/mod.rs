@@ -191,8 +191,9 @@ fn phase_err(phase: &Phase, message: impl Into<String>) -> TranscribeError {
     }
 }
 
-fn scaled_bounds(b: Bounds, reference: f64) -> (f64, f64) {
-    (b.lower / reference, b.upper / reference)
+/// The bounds of the scaled variable `(value − ref0) / reference`.
+fn scaled_bounds(b: Bounds, reference: f64, ref0: f64) -> (f64, f64) {
+    ((b.lower - ref0) / reference, (b.upper - ref0) / reference)
 }
 
 fn intersect(a: Bounds, b: Bounds) -> Bounds {
@@ -202,18 +203,19 @@ fn intersect(a: Bounds, b: Bounds) -> Bounds {
     }
 }
 
-/// Adds a scaled variable (physical value = reference · x̂) and returns its
-/// map, or a constant map if the bounds fix it.
+/// Adds a scaled variable (physical value = ref0 + reference · x̂, `scale`
+/// is `(reference, ref0)`) and returns its index and map.
 fn scaled_var(
     asm: &mut Assembly,
     name: String,
     bounds: Bounds,
-    reference: f64,
+    scale: (f64, f64),
     guess: f64,
 ) -> (usize, InputMap) {
-    let (lo, hi) = scaled_bounds(bounds, reference);
-    let j = asm.add_var(name, lo, hi, guess / reference);
-    (j, InputMap::var(j, reference))
+    let (reference, ref0) = scale;
+    let (lo, hi) = scaled_bounds(bounds, reference, ref0);
+    let j = asm.add_var(name, lo, hi, (guess - ref0) / reference);
+    (j, InputMap::affine(j, reference, ref0))
 }
 
 /// Transcribes every phase of `model`, its model-level constraints and its
@@ -242,15 +244,15 @@ pub fn transcribe_with(
         .designs
         .iter()
         .map(|d| {
-            let (lo, hi) = scaled_bounds(d.bounds, d.reference);
-            asm.add_var(d.name.clone(), lo, hi, d.init / d.reference)
+            let (lo, hi) = scaled_bounds(d.bounds, d.reference, d.ref0);
+            asm.add_var(d.name.clone(), lo, hi, d.scaled(d.init))
         })
         .collect();
     let design_maps: Vec<InputMap> = model
         .designs
         .iter()
         .zip(&design_vars)
-        .map(|(d, &j)| InputMap::var(j, d.reference))
+        .map(|(d, &j)| InputMap::affine(j, d.reference, d.ref0))
         .collect();
 
     let terms = Terms::gather(model, objective);

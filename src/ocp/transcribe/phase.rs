@@ -209,12 +209,18 @@ fn time_vars(phase: &Phase, asm: &mut Assembly) -> (InputMap, InputMap) {
     } else {
         1.0
     };
-    let (_, t0) = scaled_var(asm, format!("{pname}.t0"), time.t0, tref, time.t0_guess);
+    let (_, t0) = scaled_var(
+        asm,
+        format!("{pname}.t0"),
+        time.t0,
+        (tref, 0.0),
+        time.t0_guess,
+    );
     let (_, duration) = scaled_var(
         asm,
         format!("{pname}.duration"),
         time.duration,
-        tref,
+        (tref, 0.0),
         time.duration_guess,
     );
     (t0, duration)
@@ -226,7 +232,7 @@ fn time_vars(phase: &Phase, asm: &mut Assembly) -> (InputMap, InputMap) {
 fn state_vars(pname: &str, st: &State, layout: &Layout, asm: &mut Assembly) -> Vec<InputMap> {
     let (nodes, nseg) = (&layout.nodes, layout.nseg);
     let nn = nodes.len();
-    let r = st.reference;
+    let r = (st.reference, st.ref0);
     let mut per_node: Vec<Option<InputMap>> = vec![None; nn];
     let add_state_var = |k: usize, asm: &mut Assembly| -> InputMap {
         let mut b = st.bounds;
@@ -364,17 +370,26 @@ fn node_wise_control(
 ) -> Vec<usize> {
     let (nodes, grid) = (&layout.nodes, &layout.grid);
     let nn = nodes.len();
-    let r = ctl.reference;
+    let (r, r0) = (ctl.reference, ctl.ref0);
     let vars: Vec<usize> = (0..rows.num_inputs)
         .map(|q| {
             let k = grid.control_input[q];
             let g = ctl.guess.at(nodes[k].s);
-            scaled_var(asm, format!("{pname}.{}[{q}]", ctl.name), ctl.bounds, r, g).0
+            scaled_var(
+                asm,
+                format!("{pname}.{}[{q}]", ctl.name),
+                ctl.bounds,
+                (r, r0),
+                g,
+            )
+            .0
         })
         .collect();
     // du/dτ_seg = (c/2) du/ds.
+    // u = Σ w_q (ref0 + r x̂_q): the offset times the weights' sum (1 for
+    // values, 0 for rates).
     let map = |rows: &Vec<Vec<(usize, f64)>>, k: usize, scale: f64| InputMap {
-        constant: 0.0,
+        constant: r0 * scale * rows[k].iter().map(|&(_, v)| v).sum::<f64>(),
         terms: rows[k]
             .iter()
             .map(|&(q, v)| (vars[q], v * scale * r))
@@ -447,7 +462,7 @@ fn bspline_control(
 ) {
     let nodes = &layout.nodes;
     let nn = nodes.len();
-    let r = ctl.reference;
+    let (r, r0) = (ctl.reference, ctl.ref0);
     let points = basis.n_points();
     let vars: Vec<usize> = (0..points)
         .map(|p| {
@@ -460,7 +475,7 @@ fn bspline_control(
                 asm,
                 format!("{pname}.{}.cp[{p}]", ctl.name),
                 ctl.bounds,
-                r,
+                (r, r0),
                 ctl.guess.at(s),
             )
             .0
@@ -470,7 +485,7 @@ fn bspline_control(
         let scale = (nodes[k].c / 2.0).powi(d as i32);
         let (first, vals) = basis.eval_sparse(nodes[k].s, d);
         InputMap {
-            constant: 0.0,
+            constant: r0 * scale * vals.iter().sum::<f64>(),
             terms: vals
                 .iter()
                 .enumerate()
@@ -484,7 +499,7 @@ fn bspline_control(
     maps.rates2.push((0..nn).map(|k| mk(k, 2)).collect());
     maps.bsplines.push(Some((
         basis,
-        vars.iter().map(|&j| InputMap::var(j, r)).collect(),
+        vars.iter().map(|&j| InputMap::affine(j, r, r0)).collect(),
     )));
 }
 
@@ -502,7 +517,7 @@ fn algebraic_vars(phase: &Phase, nodes: &[NodeInfo], asm: &mut Assembly) -> Vec<
                         asm,
                         format!("{pname}.{}[{k}]", a.name),
                         a.bounds,
-                        a.reference,
+                        (a.reference, a.ref0),
                         g,
                     )
                     .1

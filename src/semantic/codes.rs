@@ -15,6 +15,7 @@
 //! | E111 | unknown or repeated named argument, or a bad argument value |
 //! | E112 | bad `solver` setting |
 //! | E113 | expression too deep once functions and definitions are expanded (more than `syntax::limits::MAX_LOWER_DEPTH` levels) |
+//! | E114 | a library's `needs`: a name or phase the importing model does not define, or defines with another dimension |
 //! | E201 | unit (dimension) mismatch, naming both dimensions |
 //! | E202 | unknown unit |
 //! | E203 | non-dimensionless argument to `exp`, `log`, `sin`, ... or condition |
@@ -74,6 +75,7 @@ pub const TABLE_DATA: &str = "E302";
 pub const NOT_MONOTONE: &str = "E303";
 pub const TABLE_METHOD: &str = "E304";
 pub const RESULTS: &str = "E305";
+pub const NEEDS: &str = "E114";
 pub const NO_TIME: &str = "E401";
 pub const BAD_TIME: &str = "E402";
 pub const NO_DER: &str = "E403";

@@ -22,6 +22,7 @@ mod graph_lower;
 mod imports;
 mod items;
 mod lower_expr;
+mod needs;
 mod objective;
 mod phase;
 mod phase_vars;
@@ -142,14 +143,19 @@ fn run_here(
     opts: &LoadOptions,
 ) -> Result<Checked, Failed> {
     let mut diags = vec![];
-    let modules = imports::collect(&mut sources, &mut diags, root, dir);
+    let mut modules = imports::collect(&mut sources, &mut diags, root, dir);
+    if let Some(m) = modules.iter_mut().find(|m| m.file == root) {
+        needs::stand_in(&mut m.ast);
+    }
     // Syntax errors stop here: checking a partial tree would report
     // consequences (unknown names of items that failed to parse), not causes.
     if !diags.iter().any(Diagnostic::is_error) {
         let mut ck = Checker::new(&sources);
         ck.load_options = opts.clone();
         ck.check(&modules);
+        let missing = ck.check_needs(&modules, root);
         let (model, mut d) = ck.finish();
+        needs::drop_repeats(&mut d, &missing);
         diags.append(&mut d);
         if !diags.iter().any(Diagnostic::is_error) {
             sort_dedup(&mut diags);

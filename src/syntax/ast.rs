@@ -246,6 +246,27 @@ pub enum Item {
     Constraint(ConstraintItem),
     Results(ResultsDecl),
     Study(StudyDecl),
+    Needs(NeedsDecl),
+}
+
+/// `needs_item = { "needs" ~ need ~ ("," ~ need)* }`: the names a library
+/// reads from the model that imports it. Checked alone, the library takes
+/// them as placeholders; imported, the model must define each one with its
+/// dimension.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NeedsDecl {
+    pub needs: Vec<Need>,
+    pub span: Span,
+}
+
+/// `need = { path ~ unit? }`: `A_gen [m^2]` (a model-level name) or
+/// `climb.v [m/s]` (a name of the importer's phase `climb`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Need {
+    pub phase: Option<Ident>,
+    pub name: Ident,
+    pub unit: Option<Unit>,
+    pub span: Span,
 }
 
 /// `results_item = { "results" ~ ident ~ "=" ~ string }`: names the output
@@ -827,6 +848,7 @@ impl Item {
             Item::Constraint(x) => x.span,
             Item::Results(x) => x.span,
             Item::Study(x) => x.span,
+            Item::Needs(x) => x.span,
         }
     }
 }

@@ -124,6 +124,46 @@ impl<'t> Cx<'t> {
                 let path = self.string(it.next()?);
                 Item::Results(ResultsDecl { name, path, span })
             }
+            // needs_item = { "needs" ~ need ~ ("," ~ need)* }, need = { path ~ unit? }
+            Rule::needs_item => {
+                let mut needs = vec![];
+                for q in kids(p) {
+                    let nspan = self.span(&q);
+                    let mut it = q.into_inner();
+                    let path = it.next()?;
+                    let pspan = self.span(&path);
+                    let text = path.as_str();
+                    let (phase, name) = match text.split_once('.') {
+                        Some((ph, v)) => {
+                            let split = pspan.start + ph.len() as u32;
+                            (
+                                Some(Ident {
+                                    name: ph.to_string(),
+                                    span: crate::diagnostics::Span {
+                                        end: split,
+                                        ..pspan
+                                    },
+                                }),
+                                Ident {
+                                    name: v.to_string(),
+                                    span: crate::diagnostics::Span {
+                                        start: split + 1,
+                                        ..pspan
+                                    },
+                                },
+                            )
+                        }
+                        None => (None, self.ident(path)),
+                    };
+                    needs.push(Need {
+                        phase,
+                        name,
+                        unit: it.next().map(|u| self.unit(u)),
+                        span: nspan,
+                    });
+                }
+                Item::Needs(NeedsDecl { needs, span })
+            }
             // study_item = { "study" ~ ident ~ "=" ~ string ~ ("with" ~ "(" ~ binding,* ~ ")")? }
             Rule::study_item => {
                 let mut it = kids(p).into_iter();

@@ -53,6 +53,7 @@ const WORDS: &[(&str, bool, Option<Rule>)] = &[
     ("to", R, Some(Rule::kw_to)),
     ("ref", R, Some(Rule::kw_ref)),
     ("ref0", C, Some(Rule::kw_ref0)),
+    ("needs", C, Some(Rule::kw_needs)),
     ("defect_ref", R, Some(Rule::kw_defect_ref)),
     ("in", R, Some(Rule::kw_in)),
     ("output", R, Some(Rule::kw_output)),

@@ -48,6 +48,57 @@ fn imports_plain_and_aliased() {
     assert_eq!(err, vec!["E101"]);
 }
 
+/// A library's `needs`: checked alone it stands in placeholders for them (every
+/// file of models/lib checks alone); imported, the model must define each one
+/// with its dimension (E114 at the need, without the E101s that would repeat it).
+#[test]
+fn a_library_states_what_it_needs() {
+    for f in std::fs::read_dir("models/lib").unwrap() {
+        let p = f.unwrap().path();
+        if let Err(e) = mdl::app::load_file(&p) {
+            let codes: Vec<_> = e.diagnostics.iter().map(|d| d.code).collect();
+            panic!("{} does not check alone: {codes:?}", p.display());
+        }
+    }
+    let lib = "needs S [m^2], p.v [m/s]\nlet q = S * 2\n\
+               graph g in p {\n external air : temperature = 300 [K] + v * 1 [K*s/m]\n}\n";
+    let dir = temp_dir("needs", &[("lib/l.mdl", lib)]);
+    let phase = |v: &str| {
+        format!(
+            "phase p {{\n time t [s] initial 0 duration 1\n state x [m] initial 0\n\
+             control {v}\n der x = 1 [m/s]\n transcription radau(segments = 2, order = 3)\n}}\n"
+        )
+    };
+    let ok = format!(
+        "import \"lib/l.mdl\"\nparam S = 3 [m^2]\n{}",
+        phase("v [m/s]")
+    );
+    load_in(&dir, &ok).expect("the needs are met");
+    // S missing: one E114, not also "unknown name `S`".
+    let e = load_in(&dir, &format!("import \"lib/l.mdl\"\n{}", phase("v [m/s]")));
+    assert_eq!(e.err(), Some(vec!["E114"]));
+    // v of the wrong dimension (the library's use of it is then E201 too),
+    // and no phase at all.
+    let e = load_in(
+        &dir,
+        &format!(
+            "import \"lib/l.mdl\"\nparam S = 3 [m^2]\n{}",
+            phase("v [s]")
+        ),
+    );
+    assert_eq!(e.err().map(|c| c[0]), Some("E114"));
+    let e = load_in(&dir, "import \"lib/l.mdl\"\nparam S = 3 [m^2]\n");
+    assert_eq!(e.err(), Some(vec!["E114"]));
+    // Alone, a name the library reads without needing it is still unknown.
+    let alone = |text: &str| {
+        mdl::app::load_str("l.mdl", text, &dir)
+            .map(|_| ())
+            .map_err(|f| f.diagnostics.iter().map(|d| d.code).collect::<Vec<_>>())
+    };
+    assert_eq!(alone(lib), Ok(()));
+    assert_eq!(alone("needs S [m^2]\nlet q = S * T\n"), Err(vec!["E101"]));
+}
+
 /// A failed declaration still declares its name: uses of it are silent.
 #[test]
 fn failed_items_do_not_cascade() {

@@ -272,6 +272,8 @@ impl<'a> Checker<'a> {
         Some(())
     }
 
+    /// A `ref` scaling reference, a difference in the variable's unit `u`
+    /// (1 when absent).
     pub(super) fn reference(
         &mut self,
         ctx: &mut Ctx,
@@ -279,23 +281,7 @@ impl<'a> Checker<'a> {
         u: Unit,
         us: Option<Span>,
     ) -> Option<f64> {
-        match e {
-            None => Some(1.0),
-            Some(e) => {
-                let v = self.eval_scalar(ctx, e, Some(u.as_difference()), us, "a `ref` value")?;
-                if v == 0.0 || !v.is_finite() {
-                    self.emit(
-                        Diagnostic::error(
-                            codes::BAD_NUMBER,
-                            format!("a scaling reference must be finite and non-zero, found {v}"),
-                        )
-                        .with_primary(e.span, "bad reference"),
-                    );
-                    return None;
-                }
-                Some(v.abs())
-            }
-        }
+        self.scaling(ctx, e, u, us, false)
     }
 
     /// A `ref0` scaling offset, a value in the variable's unit `u` (0 when
@@ -307,19 +293,44 @@ impl<'a> Checker<'a> {
         u: Unit,
         us: Option<Span>,
     ) -> Option<f64> {
-        let Some(e) = e else { return Some(0.0) };
-        let v = self.eval_scalar(ctx, e, Some(u), us, "a `ref0` value")?;
-        if !v.is_finite() {
-            self.emit(
-                Diagnostic::error(
-                    codes::BAD_NUMBER,
-                    format!("a scaling offset must be finite, found {v}"),
+        self.scaling(ctx, e, u, us, true)
+    }
+
+    /// `ref` (a non-zero difference in `u`, its magnitude; 1 when absent) or,
+    /// with `offset`, `ref0` (a finite value in `u`; 0 when absent).
+    fn scaling(
+        &mut self,
+        ctx: &mut Ctx,
+        e: Option<&ast::Expr>,
+        u: Unit,
+        us: Option<Span>,
+        offset: bool,
+    ) -> Option<f64> {
+        let Some(e) = e else {
+            return Some(if offset { 0.0 } else { 1.0 });
+        };
+        let (unit, what) = if offset {
+            (u, "a `ref0` value")
+        } else {
+            (u.as_difference(), "a `ref` value")
+        };
+        let v = self.eval_scalar(ctx, e, Some(unit), us, what)?;
+        if !v.is_finite() || (!offset && v == 0.0) {
+            let (msg, label) = if offset {
+                ("a scaling offset must be finite", "bad offset")
+            } else {
+                (
+                    "a scaling reference must be finite and non-zero",
+                    "bad reference",
                 )
-                .with_primary(e.span, "bad offset"),
+            };
+            self.emit(
+                Diagnostic::error(codes::BAD_NUMBER, format!("{msg}, found {v}"))
+                    .with_primary(e.span, label),
             );
             return None;
         }
-        Some(v)
+        Some(if offset { v } else { v.abs() })
     }
 
     /// Checks phase `p`'s body. Returns `None` if anything in it failed.

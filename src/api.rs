@@ -21,8 +21,9 @@ use crate::semantic;
 use std::path::Path;
 
 pub use crate::app::{
-    check_derivatives, set_param, simulate, solve_summary, summary, AppError, CompiledFunction,
-    DerivEntry, DerivReport, LoadError,
+    check_derivatives, set_param, simulate, solve_summary, summary, AppError, CheckPoint,
+    CompiledFunction, Declared, DerivEntry, DerivOptions, DerivReport, Failure, FailureKind,
+    LoadError, Verdict,
 };
 
 /// A loaded, checked model.
@@ -100,6 +101,24 @@ impl Interpreter {
     /// ```
     pub fn compile(&self, name: &str) -> Result<CompiledFunction, AppError> {
         crate::app::compile(&self.model, name)
+    }
+
+    /// The derivative check of `mdl derivs`: every function's and static
+    /// block's exact derivatives against central finite differences, and
+    /// every declared partial against AD. `Err` when the check cannot start;
+    /// [`DerivReport::verdict`] tells agreement, a disagreement and a check
+    /// that could not be completed apart.
+    ///
+    /// ```
+    /// use mdl::api::{DerivOptions, Interpreter, Verdict};
+    /// let text = "fn f(x) = x^3\npartial d(f)/d(x) = 2 * x^2\n";
+    /// let m = Interpreter::from_str("f.mdl", text, ".").unwrap();
+    /// let r = m.check_derivatives(&DerivOptions::default()).unwrap();
+    /// assert_eq!(r.verdict(), Verdict::Disagree);
+    /// assert!(r.disagreements().iter().all(|e| e.function == "f" && e.input == "x"));
+    /// ```
+    pub fn check_derivatives(&self, opts: &DerivOptions) -> Result<DerivReport, AppError> {
+        check_derivatives(&self.model, &self.statics, opts)
     }
 
     /// A text summary of the model (what `mdl check` prints).

@@ -1,168 +1,395 @@
-//! The derivative check of `mdl derivs`: AD against central finite
-//! differences and against the partials declared in the model, entry by
-//! entry (like OpenMDAO's check_partials).
+//! The derivative check of `mdl derivs`, like OpenMDAO's check_partials:
+//! every derivative the optimiser uses, entry by entry, against central
+//! finite differences, and every declared `partial` against AD.
+//!
+//! What is checked:
+//! - every function of the model: user `fn`s and the phase right-hand sides
+//!   (the rates and algebraic residuals, PTMS graphs included, in the
+//!   phase's variables, parameters and the design variables they read);
+//! - every static block: its primitives (`w.area`, `a1.CL`, …, the vortex
+//!   lattice's values with their exact derivatives) and its outputs, as
+//!   functions of the design variables the block's wings read, against
+//!   central differences of the whole block.
+//!
+//! An entry agrees when its absolute error or its relative error is within
+//! the tolerance (so an exact zero against finite-difference noise agrees).
+//! The finite differences are central differences refined by Richardson
+//! extrapolation (Ridders' method: the step shrinks by 1.4 from 1e-3 of the
+//! input's magnitude, and the estimate whose extrapolation error is the
+//! smallest is kept), which removes most of the truncation and rounding
+//! error a single step leaves.
 
 use super::functions::compile_function;
 use super::summary::plural;
 use super::AppError;
+use crate::aero::Statics;
 use crate::ir::{Bounds, Function, Model, VarRef};
+use crate::semantic::{LoadOptions, Study};
+use std::collections::{BTreeSet, HashMap};
 use std::fmt::Write;
+use std::path::Path;
 
-/// One compared entry of a derivative check.
+/// How to check.
+#[derive(Clone, Copy, Debug)]
+pub struct DerivOptions {
+    /// An entry agrees when its absolute or its relative error is at most this.
+    pub tol: f64,
+    /// Random points inside the bounds, besides the initial point.
+    pub points: usize,
+    /// Seed of the random points.
+    pub seed: u64,
+}
+
+impl Default for DerivOptions {
+    fn default() -> Self {
+        DerivOptions {
+            tol: 1e-6,
+            points: 3,
+            seed: 1,
+        }
+    }
+}
+
+/// A declared partial's value at a point, compared with AD.
+#[derive(Clone, Copy, Debug)]
+pub struct Declared {
+    pub value: f64,
+    /// `|declared − AD|`.
+    pub abs_err: f64,
+    /// `|declared − AD| / |AD|`.
+    pub rel_err: f64,
+}
+
+/// One compared entry `d(output)/d(input)` at one point.
 #[derive(Clone, Debug)]
 pub struct DerivEntry {
+    /// The function (`climb`, `drag`) or the static block (`static aero`).
     pub function: String,
     pub output: String,
     pub input: String,
+    /// Index into [`DerivReport::points`].
     pub point: usize,
+    /// The exact derivative (forward-mode AD; for a static block's
+    /// primitives, the lattice's exact derivatives).
     pub ad: f64,
-    pub declared: Option<f64>,
+    /// The central finite difference (Ridders-extrapolated).
     pub fd: f64,
-    pub abs_err_fd: f64,
-    pub rel_err_fd: f64,
-    pub abs_err_declared: Option<f64>,
-    pub rel_err_declared: Option<f64>,
+    /// `|AD − FD|`.
+    pub abs_err: f64,
+    /// `|AD − FD| / |FD|` (infinite when FD is 0 and AD is not).
+    pub rel_err: f64,
+    /// The declared partial, when the model declares one for this entry.
+    pub declared: Option<Declared>,
+}
+
+/// Whether an absolute and a relative error pass: either within `tol`.
+fn within(abs: f64, rel: f64, tol: f64) -> bool {
+    abs <= tol || rel <= tol
+}
+
+impl DerivEntry {
+    /// AD agrees with the finite difference.
+    pub fn fd_agrees(&self, tol: f64) -> bool {
+        within(self.abs_err, self.rel_err, tol)
+    }
+    /// The declared partial (if any) agrees with AD.
+    pub fn declared_agrees(&self, tol: f64) -> bool {
+        self.declared
+            .is_none_or(|d| within(d.abs_err, d.rel_err, tol))
+    }
+    /// Both comparisons of the entry agree.
+    pub fn agrees(&self, tol: f64) -> bool {
+        self.fd_agrees(tol) && self.declared_agrees(tol)
+    }
+}
+
+/// A point the functions were checked at.
+#[derive(Clone, Debug)]
+pub struct CheckPoint {
+    pub function: String,
+    /// 0 for the model's initial point, then the random points.
+    pub index: usize,
+    /// The inputs' values (SI).
+    pub values: Vec<(String, f64)>,
+}
+
+/// Why part of the check could not be made at a point.
+#[derive(Clone, Debug)]
+pub struct Failure {
+    pub function: String,
+    /// Index into [`DerivReport::points`].
+    pub point: usize,
+    pub what: FailureKind,
+}
+
+#[derive(Clone, Debug)]
+pub enum FailureKind {
+    /// A value or a finite difference that is not finite: there is nothing
+    /// to compare with.
+    NotFinite {
+        output: String,
+        /// The input of a difference (`None` for the function's value).
+        input: Option<String>,
+        /// `value` or `central FD`.
+        what: &'static str,
+        value: f64,
+    },
+    /// The function could not be evaluated there (a static block whose wing
+    /// cannot be meshed, say).
+    Evaluation(String),
+}
+
+/// The outcome of a check, as `mdl derivs` exits with it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Every entry was compared and agrees (exit code 0).
+    Agree,
+    /// An AD derivative disagrees with its finite difference, or a declared
+    /// partial with AD (exit code 1).
+    Disagree,
+    /// Part of the check could not be made: a value or a difference was not
+    /// finite, or a function could not be evaluated (exit code 2).
+    Incomplete,
+}
+
+impl Verdict {
+    /// The exit code of `mdl derivs`.
+    pub fn exit_code(self) -> i32 {
+        match self {
+            Verdict::Agree => 0,
+            Verdict::Disagree => 1,
+            Verdict::Incomplete => 2,
+        }
+    }
 }
 
 /// The result of [`check_derivatives`].
 #[derive(Clone, Debug, Default)]
 pub struct DerivReport {
     pub tol: f64,
-    pub points: Vec<Vec<(String, f64)>>,
+    pub points: Vec<CheckPoint>,
     pub entries: Vec<DerivEntry>,
-    /// The values, AD derivatives and finite differences that were not
-    /// finite: a check there compares nothing.
-    pub non_finite: Vec<NonFinite>,
-}
-
-/// A value of a derivative check that was not finite.
-#[derive(Clone, Debug)]
-pub struct NonFinite {
-    pub function: String,
-    pub output: String,
-    /// The input of a derivative (`None` for the function's value).
-    pub input: Option<String>,
-    /// Which point of [`DerivReport::points`].
-    pub point: usize,
-    /// `value`, `AD`, `central FD` or `declared`.
-    pub what: &'static str,
-    pub value: f64,
+    pub failures: Vec<Failure>,
+    /// How many functions and static blocks were checked.
+    pub functions: usize,
+    pub static_blocks: usize,
 }
 
 impl DerivReport {
-    /// Whether the check passes: every value is finite and every declared
-    /// partial agrees with AD within the tolerance.
-    pub fn passes(&self) -> bool {
-        self.non_finite.is_empty() && self.all_agree()
-    }
-    /// The non-finite values as lines naming the function, output, input
-    /// and the point.
-    fn render_non_finite(&self, s: &mut String) {
-        for n in &self.non_finite {
-            let point: Vec<String> = self.points[n.point]
-                .iter()
-                .map(|(k, v)| format!("{k} = {v:.6e}"))
-                .collect();
-            let of = match &n.input {
-                Some(i) => format!("d({})/d({i})", n.output),
-                None => n.output.clone(),
-            };
-            let _ = writeln!(
-                s,
-                "not finite: {} of `{}`: {of} is {} at point {} ({})",
-                n.what,
-                n.function,
-                n.value,
-                n.point,
-                point.join(", ")
-            );
+    /// [`Verdict::Incomplete`] when anything could not be checked, else
+    /// [`Verdict::Disagree`] when an entry disagrees, else
+    /// [`Verdict::Agree`].
+    pub fn verdict(&self) -> Verdict {
+        if !self.failures.is_empty() {
+            Verdict::Incomplete
+        } else if self.entries.iter().any(|e| !e.agrees(self.tol)) {
+            Verdict::Disagree
+        } else {
+            Verdict::Agree
         }
     }
-    /// Whether every declared partial agrees with AD within the tolerance.
-    pub fn all_agree(&self) -> bool {
-        self.entries
-            .iter()
-            .all(|e| e.rel_err_declared.is_none_or(|r| r <= self.tol))
+
+    /// Whether the check passes ([`Verdict::Agree`]).
+    pub fn passes(&self) -> bool {
+        self.verdict() == Verdict::Agree
     }
-    /// Entries whose declared partial disagrees with AD.
+
+    /// The entries that disagree (AD with FD, or declared with AD).
     pub fn disagreements(&self) -> Vec<&DerivEntry> {
         self.entries
             .iter()
-            .filter(|e| e.rel_err_declared.is_some_and(|r| r > self.tol))
+            .filter(|e| !e.agrees(self.tol))
             .collect()
     }
-    /// A table like OpenMDAO's check_partials: declared partials always,
-    /// other entries when `all`.
+
+    fn point_text(&self, p: usize) -> String {
+        self.points[p]
+            .values
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:.6e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The table: one row per entry (declared partials and disagreements,
+    /// every entry with `all`), the failures, then a summary.
     pub fn render(&self, all: bool) -> String {
         let mut s = String::new();
+        let w_f = self
+            .entries
+            .iter()
+            .map(|e| e.function.len())
+            .chain([8])
+            .max()
+            .unwrap_or(8);
+        let w_o = self
+            .entries
+            .iter()
+            .map(|e| e.output.len())
+            .chain([6])
+            .max()
+            .unwrap_or(6);
+        let w_i = self
+            .entries
+            .iter()
+            .map(|e| e.input.len())
+            .chain([5])
+            .max()
+            .unwrap_or(5);
         let _ = writeln!(
             s,
-            "{:<18} {:<12} {:<12} {:>3} {:>14} {:>14} {:>14} {:>10} {:>10}",
+            "{:<w_f$}  {:<w_o$}  {:<w_i$}  {:>3}  {:>13}  {:>13}  {:>8}  {:>8}  {:>13}  {:>8}  {:>8}",
             "function",
             "output",
             "input",
             "pt",
             "AD",
+            "FD",
+            "abs err",
+            "rel err",
             "declared",
-            "central FD",
-            "rel(FD)",
-            "rel(decl)"
+            "abs err",
+            "rel err",
         );
+        let e2 = |x: f64| {
+            if x.is_infinite() {
+                "inf".to_string()
+            } else {
+                format!("{x:.1e}")
+            }
+        };
         for e in &self.entries {
-            if !all && e.declared.is_none() {
+            let bad_fd = !e.fd_agrees(self.tol);
+            let bad_decl = !e.declared_agrees(self.tol);
+            if !all && e.declared.is_none() && !bad_fd {
                 continue;
             }
-            let flag = if e.rel_err_declared.is_some_and(|r| r > self.tol) {
-                "  <-- disagrees"
-            } else {
-                ""
+            let (dv, da, dr) = match e.declared {
+                Some(d) => (format!("{:.6e}", d.value), e2(d.abs_err), e2(d.rel_err)),
+                None => ("-".into(), "-".into(), "-".into()),
+            };
+            let flag = match (bad_fd, bad_decl) {
+                (true, true) => "  <-- AD and declared disagree",
+                (true, false) => "  <-- AD disagrees with FD",
+                (false, true) => "  <-- declared disagrees with AD",
+                (false, false) => "",
             };
             let _ = writeln!(
                 s,
-                "{:<18} {:<12} {:<12} {:>3} {:>14.6e} {:>14} {:>14.6e} {:>10.2e} {:>10}{}",
+                "{:<w_f$}  {:<w_o$}  {:<w_i$}  {:>3}  {:>13.6e}  {:>13.6e}  {:>8}  {:>8}  {:>13}  {:>8}  {:>8}{}",
                 e.function,
                 e.output,
                 e.input,
-                e.point,
+                self.points[e.point].index,
                 e.ad,
-                e.declared.map_or("-".to_string(), |d| format!("{d:.6e}")),
                 e.fd,
-                e.rel_err_fd,
-                e.rel_err_declared
-                    .map_or("-".to_string(), |r| format!("{r:.2e}")),
+                e2(e.abs_err),
+                e2(e.rel_err),
+                dv,
+                da,
+                dr,
                 flag
             );
         }
-        self.render_non_finite(&mut s);
-        let n_decl = self.entries.iter().filter(|e| e.declared.is_some()).count();
-        // A NaN difference is not a small one: entries that are not finite
-        // are counted apart (above), not folded into the largest difference.
-        let worst_fd = self
-            .entries
-            .iter()
-            .map(|e| e.rel_err_fd)
-            .filter(|r| r.is_finite())
-            .fold(0.0, f64::max);
-        if !self.non_finite.is_empty() {
-            let _ = writeln!(
-                s,
-                "{} value{} not finite: the check fails",
-                self.non_finite.len(),
-                plural(self.non_finite.len())
-            );
+        for f in &self.failures {
+            let pt = &self.points[f.point];
+            match &f.what {
+                FailureKind::NotFinite {
+                    output,
+                    input,
+                    what,
+                    value,
+                } => {
+                    let of = match input {
+                        Some(i) => format!("d({output})/d({i})"),
+                        None => output.clone(),
+                    };
+                    let _ = writeln!(
+                        s,
+                        "not finite: {what} of `{}`: {of} is {value} at point {} ({})",
+                        f.function,
+                        pt.index,
+                        self.point_text(f.point)
+                    );
+                }
+                FailureKind::Evaluation(m) => {
+                    let _ = writeln!(
+                        s,
+                        "cannot evaluate `{}` at point {} ({}): {m}",
+                        f.function,
+                        pt.index,
+                        self.point_text(f.point)
+                    );
+                }
+            }
         }
+        let n_decl = self.entries.iter().filter(|e| e.declared.is_some()).count();
         let _ = writeln!(
             s,
-            "{} entries at {} points; {} declared partial value{} checked, {} disagree{} beyond {:.1e}; largest AD-vs-FD relative difference {:.2e}",
+            "{} entries of {} function{} and {} static block{} at {} points; {} declared partial value{}",
             self.entries.len(),
+            self.functions,
+            plural(self.functions),
+            self.static_blocks,
+            plural(self.static_blocks),
             self.points.len(),
             n_decl,
             plural(n_decl),
-            self.disagreements().len(),
-            if self.disagreements().len() == 1 { "s" } else { "" },
-            self.tol,
-            worst_fd
         );
+        // The entry farthest from passing: the one whose smaller error (the
+        // one the rule compares) is the largest.
+        let score = |e: &DerivEntry| {
+            let fd = e.abs_err.min(e.rel_err);
+            let d = e.declared.map_or(0.0, |d| d.abs_err.min(d.rel_err));
+            if fd.is_nan() || d.is_nan() {
+                f64::INFINITY
+            } else {
+                fd.max(d)
+            }
+        };
+        if let Some(w) = self
+            .entries
+            .iter()
+            .max_by(|a, b| score(a).total_cmp(&score(b)))
+        {
+            let _ = writeln!(
+                s,
+                "largest error: d({})/d({}) of `{}` at point {}: AD against FD abs {} rel {}{}",
+                w.output,
+                w.input,
+                w.function,
+                self.points[w.point].index,
+                e2(w.abs_err),
+                e2(w.rel_err),
+                w.declared.map_or(String::new(), |d| format!(
+                    ", declared against AD abs {} rel {}",
+                    e2(d.abs_err),
+                    e2(d.rel_err)
+                ))
+            );
+        }
+        let bad = self.disagreements().len();
+        let _ = match self.verdict() {
+            Verdict::Agree => writeln!(
+                s,
+                "all agree: abs err <= {:.1e} or rel err <= {:.1e} for every entry",
+                self.tol, self.tol
+            ),
+            Verdict::Disagree => writeln!(
+                s,
+                "{bad} entr{} disagree: abs err and rel err both > {:.1e}",
+                if bad == 1 { "y" } else { "ies" },
+                self.tol
+            ),
+            Verdict::Incomplete => writeln!(
+                s,
+                "{} value{} could not be checked (listed above); {bad} entr{} disagree beyond {:.1e}: the check is incomplete",
+                self.failures.len(),
+                plural(self.failures.len()),
+                if bad == 1 { "y" } else { "ies" },
+                self.tol
+            ),
+        };
         s
     }
 }
@@ -178,13 +405,68 @@ impl Rng {
     }
 }
 
-/// The central difference of output `o` in input `i` at `x`.
-fn fd_at(c: &crate::ad::Compiled, x: &[f64], o: usize, i: usize) -> f64 {
-    let h = 1e-6 * x[i].abs().max(1.0);
-    let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
-    xp[i] += h;
-    xm[i] -= h;
-    (c.value(&xp)[o] - c.value(&xm)[o]) / (2.0 * h)
+/// Ridders' method (Numerical Recipes, `dfridr`) on every output at once:
+/// central differences in input `i` at steps `h0 / 1.4^k`, extrapolated to
+/// zero step (Neville's tableau in `h²`); each output keeps the estimate with
+/// the smallest extrapolation error and stops when the error grows.
+fn ridders(
+    f: &mut dyn FnMut(&[f64]) -> Result<Vec<f64>, String>,
+    x: &[f64],
+    i: usize,
+) -> Result<Vec<f64>, String> {
+    const CON: f64 = 1.4;
+    const CON2: f64 = CON * CON;
+    const NTAB: usize = 10;
+    const SAFE: f64 = 2.0;
+    let mut central = |h: f64| -> Result<Vec<f64>, String> {
+        let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+        xp[i] += h;
+        xm[i] -= h;
+        // The step as represented, so that rounding of x ± h does not bias it.
+        let d = xp[i] - xm[i];
+        let (fp, fm) = (f(&xp)?, f(&xm)?);
+        Ok(fp.iter().zip(&fm).map(|(p, m)| (p - m) / d).collect())
+    };
+    let mut h = 1e-3 * x[i].abs().max(1.0);
+    // a[j][k]: extrapolation order j of the central difference at step k.
+    let mut a: Vec<Vec<Vec<f64>>> = vec![vec![vec![]; NTAB]; NTAB];
+    a[0][0] = central(h)?;
+    let n = a[0][0].len();
+    let mut ans = a[0][0].clone();
+    let mut err = vec![f64::INFINITY; n];
+    let mut done = vec![false; n];
+    for k in 1..NTAB {
+        if done.iter().all(|&d| d) {
+            break;
+        }
+        h /= CON;
+        a[0][k] = central(h)?;
+        let mut fac = CON2;
+        for j in 1..=k {
+            a[j][k] = (0..n)
+                .map(|o| (a[j - 1][k][o] * fac - a[j - 1][k - 1][o]) / (fac - 1.0))
+                .collect();
+            fac *= CON2;
+            for o in 0..n {
+                if done[o] {
+                    continue;
+                }
+                let e = (a[j][k][o] - a[j - 1][k][o])
+                    .abs()
+                    .max((a[j][k][o] - a[j - 1][k - 1][o]).abs());
+                if e <= err[o] || (err[o].is_infinite() && ans[o].is_nan()) {
+                    err[o] = e;
+                    ans[o] = a[j][k][o];
+                }
+            }
+        }
+        for o in 0..n {
+            if !done[o] && (a[k][k][o] - a[k - 1][k - 1][o]).abs() >= SAFE * err[o] {
+                done[o] = true;
+            }
+        }
+    }
+    Ok(ans)
 }
 
 /// The initial value of a function input: the model's initial point.
@@ -209,102 +491,415 @@ fn initial_value(model: &Model, f: &Function, v: VarRef, b: Bounds) -> f64 {
     x.clamp(b.lower, b.upper)
 }
 
-/// Compares, for every function of the model and every declared partial, the
-/// AD derivative with a central finite difference and with the declared
-/// value, at the model's initial point and `n_random` random points inside
-/// the bounds.
+/// The initial point then `n_random` points drawn inside `bounds` (inputs
+/// with no finite range within half their magnitude, at least 1, of `x0`).
+fn check_points(x0: Vec<f64>, bounds: &[Bounds], n_random: usize, rng: &mut Rng) -> Vec<Vec<f64>> {
+    let mut points = vec![x0.clone()];
+    for _ in 0..n_random {
+        points.push(
+            bounds
+                .iter()
+                .enumerate()
+                .map(|(i, b)| {
+                    let (lo, hi) = if b.lower.is_finite() && b.upper.is_finite() {
+                        (b.lower, b.upper)
+                    } else {
+                        let w = x0[i].abs().max(1.0);
+                        (x0[i] - 0.5 * w, x0[i] + 0.5 * w)
+                    };
+                    let (lo, hi) = (lo.max(b.lower), hi.min(b.upper));
+                    lo + rng.next_f64() * (hi - lo)
+                })
+                .collect(),
+        );
+    }
+    points
+}
+
+/// `|a − b| / |b|`: 0 when both are 0, infinite when only `b` is.
+fn rel(a: f64, b: f64) -> f64 {
+    let d = (a - b).abs();
+    if d == 0.0 {
+        0.0
+    } else {
+        d / b.abs()
+    }
+}
+
+/// What one checked function looks like to the comparison: its names, its
+/// points, and how to evaluate it.
+struct Subject<'a> {
+    function: String,
+    inputs: Vec<String>,
+    outputs: Vec<String>,
+    points: Vec<Vec<f64>>,
+    /// Values and the dense Jacobian `j[output][input]`.
+    eval: Box<dyn FnMut(&[f64]) -> Result<(Vec<f64>, Vec<Vec<f64>>), String> + 'a>,
+    /// Values only (the finite differences).
+    value: Box<dyn FnMut(&[f64]) -> Result<Vec<f64>, String> + 'a>,
+    /// `(output, input, index of its value among `declared_values`)`.
+    declared: Vec<(usize, usize, usize)>,
+    /// The declared partials' values at a point.
+    declared_values: Box<dyn FnMut(&[f64]) -> Vec<f64> + 'a>,
+}
+
+/// Compares one subject at each of its points and adds the entries and
+/// failures to `report`.
+fn compare(mut s: Subject, report: &mut DerivReport) {
+    for (pi, x) in s.points.iter().enumerate() {
+        let point = report.points.len();
+        report.points.push(CheckPoint {
+            function: s.function.clone(),
+            index: pi,
+            values: s.inputs.iter().cloned().zip(x.iter().copied()).collect(),
+        });
+        let fail = |report: &mut DerivReport, what| {
+            report.failures.push(Failure {
+                function: s.function.clone(),
+                point,
+                what,
+            })
+        };
+        let (vals, jac) = match (s.eval)(x) {
+            Ok(v) => v,
+            Err(m) => {
+                fail(report, FailureKind::Evaluation(m));
+                continue;
+            }
+        };
+        let finite_out: Vec<bool> = vals.iter().map(|v| v.is_finite()).collect();
+        for (o, v) in vals.iter().enumerate() {
+            if !v.is_finite() {
+                fail(
+                    report,
+                    FailureKind::NotFinite {
+                        output: s.outputs[o].clone(),
+                        input: None,
+                        what: "value",
+                        value: *v,
+                    },
+                );
+            }
+        }
+        let decl = if s.declared.is_empty() {
+            vec![]
+        } else {
+            (s.declared_values)(x)
+        };
+        for i in 0..s.inputs.len() {
+            let fd = match ridders(&mut s.value, x, i) {
+                Ok(v) => v,
+                Err(m) => {
+                    fail(report, FailureKind::Evaluation(m));
+                    continue;
+                }
+            };
+            for o in 0..s.outputs.len() {
+                if !finite_out[o] {
+                    continue;
+                }
+                if !fd[o].is_finite() {
+                    fail(
+                        report,
+                        FailureKind::NotFinite {
+                            output: s.outputs[o].clone(),
+                            input: Some(s.inputs[i].clone()),
+                            what: "central FD",
+                            value: fd[o],
+                        },
+                    );
+                    continue;
+                }
+                let ad = jac[o][i];
+                let declared = s.declared.iter().find(|d| d.0 == o && d.1 == i).map(|d| {
+                    let value = decl[d.2];
+                    Declared {
+                        value,
+                        abs_err: (value - ad).abs(),
+                        rel_err: rel(value, ad),
+                    }
+                });
+                report.entries.push(DerivEntry {
+                    function: s.function.clone(),
+                    output: s.outputs[o].clone(),
+                    input: s.inputs[i].clone(),
+                    point,
+                    ad,
+                    fd: fd[o],
+                    abs_err: (ad - fd[o]).abs(),
+                    rel_err: rel(ad, fd[o]),
+                    declared,
+                });
+            }
+        }
+    }
+}
+
+/// Checks, for every function of the model, every static block and every
+/// declared partial, the exact derivatives against central finite
+/// differences (and declared partials against AD), at the model's initial
+/// point and `opts.points` random points inside the bounds. `Err` when the
+/// check cannot start (a function that does not compile); what cannot be
+/// evaluated at a point is a [`Failure`] of the report.
 pub fn check_derivatives(
     model: &Model,
-    tol: f64,
-    n_random: usize,
-    seed: u64,
+    statics: &Statics,
+    opts: &DerivOptions,
 ) -> Result<DerivReport, AppError> {
-    let mut rng = Rng(seed.wrapping_mul(0x9E3779B97F4A7C15) | 1);
+    let mut rng = Rng(opts.seed.wrapping_mul(0x9E3779B97F4A7C15) | 1);
     let mut report = DerivReport {
-        tol,
+        tol: opts.tol,
         ..Default::default()
     };
     for (fi, f) in model.functions.iter().enumerate() {
         let declared: Vec<_> = model.partials.iter().filter(|p| p.function == fi).collect();
         let exprs: Vec<_> = declared.iter().map(|p| p.value).collect();
         let (c, idx) = compile_function(model, f, &exprs)?;
-        let n = f.inputs.len();
-        let x0: Vec<f64> = (0..n)
+        let n_out = f.outputs.len();
+        let x0: Vec<f64> = (0..f.inputs.len())
             .map(|i| initial_value(model, f, f.inputs[i].1, f.input_bounds[i]))
             .collect();
-        let mut points = vec![x0.clone()];
-        for _ in 0..n_random {
-            points.push(
-                (0..n)
-                    .map(|i| {
-                        let b = f.input_bounds[i];
-                        let (lo, hi) = if b.lower.is_finite() && b.upper.is_finite() {
-                            (b.lower, b.upper)
-                        } else {
-                            let w = x0[i].abs().max(1.0);
-                            (x0[i] - 0.5 * w, x0[i] + 0.5 * w)
-                        };
-                        let (lo, hi) = (lo.max(b.lower), hi.min(b.upper));
-                        lo + rng.next_f64() * (hi - lo)
-                    })
-                    .collect(),
-            );
-        }
-        for (pi, x) in points.iter().enumerate() {
-            report.points.push(
-                f.inputs
+        let points = check_points(x0, &f.input_bounds, opts.points, &mut rng);
+        let c = &c;
+        compare(
+            Subject {
+                function: f.name.clone(),
+                inputs: f.inputs.iter().map(|i| i.0.clone()).collect(),
+                outputs: f.outputs.iter().map(|o| o.0.clone()).collect(),
+                points,
+                eval: Box::new(move |x| {
+                    let mut v = c.compiled.value(x);
+                    let mut j = c.compiled.jacobian_dense(x);
+                    v.truncate(n_out);
+                    j.truncate(n_out);
+                    Ok((v, j))
+                }),
+                value: Box::new(move |x| {
+                    let mut v = c.compiled.value(x);
+                    v.truncate(n_out);
+                    Ok(v)
+                }),
+                declared: declared
                     .iter()
-                    .map(|i| i.0.clone())
-                    .zip(x.iter().copied())
+                    .enumerate()
+                    .map(|(k, p)| (p.output, p.input, k))
                     .collect(),
-            );
-            let jac = c.compiled.jacobian_dense(x);
-            let vals = c.compiled.value(x);
-            let mut flag = |output: &str, input: Option<&str>, what, value: f64| {
-                if !value.is_finite() {
-                    report.non_finite.push(NonFinite {
-                        function: f.name.clone(),
-                        output: output.to_string(),
-                        input: input.map(str::to_string),
-                        point: pi,
-                        what,
-                        value,
-                    });
-                }
-            };
-            for (o, (oname, _)) in f.outputs.iter().enumerate() {
-                flag(oname, None, "value", vals[o]);
-                for (i, (iname, _)) in f.inputs.iter().enumerate() {
-                    let (ad, fd) = (jac[o][i], fd_at(&c.compiled, x, o, i));
-                    flag(oname, Some(iname), "AD", ad);
-                    flag(oname, Some(iname), "central FD", fd);
-                }
-            }
-            for (o, (oname, _)) in f.outputs.iter().enumerate() {
-                for (i, (iname, _)) in f.inputs.iter().enumerate() {
-                    let fd = fd_at(&c.compiled, x, o, i);
-                    let ad = jac[o][i];
-                    let decl = declared
-                        .iter()
-                        .position(|p| p.output == o && p.input == i)
-                        .map(|k| vals[idx[k]]);
-                    let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-8);
-                    report.entries.push(DerivEntry {
-                        function: f.name.clone(),
-                        output: oname.clone(),
-                        input: iname.clone(),
-                        point: pi,
-                        ad,
-                        declared: decl,
-                        fd,
-                        abs_err_fd: (ad - fd).abs(),
-                        rel_err_fd: rel(ad, fd),
-                        abs_err_declared: decl.map(|d| (ad - d).abs()),
-                        rel_err_declared: decl.map(|d| rel(ad, d)),
-                    });
-                }
+                declared_values: Box::new(move |x| {
+                    let v = c.compiled.value(x);
+                    idx.iter().map(|&k| v[k]).collect()
+                }),
+            },
+            &mut report,
+        );
+        report.functions += 1;
+    }
+    for b in 0..model.statics.len() {
+        check_static_block(model, statics, b, opts, &mut rng, &mut report)?;
+        report.static_blocks += 1;
+    }
+    Ok(report)
+}
+
+/// Static block `b`: its primitives and outputs as functions of the design
+/// variables its wings (and the outputs) read. The outputs are expressions
+/// of primitives `z` (synthetic design variables) and designs `d`; their
+/// derivative is `∂e/∂d + ∂e/∂z · dz/dd`, `dz/dd` the lattice's exact
+/// Jacobian, and the finite differences re-evaluate the whole block.
+fn check_static_block(
+    model: &Model,
+    statics: &Statics,
+    b: usize,
+    opts: &DerivOptions,
+    rng: &mut Rng,
+    report: &mut DerivReport,
+) -> Result<(), AppError> {
+    let block = &model.statics[b];
+    // Synthetic design variable → (its block, its row among the block's outputs).
+    let mut owner: HashMap<usize, (usize, usize)> = HashMap::new();
+    for (k, s) in model.statics.iter().enumerate() {
+        for (r, u) in s.eval.uses.iter().enumerate() {
+            owner.insert(u.design, (k, r));
+        }
+    }
+    let evaluator = |k: usize| {
+        statics.block(k).ok_or_else(|| {
+            AppError::StaticBlock(format!(
+                "static block `{}` has no evaluator",
+                model.statics[k].name
+            ))
+        })
+    };
+    // The output expressions and the designs they read.
+    let exprs: Vec<_> = block.output_exprs.iter().map(|o| o.expr).collect();
+    let read = crate::ir::ops::leaves(&model.exprs, &exprs).unwrap_or_default();
+    let mut synthetic: BTreeSet<usize> = block.eval.uses.iter().map(|u| u.design).collect();
+    let mut direct: BTreeSet<usize> = BTreeSet::new();
+    for v in &read {
+        if let VarRef::Design(i) = v {
+            if owner.contains_key(i) {
+                synthetic.insert(*i);
+            } else {
+                direct.insert(*i);
             }
         }
     }
-    Ok(report)
+    // The blocks whose primitives are needed, and the inputs of the check:
+    // every design those blocks read, and the designs the outputs read.
+    let blocks: BTreeSet<usize> = synthetic.iter().map(|z| owner[z].0).collect();
+    let mut inputs: BTreeSet<usize> = direct;
+    for &k in &blocks {
+        inputs.extend(evaluator(k)?.inputs().iter().copied());
+    }
+    let inputs: Vec<usize> = inputs.into_iter().collect();
+    let synthetic: Vec<usize> = synthetic.into_iter().collect();
+    // The outputs' tape: inputs are the check's inputs, then the primitives.
+    let tape_fn = Function {
+        name: format!("static {}", block.name),
+        inputs: inputs
+            .iter()
+            .chain(&synthetic)
+            .map(|&i| (model.designs[i].name.clone(), VarRef::Design(i)))
+            .collect(),
+        input_bounds: vec![Bounds::FREE; inputs.len() + synthetic.len()],
+        outputs: block
+            .output_exprs
+            .iter()
+            .map(|o| (o.name.clone(), o.expr))
+            .collect(),
+        phase: None,
+        span: block.span,
+    };
+    let (tape, _) = compile_function(model, &tape_fn, &[])?;
+    let own: Vec<usize> = block.eval.uses.iter().map(|u| u.design).collect();
+    let prefix = format!("{}.", block.name);
+    let mut outputs: Vec<String> = block
+        .eval
+        .uses
+        .iter()
+        .map(|u| {
+            u.label
+                .strip_prefix(&prefix)
+                .unwrap_or(&u.label)
+                .to_string()
+        })
+        .collect();
+    outputs.extend(block.output_exprs.iter().map(|o| o.name.clone()));
+    let bounds: Vec<Bounds> = inputs
+        .iter()
+        .map(|&i| {
+            let d = &model.designs[i];
+            if d.bounds.lower.is_finite()
+                && d.bounds.upper.is_finite()
+                && d.bounds.lower < d.bounds.upper
+            {
+                d.bounds
+            } else {
+                let w = (0.5 * d.init.abs()).max(1.0);
+                Bounds {
+                    lower: (d.init - w).max(d.bounds.lower),
+                    upper: (d.init + w).min(d.bounds.upper),
+                }
+            }
+        })
+        .collect();
+    let x0: Vec<f64> = inputs.iter().map(|&i| model.designs[i].init).collect();
+    let points = check_points(x0, &bounds, opts.points, rng);
+    let base: Vec<f64> = model.designs.iter().map(|d| d.init).collect();
+    let evs: Vec<(usize, std::sync::Arc<crate::aero::StaticEvaluator>)> = blocks
+        .iter()
+        .map(|&k| evaluator(k).map(|e| (k, e.clone())))
+        .collect::<Result<_, _>>()?;
+    let pos: HashMap<usize, usize> = inputs.iter().enumerate().map(|(k, &i)| (i, k)).collect();
+    let n = inputs.len();
+    // Values (and with `jac`, the Jacobian in the check's inputs) of the
+    // block's own primitives, then its outputs.
+    let evaluate = move |x: &[f64], jac: bool| -> Result<(Vec<f64>, Vec<Vec<f64>>), String> {
+        let mut d = base.clone();
+        for (k, &i) in inputs.iter().enumerate() {
+            d[i] = x[k];
+        }
+        // Each primitive's value and its derivative row in the check's inputs.
+        let mut z: HashMap<usize, (f64, Vec<f64>)> = HashMap::new();
+        for (k, ev) in &evs {
+            let bx: Vec<f64> = ev.inputs().iter().map(|&i| d[i]).collect();
+            let (vals, j) = if jac {
+                ev.eval_jacobian(&bx)
+            } else {
+                ev.eval_generic::<f64>(&bx).map(|v| (v, vec![]))
+            }
+            .map_err(|e| e.0)?;
+            let n_in = ev.n_in();
+            for (r, u) in model.statics[*k].eval.uses.iter().enumerate() {
+                let mut row = vec![0.0; n];
+                if jac {
+                    for (c, di) in ev.inputs().iter().enumerate() {
+                        row[pos[di]] = j[r * n_in + c];
+                    }
+                }
+                z.insert(u.design, (vals[r], row));
+            }
+        }
+        let mut tx = x.to_vec();
+        tx.extend(synthetic.iter().map(|s| z[s].0));
+        let mut vals: Vec<f64> = own.iter().map(|s| z[s].0).collect();
+        vals.extend(tape.compiled.value(&tx));
+        if !jac {
+            return Ok((vals, vec![]));
+        }
+        let mut rows: Vec<Vec<f64>> = own.iter().map(|s| z[s].1.clone()).collect();
+        for r in tape.compiled.jacobian_dense(&tx) {
+            let mut row = r[..n].to_vec();
+            for (k, s) in synthetic.iter().enumerate() {
+                let g = r[n + k];
+                if g != 0.0 {
+                    for (c, dz) in row.iter_mut().zip(&z[s].1) {
+                        *c += g * dz;
+                    }
+                }
+            }
+            rows.push(row);
+        }
+        Ok((vals, rows))
+    };
+    let evaluate = &evaluate;
+    compare(
+        Subject {
+            function: format!("static {}", block.name),
+            inputs: tape_fn.inputs[..n].iter().map(|i| i.0.clone()).collect(),
+            outputs,
+            points,
+            eval: Box::new(move |x| evaluate(x, true)),
+            value: Box::new(move |x| evaluate(x, false).map(|v| v.0)),
+            declared: vec![],
+            declared_values: Box::new(|_| vec![]),
+        },
+        report,
+    );
+    Ok(())
+}
+
+/// Whether the file at `path` is a sequence file: it parses and holds a
+/// `study` line. A file that cannot be read or parsed is not one (loading it
+/// as a model then reports why).
+pub fn is_sequence_file(path: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return false;
+    };
+    let (file, _) = crate::syntax::parse_text(&text, crate::diagnostics::FileId(0));
+    file.items
+        .iter()
+        .any(|i| matches!(i, crate::syntax::ast::Item::Study(_)))
+}
+
+/// Where a study of a sequence reads the results of the earlier studies it
+/// names: with `dir` (the folder `mdl run FILE --out DIR` wrote), each from
+/// `dir/NAME`; without, from the paths its model declares.
+pub fn study_results(study: &Study, dir: Option<&Path>) -> LoadOptions {
+    let mut lo = LoadOptions::default();
+    if let Some(dir) = dir {
+        for (r, earlier) in &study.bindings {
+            lo.results.insert(r.clone(), dir.join(earlier));
+        }
+    }
+    lo
 }

@@ -16,7 +16,10 @@ pub mod solve;
 pub mod summary;
 pub mod sweep;
 
-pub use derivs::{check_derivatives, DerivEntry, DerivReport};
+pub use derivs::{
+    check_derivatives, is_sequence_file, study_results, CheckPoint, Declared, DerivEntry,
+    DerivOptions, DerivReport, Failure, FailureKind, Verdict,
+};
 pub use error::{AppError, LoadError};
 pub use functions::{compile, set_param, CompiledFunction};
 pub use load::{load_file, load_file_with, load_model, load_sequence, load_str, Loaded};

@@ -36,10 +36,14 @@ pub enum Command {
         /// The model file.
         file: PathBuf,
     },
-    /// Compare AD derivatives with finite differences and declared partials.
+    /// Compare AD derivatives with central finite differences and declared
+    /// partials (functions, phases, static blocks; every study of a sequence
+    /// file). Exit code 0: all agree; 1: an entry disagrees; 2: the check
+    /// could not run.
     Derivs {
+        /// A model file or a sequence file.
         file: PathBuf,
-        /// Relative tolerance for a declared partial to agree with AD.
+        /// An entry agrees when its absolute or its relative error is at most this.
         #[arg(long, default_value_t = 1e-6)]
         tol: f64,
         /// Random points inside the bounds, besides the initial point.
@@ -51,6 +55,13 @@ pub enum Command {
         /// Print every entry, not only declared partials and disagreements.
         #[arg(long)]
         all: bool,
+        /// Read the model's `results NAME` from DIR: --results NAME=DIR.
+        #[arg(long = "results", value_name = "NAME=DIR")]
+        results: Vec<String>,
+        /// For a sequence file: the folder `mdl run FILE --out DIR` wrote;
+        /// each study reads the earlier studies' results from DIR/NAME.
+        #[arg(long = "sequence-dir", value_name = "DIR")]
+        sequence_dir: Option<PathBuf>,
     },
     /// Transcribe and solve the optimal-control problem; write results.
     Solve {
@@ -392,6 +403,83 @@ fn solve_command(a: SolveArgs, color: bool) -> Result<i32, CliError> {
     Ok(if w.success { 0 } else { 3 })
 }
 
+/// The settings of one `mdl derivs`.
+struct DerivsArgs {
+    opts: app::DerivOptions,
+    all: bool,
+    color: bool,
+}
+
+/// Prints an error of the application layer (its diagnostics first) the way
+/// [`main`] does.
+fn print_error(e: &AppError, color: bool) {
+    if let Some(d) = e.diagnostics() {
+        eprint!("{}", d.render(color));
+    }
+    eprintln!("error: {e}");
+}
+
+/// `mdl derivs` on a model file: the exit code of its verdict, 2 when it
+/// cannot be loaded or the check cannot start.
+fn derivs_model(file: &Path, lo: &semantic::LoadOptions, a: &DerivsArgs) -> i32 {
+    let result = load_with(file, lo, a.color)
+        .and_then(|l| app::check_derivatives(&l.model, &l.statics, &a.opts));
+    match result {
+        Ok(report) => {
+            out!("{}", report.render(a.all));
+            report.verdict().exit_code()
+        }
+        Err(e) => {
+            print_error(&e, a.color);
+            eprintln!("error: the derivative check could not run");
+            2
+        }
+    }
+}
+
+/// `mdl derivs` on a sequence file: every study, each reading the results
+/// it names; the exit code is the worst of the studies'.
+fn derivs_sequence(file: &Path, dir: Option<&Path>, a: &DerivsArgs) -> i32 {
+    let seq = match app::load_sequence(file) {
+        Ok(s) => s,
+        Err(e) => {
+            print_error(&e, a.color);
+            return 2;
+        }
+    };
+    let mut worst = 0;
+    let n = seq.studies.len();
+    for (k, st) in seq.studies.iter().enumerate() {
+        out!(
+            "== study {}/{}: {} ({})\n",
+            k + 1,
+            n,
+            st.name,
+            st.model.display()
+        );
+        for (r, earlier) in &st.bindings {
+            match dir {
+                Some(d) => out!(
+                    "reads the results `{r}` of study `{earlier}` from {}\n",
+                    d.join(earlier).display()
+                ),
+                None => out!(
+                    "reads the results `{r}` of study `{earlier}` from the folder its model declares (--sequence-dir DIR reads DIR/{earlier}, what `mdl run {} --out DIR` wrote)\n",
+                    file.display()
+                ),
+            }
+        }
+        let code = derivs_model(&st.model, &app::study_results(st, dir), a);
+        worst = worst.max(code);
+    }
+    out!(
+        "sequence {}: {n} stud{} checked; exit code {worst}\n",
+        file.display(),
+        if n == 1 { "y" } else { "ies" }
+    );
+    worst
+}
+
 fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
     match cmd {
         Command::Check { file } => {
@@ -405,11 +493,34 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
             points,
             seed,
             all,
+            results,
+            sequence_dir,
         } => {
-            let l = load(&file, color)?;
-            let report = app::check_derivatives(&l.model, tol, points, seed)?;
-            out!("{}", report.render(all));
-            Ok(if report.passes() { 0 } else { 1 })
+            if !(tol >= 0.0 && tol.is_finite()) {
+                return Err(CliError::Usage(format!(
+                    "--tol {tol}: expected a finite number >= 0"
+                )));
+            }
+            let a = DerivsArgs {
+                opts: app::DerivOptions { tol, points, seed },
+                all,
+                color,
+            };
+            if app::is_sequence_file(&file) {
+                if !results.is_empty() {
+                    return Err(CliError::Usage(
+                        "--results applies to a model file; for a sequence file, --sequence-dir DIR reads each study's results from DIR/NAME".into(),
+                    ));
+                }
+                return Ok(derivs_sequence(&file, sequence_dir.as_deref(), &a));
+            }
+            if sequence_dir.is_some() {
+                return Err(CliError::Usage(format!(
+                    "--sequence-dir applies to a sequence file, and {} is a model file (use --results NAME=DIR)",
+                    file.display()
+                )));
+            }
+            Ok(derivs_model(&file, &results_options(&results)?, &a))
         }
         Command::Solve {
             file,

@@ -589,7 +589,12 @@ impl<'a> Checker<'a> {
     }
 
     /// The phase right-hand side as a [`ir::Function`] of (time, states,
-    /// controls, algebraics, params), for `mdl derivs`.
+    /// controls, algebraics, params, then the phase start, duration and the
+    /// design variables its equations read), for `mdl derivs` and the
+    /// embedding API. A design variable is an input here because the NLP
+    /// treats it as one: its derivative enters the collocation Jacobian; the
+    /// synthetic variables of static-block primitives (`aero.a1.CL`) are
+    /// inputs like the others (the block itself is checked apart).
     pub fn phase_function(&self, p: usize, ph: &ir::Phase) -> ir::Function {
         let mut inputs = vec![(ph.time.name.clone(), VarRef::Time)];
         let mut input_bounds = vec![finite(
@@ -625,6 +630,36 @@ impl<'a> Checker<'a> {
                 .iter()
                 .map(|a| (format!("residual({})", a.name), a.residual)),
         );
+        // Leaves of the equations that are not inputs yet: the design
+        // variables, in the order of `Model::designs`, then t0 and the duration.
+        let roots: Vec<ExprId> = outputs.iter().map(|o| o.1).collect();
+        let mut read = ir::ops::leaves(&self.b.arena, &roots).unwrap_or_default();
+        read.sort_by_key(|v| match v {
+            VarRef::Design(i) => (0, *i),
+            VarRef::T0 => (1, 0),
+            _ => (2, 0),
+        });
+        for v in read {
+            match v {
+                VarRef::Design(i) => {
+                    let Some(d) = self.model.designs.get(i) else {
+                        continue;
+                    };
+                    inputs.push((d.name.clone(), v));
+                    input_bounds.push(finite(d.bounds, around((d.init, d.init))));
+                }
+                VarRef::T0 => {
+                    inputs.push((format!("{}.t0", ph.name), v));
+                    input_bounds.push(finite(ph.time.t0, around((0.0, 0.0))));
+                }
+                VarRef::Duration => {
+                    inputs.push((format!("{}.duration", ph.name), v));
+                    let g = ph.time.duration_guess;
+                    input_bounds.push(finite(ph.time.duration, around((g, g))));
+                }
+                _ => {}
+            }
+        }
         ir::Function {
             name: ph.name.clone(),
             inputs,

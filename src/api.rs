@@ -22,8 +22,8 @@ use std::path::Path;
 
 pub use crate::app::{
     check_derivatives, set_param, simulate, solve_summary, summary, AppError, CheckPoint,
-    CompiledFunction, Declared, DerivEntry, DerivOptions, DerivReport, Failure, FailureKind,
-    LoadError, Verdict,
+    CompiledFunction, Declared, DerivEntry, DerivOptions, DerivReport, Difference, Failure,
+    FailureKind, LoadError, Verdict,
 };
 
 /// A loaded, checked model.

@@ -72,8 +72,12 @@ pub struct DerivEntry {
     /// The exact derivative (forward-mode AD; for a static block's
     /// primitives, the lattice's exact derivatives).
     pub ad: f64,
-    /// The central finite difference (Ridders-extrapolated).
+    /// The finite difference (Ridders-extrapolated): the central one, or a
+    /// one-sided one where AD agrees with that and not with the central
+    /// one (the function is not smooth within the step).
     pub fd: f64,
+    /// Which difference `fd` is.
+    pub difference: Difference,
     /// `|AD − FD|`.
     pub abs_err: f64,
     /// `|AD − FD| / |FD|` (infinite when FD is 0 and AD is not).
@@ -211,8 +215,9 @@ impl DerivReport {
             .join(", ")
     }
 
-    /// The table: one row per entry (declared partials and disagreements,
-    /// every entry with `all`), the failures, then a summary.
+    /// The table: one row per entry (declared partials, disagreements and
+    /// entries compared with a one-sided difference; every entry with
+    /// `all`), the failures, then a summary.
     pub fn render(&self, all: bool) -> String {
         let mut s = String::new();
         let w_f = self
@@ -238,13 +243,14 @@ impl DerivReport {
             .unwrap_or(5);
         let _ = writeln!(
             s,
-            "{:<w_f$}  {:<w_o$}  {:<w_i$}  {:>3}  {:>13}  {:>13}  {:>8}  {:>8}  {:>13}  {:>8}  {:>8}",
+            "{:<w_f$}  {:<w_o$}  {:<w_i$}  {:>3}  {:>13}  {:>13}  {:<8}  {:>8}  {:>8}  {:>13}  {:>8}  {:>8}",
             "function",
             "output",
             "input",
             "pt",
             "AD",
             "FD",
+            "FD by",
             "abs err",
             "rel err",
             "declared",
@@ -261,7 +267,7 @@ impl DerivReport {
         for e in &self.entries {
             let bad_fd = !e.fd_agrees(self.tol);
             let bad_decl = !e.declared_agrees(self.tol);
-            if !all && e.declared.is_none() && !bad_fd {
+            if !all && e.declared.is_none() && !bad_fd && e.difference == Difference::Central {
                 continue;
             }
             let (dv, da, dr) = match e.declared {
@@ -276,13 +282,14 @@ impl DerivReport {
             };
             let _ = writeln!(
                 s,
-                "{:<w_f$}  {:<w_o$}  {:<w_i$}  {:>3}  {:>13.6e}  {:>13.6e}  {:>8}  {:>8}  {:>13}  {:>8}  {:>8}{}",
+                "{:<w_f$}  {:<w_o$}  {:<w_i$}  {:>3}  {:>13.6e}  {:>13.6e}  {:<8}  {:>8}  {:>8}  {:>13}  {:>8}  {:>8}{}",
                 e.function,
                 e.output,
                 e.input,
                 self.points[e.point].index,
                 e.ad,
                 e.fd,
+                e.difference.label(),
                 e2(e.abs_err),
                 e2(e.rel_err),
                 dv,
@@ -336,6 +343,18 @@ impl DerivReport {
             n_decl,
             plural(n_decl),
         );
+        let one_sided = self
+            .entries
+            .iter()
+            .filter(|e| e.difference != Difference::Central)
+            .count();
+        if one_sided > 0 {
+            let _ = writeln!(
+                s,
+                "{one_sided} entr{} compared with a one-sided difference: not smooth within the central step (a breakpoint), AD takes one side",
+                if one_sided == 1 { "y" } else { "ies" },
+            );
+        }
         // The entry farthest from passing: the one whose smaller error (the
         // one the rule compares) is the largest.
         let score = |e: &DerivEntry| {
@@ -370,6 +389,10 @@ impl DerivReport {
         }
         let bad = self.disagreements().len();
         let _ = match self.verdict() {
+            Verdict::Agree if self.functions + self.static_blocks == 0 => writeln!(
+                s,
+                "nothing to check: no function, phase or static block"
+            ),
             Verdict::Agree => writeln!(
                 s,
                 "all agree: abs err <= {:.1e} or rel err <= {:.1e} for every entry",
@@ -405,32 +428,77 @@ impl Rng {
     }
 }
 
+/// Which finite difference an entry's FD is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Difference {
+    /// `(f(x + h) − f(x − h)) / 2h`.
+    Central,
+    /// `(f(x + h) − f(x)) / h`.
+    Forward,
+    /// `(f(x) − f(x − h)) / h`.
+    Backward,
+}
+
+impl Difference {
+    /// The name in the table and the messages.
+    pub fn label(self) -> &'static str {
+        match self {
+            Difference::Central => "central",
+            Difference::Forward => "forward",
+            Difference::Backward => "backward",
+        }
+    }
+}
+
 /// Ridders' method (Numerical Recipes, `dfridr`) on every output at once:
-/// central differences in input `i` at steps `h0 / 1.4^k`, extrapolated to
-/// zero step (Neville's tableau in `h²`); each output keeps the estimate with
-/// the smallest extrapolation error and stops when the error grows.
+/// differences of kind `side` in input `i` at steps `h0 / 1.4^k`,
+/// extrapolated to zero step (Neville's tableau, in `h²` for the central
+/// difference, in `h` for a one-sided one); each output keeps the estimate
+/// with the smallest extrapolation error and stops when the error grows.
 fn ridders(
     f: &mut dyn FnMut(&[f64]) -> Result<Vec<f64>, String>,
     x: &[f64],
     i: usize,
+    side: Difference,
 ) -> Result<Vec<f64>, String> {
     const CON: f64 = 1.4;
-    const CON2: f64 = CON * CON;
     const NTAB: usize = 10;
     const SAFE: f64 = 2.0;
-    let mut central = |h: f64| -> Result<Vec<f64>, String> {
+    // The factor by which each column of the tableau removes the next term
+    // of the error's expansion.
+    let step = match side {
+        Difference::Central => CON * CON,
+        Difference::Forward | Difference::Backward => CON,
+    };
+    let f0 = match side {
+        Difference::Central => vec![],
+        Difference::Forward | Difference::Backward => f(x)?,
+    };
+    let mut diff = |h: f64| -> Result<Vec<f64>, String> {
         let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
         xp[i] += h;
         xm[i] -= h;
         // The step as represented, so that rounding of x ± h does not bias it.
-        let d = xp[i] - xm[i];
-        let (fp, fm) = (f(&xp)?, f(&xm)?);
-        Ok(fp.iter().zip(&fm).map(|(p, m)| (p - m) / d).collect())
+        Ok(match side {
+            Difference::Central => {
+                let d = xp[i] - xm[i];
+                let (fp, fm) = (f(&xp)?, f(&xm)?);
+                fp.iter().zip(&fm).map(|(p, m)| (p - m) / d).collect()
+            }
+            Difference::Forward => {
+                let d = xp[i] - x[i];
+                f(&xp)?.iter().zip(&f0).map(|(p, z)| (p - z) / d).collect()
+            }
+            Difference::Backward => {
+                let d = x[i] - xm[i];
+                f(&xm)?.iter().zip(&f0).map(|(m, z)| (z - m) / d).collect()
+            }
+        })
     };
     let mut h = 1e-3 * x[i].abs().max(1.0);
-    // a[j][k]: extrapolation order j of the central difference at step k.
+    // a[j][k]: extrapolation order j of the difference at step k.
     let mut a: Vec<Vec<Vec<f64>>> = vec![vec![vec![]; NTAB]; NTAB];
-    a[0][0] = central(h)?;
+    a[0][0] = diff(h)?;
     let n = a[0][0].len();
     let mut ans = a[0][0].clone();
     let mut err = vec![f64::INFINITY; n];
@@ -440,13 +508,13 @@ fn ridders(
             break;
         }
         h /= CON;
-        a[0][k] = central(h)?;
-        let mut fac = CON2;
+        a[0][k] = diff(h)?;
+        let mut fac = step;
         for j in 1..=k {
             a[j][k] = (0..n)
                 .map(|o| (a[j - 1][k][o] * fac - a[j - 1][k - 1][o]) / (fac - 1.0))
                 .collect();
-            fac *= CON2;
+            fac *= step;
             for o in 0..n {
                 if done[o] {
                     continue;
@@ -530,6 +598,8 @@ fn rel(a: f64, b: f64) -> f64 {
 /// points, and how to evaluate it.
 struct Subject<'a> {
     function: String,
+    /// The tolerance of [`within`] (which differences to try).
+    tol: f64,
     inputs: Vec<String>,
     outputs: Vec<String>,
     points: Vec<Vec<f64>>,
@@ -587,13 +657,19 @@ fn compare(mut s: Subject, report: &mut DerivReport) {
             (s.declared_values)(x)
         };
         for i in 0..s.inputs.len() {
-            let fd = match ridders(&mut s.value, x, i) {
+            let fd = match ridders(&mut s.value, x, i, Difference::Central) {
                 Ok(v) => v,
                 Err(m) => {
                     fail(report, FailureKind::Evaluation(m));
                     continue;
                 }
             };
+            // Where AD disagrees with the central difference, the function
+            // may not be smooth within the step (a table's breakpoint, an
+            // `if`): AD gives the derivative of one side, so the one-sided
+            // differences are taken too, once per input, and an entry agrees
+            // when AD agrees with one of them.
+            let mut one_sided: Option<[Vec<f64>; 2]> = None;
             for o in 0..s.outputs.len() {
                 if !finite_out[o] {
                     continue;
@@ -611,6 +687,29 @@ fn compare(mut s: Subject, report: &mut DerivReport) {
                     continue;
                 }
                 let ad = jac[o][i];
+                let mut difference = Difference::Central;
+                let mut fd_o = fd[o];
+                if !within((ad - fd_o).abs(), rel(ad, fd_o), s.tol) {
+                    if one_sided.is_none() {
+                        let fwd = ridders(&mut s.value, x, i, Difference::Forward);
+                        let bwd = ridders(&mut s.value, x, i, Difference::Backward);
+                        // A side that cannot be evaluated (outside a table's
+                        // domain, say) has nothing to offer: NaN never agrees.
+                        let nan = vec![f64::NAN; s.outputs.len()];
+                        one_sided = Some([fwd.unwrap_or(nan.clone()), bwd.unwrap_or(nan)]);
+                    }
+                    let sides = one_sided.as_ref().expect("computed above");
+                    for (side, v) in [Difference::Forward, Difference::Backward]
+                        .into_iter()
+                        .zip(sides)
+                    {
+                        if within((ad - v[o]).abs(), rel(ad, v[o]), s.tol) {
+                            difference = side;
+                            fd_o = v[o];
+                            break;
+                        }
+                    }
+                }
                 let declared = s.declared.iter().find(|d| d.0 == o && d.1 == i).map(|d| {
                     let value = decl[d.2];
                     Declared {
@@ -625,9 +724,10 @@ fn compare(mut s: Subject, report: &mut DerivReport) {
                     input: s.inputs[i].clone(),
                     point,
                     ad,
-                    fd: fd[o],
-                    abs_err: (ad - fd[o]).abs(),
-                    rel_err: rel(ad, fd[o]),
+                    fd: fd_o,
+                    difference,
+                    abs_err: (ad - fd_o).abs(),
+                    rel_err: rel(ad, fd_o),
                     declared,
                 });
             }
@@ -664,6 +764,7 @@ pub fn check_derivatives(
         compare(
             Subject {
                 function: f.name.clone(),
+                tol: opts.tol,
                 inputs: f.inputs.iter().map(|i| i.0.clone()).collect(),
                 outputs: f.outputs.iter().map(|o| o.0.clone()).collect(),
                 points,
@@ -865,6 +966,7 @@ fn check_static_block(
     compare(
         Subject {
             function: format!("static {}", block.name),
+            tol: opts.tol,
             inputs: tape_fn.inputs[..n].iter().map(|i| i.0.clone()).collect(),
             outputs,
             points,
@@ -878,17 +980,35 @@ fn check_static_block(
     Ok(())
 }
 
-/// Whether the file at `path` is a sequence file: it parses and holds a
-/// `study` line. A file that cannot be read or parsed is not one (loading it
-/// as a model then reports why).
-pub fn is_sequence_file(path: &Path) -> bool {
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return false;
-    };
+/// The top-level items of the file at `path`, when it can be read (its
+/// syntax errors aside: loading it reports them).
+fn items(path: &Path) -> Option<Vec<crate::syntax::ast::Item>> {
+    let text = std::fs::read_to_string(path).ok()?;
     let (file, _) = crate::syntax::parse_text(&text, crate::diagnostics::FileId(0));
-    file.items
-        .iter()
-        .any(|i| matches!(i, crate::syntax::ast::Item::Study(_)))
+    Some(file.items)
+}
+
+/// Whether the file at `path` is a sequence file: it holds a `study` line.
+/// A file that cannot be read is not one (loading it as a model then
+/// reports why).
+pub fn is_sequence_file(path: &Path) -> bool {
+    items(path).is_some_and(|items| {
+        items
+            .iter()
+            .any(|i| matches!(i, crate::syntax::ast::Item::Study(_)))
+    })
+}
+
+/// Whether the file at `path` is a library file: it declares no `model`
+/// (nor studies), so it is written to be imported, and names it uses may be
+/// the importing model's (`models/lib/explorer_ptms.mdl` reads `A_gen`).
+pub fn is_library_file(path: &Path) -> bool {
+    use crate::syntax::ast::Item;
+    items(path).is_some_and(|items| {
+        !items
+            .iter()
+            .any(|i| matches!(i, Item::Model(_) | Item::Study(_)))
+    })
 }
 
 /// Where a study of a sequence reads the results of the earlier studies it

@@ -17,8 +17,8 @@ pub mod summary;
 pub mod sweep;
 
 pub use derivs::{
-    check_derivatives, is_sequence_file, study_results, CheckPoint, Declared, DerivEntry,
-    DerivOptions, DerivReport, Failure, FailureKind, Verdict,
+    check_derivatives, is_library_file, is_sequence_file, study_results, CheckPoint, Declared,
+    DerivEntry, DerivOptions, DerivReport, Difference, Failure, FailureKind, Verdict,
 };
 pub use error::{AppError, LoadError};
 pub use functions::{compile, set_param, CompiledFunction};

@@ -419,35 +419,67 @@ fn print_error(e: &AppError, color: bool) {
     eprintln!("error: {e}");
 }
 
-/// `mdl derivs` on a model file: the exit code of its verdict, 2 when it
-/// cannot be loaded or the check cannot start.
-fn derivs_model(file: &Path, lo: &semantic::LoadOptions, a: &DerivsArgs) -> i32 {
+/// How `mdl derivs` on one model file ended.
+enum DerivsOutcome {
+    /// The check ran; the exit code of its verdict.
+    Checked(i32),
+    /// The model could not be loaded or the check could not start (exit 2).
+    NotRun,
+}
+
+impl DerivsOutcome {
+    fn exit_code(&self) -> i32 {
+        match self {
+            DerivsOutcome::Checked(c) => *c,
+            DerivsOutcome::NotRun => 2,
+        }
+    }
+}
+
+/// `mdl derivs` on a model file: the report, or why it could not run (with a
+/// note for a library file, which is checked through the models importing it).
+fn derivs_model(file: &Path, lo: &semantic::LoadOptions, a: &DerivsArgs) -> DerivsOutcome {
     let result = load_with(file, lo, a.color)
         .and_then(|l| app::check_derivatives(&l.model, &l.statics, &a.opts));
     match result {
         Ok(report) => {
             out!("{}", report.render(a.all));
-            report.verdict().exit_code()
+            if report.functions + report.static_blocks == 0 && app::is_library_file(file) {
+                out!(
+                    "{} declares no `model`: a library file; its components are checked in the phases of the models whose graphs instance them\n",
+                    file.display()
+                );
+            }
+            DerivsOutcome::Checked(report.verdict().exit_code())
         }
         Err(e) => {
             print_error(&e, a.color);
+            if app::is_library_file(file) {
+                eprintln!(
+                    "note: {} declares no `model`: a library file, written to be imported (it may use the importing model's names); check a model that imports it",
+                    file.display()
+                );
+            }
             eprintln!("error: the derivative check could not run");
-            2
+            DerivsOutcome::NotRun
         }
     }
 }
 
 /// `mdl derivs` on a sequence file: every study, each reading the results
-/// it names; the exit code is the worst of the studies'.
+/// of the earlier studies it names; the exit code is the worst of the
+/// studies'.
 fn derivs_sequence(file: &Path, dir: Option<&Path>, a: &DerivsArgs) -> i32 {
     let seq = match app::load_sequence(file) {
         Ok(s) => s,
         Err(e) => {
             print_error(&e, a.color);
+            eprintln!("error: the derivative check could not run");
             return 2;
         }
     };
     let mut worst = 0;
+    let mut ends = Vec::new();
     let n = seq.studies.len();
     for (k, st) in seq.studies.iter().enumerate() {
         out!(
@@ -464,18 +496,37 @@ fn derivs_sequence(file: &Path, dir: Option<&Path>, a: &DerivsArgs) -> i32 {
                     d.join(earlier).display()
                 ),
                 None => out!(
-                    "reads the results `{r}` of study `{earlier}` from the folder its model declares (--sequence-dir DIR reads DIR/{earlier}, what `mdl run {} --out DIR` wrote)\n",
-                    file.display()
+                    "reads the results `{r}` of study `{earlier}` from the folder its model declares\n"
                 ),
             }
         }
-        let code = derivs_model(&st.model, &app::study_results(st, dir), a);
-        worst = worst.max(code);
+        let outcome = derivs_model(&st.model, &app::study_results(st, dir), a);
+        if matches!(outcome, DerivsOutcome::NotRun) && !st.bindings.is_empty() {
+            let earlier: Vec<String> = st.bindings.iter().map(|b| format!("`{}`", b.1)).collect();
+            eprintln!(
+                "note: study `{}` needs the results of study {}: write them with `mdl run {} --out DIR`, then check with `mdl derivs {} --sequence-dir DIR`",
+                st.name,
+                earlier.join(", "),
+                file.display(),
+                file.display()
+            );
+        }
+        worst = worst.max(outcome.exit_code());
+        ends.push(format!(
+            "{} {}",
+            st.name,
+            match outcome {
+                DerivsOutcome::Checked(0) => "agrees",
+                DerivsOutcome::Checked(1) => "disagrees",
+                DerivsOutcome::Checked(_) => "incomplete",
+                DerivsOutcome::NotRun => "not run",
+            }
+        ));
     }
     out!(
-        "sequence {}: {n} stud{} checked; exit code {worst}\n",
+        "sequence {}: {}; exit code {worst}\n",
         file.display(),
-        if n == 1 { "y" } else { "ies" }
+        ends.join(", ")
     );
     worst
 }
@@ -520,7 +571,10 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
                     file.display()
                 )));
             }
-            Ok(derivs_model(&file, &results_options(&results)?, &a))
+            // A malformed --results is a check that cannot run (2), not a
+            // disagreement (1).
+            let lo = results_options(&results).map_err(|e| CliError::Usage(e.to_string()))?;
+            Ok(derivs_model(&file, &lo, &a).exit_code())
         }
         Command::Solve {
             file,

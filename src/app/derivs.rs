@@ -1023,3 +1023,100 @@ pub fn study_results(study: &Study, dir: Option<&Path>) -> LoadOptions {
     }
     lo
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A subject of one input and one output: `value(x)` and the derivative
+    /// the "AD" claims, `ad(x)`, checked at `points`.
+    fn subject<'a>(value: fn(f64) -> f64, ad: fn(f64) -> f64, points: Vec<f64>) -> Subject<'a> {
+        Subject {
+            function: "f".into(),
+            tol: 1e-6,
+            inputs: vec!["x".into()],
+            outputs: vec!["f".into()],
+            points: points.into_iter().map(|x| vec![x]).collect(),
+            eval: Box::new(move |x| Ok((vec![value(x[0])], vec![vec![ad(x[0])]]))),
+            value: Box::new(move |x| Ok(vec![value(x[0])])),
+            declared: vec![],
+            declared_values: Box::new(|_| vec![]),
+        }
+    }
+
+    fn report(s: Subject) -> DerivReport {
+        let mut r = DerivReport {
+            tol: 1e-6,
+            functions: 1,
+            ..Default::default()
+        };
+        compare(s, &mut r);
+        r
+    }
+
+    /// exp at x = 1: Ridders' central difference against e = 2.718281828459045
+    /// (the exact derivative) to 1e-12 relative; each one-sided difference
+    /// to 1e-9 (its extrapolation in h starts from a larger error).
+    #[test]
+    fn ridders_on_exp() {
+        let mut f = |x: &[f64]| -> Result<Vec<f64>, String> { Ok(vec![x[0].exp()]) };
+        let e = std::f64::consts::E;
+        let c = ridders(&mut f, &[1.0], 0, Difference::Central).expect("evaluates")[0];
+        assert!((c - e).abs() <= 1e-12 * e, "{c}");
+        for side in [Difference::Forward, Difference::Backward] {
+            let d = ridders(&mut f, &[1.0], 0, side).expect("evaluates")[0];
+            assert!((d - e).abs() <= 1e-9 * e, "{side:?}: {d}");
+        }
+    }
+
+    /// A derivative wrong by 1e-4 relative on a smooth function disagrees at
+    /// every point (the one-sided differences agree with the central one,
+    /// so they do not rescue it).
+    #[test]
+    fn a_wrong_derivative_of_a_smooth_function_disagrees() {
+        let r = report(subject(
+            f64::sin,
+            |x| x.cos() * (1.0 + 1e-4),
+            vec![0.3, 1.1, 2.0],
+        ));
+        assert_eq!(r.verdict(), Verdict::Disagree);
+        assert_eq!(r.disagreements().len(), 3);
+        assert!(r
+            .entries
+            .iter()
+            .all(|e| e.difference == Difference::Central));
+    }
+
+    /// |x − 1| at x = 1: the derivative of either side (−1 or 1) agrees with
+    /// that side's difference; 0 (the central difference, and the mean of
+    /// the sides) agrees with the central one; 0.5 agrees with none.
+    #[test]
+    fn at_a_kink_only_a_side_or_the_central_difference_agrees() {
+        let kink = |x: f64| (x - 1.0).abs();
+        let r = report(subject(kink, |_| 1.0, vec![1.0]));
+        assert_eq!(r.verdict(), Verdict::Agree);
+        assert_eq!(r.entries[0].difference, Difference::Forward);
+        let r = report(subject(kink, |_| -1.0, vec![1.0]));
+        assert_eq!(r.verdict(), Verdict::Agree);
+        assert_eq!(r.entries[0].difference, Difference::Backward);
+        let r = report(subject(kink, |_| 0.0, vec![1.0]));
+        assert_eq!(r.entries[0].difference, Difference::Central);
+        let r = report(subject(kink, |_| 0.5, vec![1.0]));
+        assert_eq!(r.verdict(), Verdict::Disagree);
+    }
+
+    /// A value that is not finite makes the check incomplete (exit 2), even
+    /// where another entry disagrees (exit 1).
+    #[test]
+    fn a_value_that_is_not_finite_makes_the_check_incomplete() {
+        let r = report(subject(
+            |x| if x > 1.5 { f64::NAN } else { x * x },
+            |x| 3.0 * x,
+            vec![1.0, 2.0],
+        ));
+        assert_eq!(r.disagreements().len(), 1);
+        assert_eq!(r.failures.len(), 1);
+        assert_eq!(r.verdict(), Verdict::Incomplete);
+        assert_eq!(r.verdict().exit_code(), 2);
+    }
+}

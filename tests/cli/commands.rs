@@ -32,34 +32,6 @@ fn a_broken_file_gives_a_located_error_and_exit_code_1() {
 }
 
 #[test]
-fn derivs_exits_nonzero_on_a_wrong_declared_partial() {
-    let d = temp_dir("derivs");
-    let good = d.join("good.mdl");
-    std::fs::write(
-        &good,
-        "fn f(x, y) = x^2 * y\npartial d(f)/d(x) = 2 * x * y\npartial d(f)/d(y) = x^2\n",
-    )
-    .expect("write");
-    let out = mdl()
-        .args(["derivs", good.to_str().expect("utf8")])
-        .output()
-        .expect("runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    let bad = d.join("bad.mdl");
-    std::fs::write(&bad, "fn f(x, y) = x^2 * y\npartial d(f)/d(x) = x * y\n").expect("write");
-    let out = mdl()
-        .args(["derivs", bad.to_str().expect("utf8")])
-        .output()
-        .expect("runs");
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("disagrees"));
-}
-
-#[test]
 fn solve_writes_results_and_simulate_reads_them() {
     let d = temp_dir("solve");
     let out = mdl()

@@ -133,7 +133,8 @@ fn a_failed_solve_seeds_the_next() {
 }
 
 /// `sqrt(x - 3)` at x < 3: every value, AD derivative and difference is NaN;
-/// each is listed with its point and the command exits 1.
+/// each is listed with its point and the command exits 2 (the check could
+/// not be made, which is not a disagreement).
 #[test]
 fn derivs_fails_on_values_that_are_not_finite() {
     let d = temp_dir("derivs-nan");
@@ -141,11 +142,11 @@ fn derivs_fails_on_values_that_are_not_finite() {
     std::fs::write(&f, "fn f(x) = sqrt(x - 3)\n").expect("write");
     let r = mdl().arg("derivs").arg(&f).output().expect("runs");
     let out = String::from_utf8_lossy(&r.stdout);
-    assert_eq!(r.status.code(), Some(1), "{out}");
+    assert_eq!(r.status.code(), Some(2), "{out}");
     for part in [
         "not finite: value of `f`: f is NaN at point 0 (x = 1.250000e0)",
-        "not finite: central FD of `f`: d(f)/d(x) is NaN at point 0",
-        "values not finite: the check fails",
+        "could not be checked (listed above)",
+        "the check is incomplete",
     ] {
         assert!(out.contains(part), "no `{part}` in:\n{out}");
     }

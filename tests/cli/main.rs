@@ -1,6 +1,6 @@
 //! The `mdl` command end to end: exit codes, located errors and result files of each
-//! subcommand, sequential studies (`mdl run`), and the three Explorer studies on a coarse
-//! grid.
+//! subcommand, `mdl derivs` on every model, sequential studies (`mdl run`), and the three
+//! Explorer studies on a coarse grid.
 
 // Index loops over parallel arrays read like the formulas; ranges are
 // written as the tolerances are stated.
@@ -13,6 +13,7 @@
 mod commands;
 #[path = "../common/mod.rs"]
 mod common;
+mod derivs;
 mod docs_examples;
 mod explorer_studies;
 mod failures;

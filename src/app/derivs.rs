@@ -450,17 +450,23 @@ impl Difference {
     }
 }
 
+/// Values of a function at a point, or why it cannot be evaluated there.
+type Values = Result<Vec<f64>, String>;
+/// Values and the dense Jacobian `j[output][input]` at a point.
+type ValuesJacobian = Result<(Vec<f64>, Vec<Vec<f64>>), String>;
+/// A function's values (the finite differences evaluate it through this).
+type ValueFn<'a> = dyn FnMut(&[f64]) -> Values + 'a;
+/// A function's values and Jacobian (the AD side).
+type JacobianFn<'a> = dyn FnMut(&[f64]) -> ValuesJacobian + 'a;
+/// The declared partials' values at a point.
+type DeclaredFn<'a> = dyn FnMut(&[f64]) -> Vec<f64> + 'a;
+
 /// Ridders' method (Numerical Recipes, `dfridr`) on every output at once:
 /// differences of kind `side` in input `i` at steps `h0 / 1.4^k`,
 /// extrapolated to zero step (Neville's tableau, in `h²` for the central
 /// difference, in `h` for a one-sided one); each output keeps the estimate
 /// with the smallest extrapolation error and stops when the error grows.
-fn ridders(
-    f: &mut dyn FnMut(&[f64]) -> Result<Vec<f64>, String>,
-    x: &[f64],
-    i: usize,
-    side: Difference,
-) -> Result<Vec<f64>, String> {
+fn ridders(f: &mut ValueFn, x: &[f64], i: usize, side: Difference) -> Values {
     const CON: f64 = 1.4;
     const NTAB: usize = 10;
     const SAFE: f64 = 2.0;
@@ -474,7 +480,7 @@ fn ridders(
         Difference::Central => vec![],
         Difference::Forward | Difference::Backward => f(x)?,
     };
-    let mut diff = |h: f64| -> Result<Vec<f64>, String> {
+    let mut diff = |h: f64| -> Values {
         let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
         xp[i] += h;
         xm[i] -= h;
@@ -604,13 +610,13 @@ struct Subject<'a> {
     outputs: Vec<String>,
     points: Vec<Vec<f64>>,
     /// Values and the dense Jacobian `j[output][input]`.
-    eval: Box<dyn FnMut(&[f64]) -> Result<(Vec<f64>, Vec<Vec<f64>>), String> + 'a>,
+    eval: Box<JacobianFn<'a>>,
     /// Values only (the finite differences).
-    value: Box<dyn FnMut(&[f64]) -> Result<Vec<f64>, String> + 'a>,
+    value: Box<ValueFn<'a>>,
     /// `(output, input, index of its value among `declared_values`)`.
     declared: Vec<(usize, usize, usize)>,
     /// The declared partials' values at a point.
-    declared_values: Box<dyn FnMut(&[f64]) -> Vec<f64> + 'a>,
+    declared_values: Box<DeclaredFn<'a>>,
 }
 
 /// Compares one subject at each of its points and adds the entries and
@@ -1059,7 +1065,7 @@ mod tests {
     /// to 1e-9 (its extrapolation in h starts from a larger error).
     #[test]
     fn ridders_on_exp() {
-        let mut f = |x: &[f64]| -> Result<Vec<f64>, String> { Ok(vec![x[0].exp()]) };
+        let mut f = |x: &[f64]| -> Values { Ok(vec![x[0].exp()]) };
         let e = std::f64::consts::E;
         let c = ridders(&mut f, &[1.0], 0, Difference::Central).expect("evaluates")[0];
         assert!((c - e).abs() <= 1e-12 * e, "{c}");

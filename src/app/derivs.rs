@@ -1006,8 +1006,8 @@ pub fn is_sequence_file(path: &Path) -> bool {
 }
 
 /// Whether the file at `path` is a library file: it declares no `model`
-/// (nor studies), so it is written to be imported, and names it uses may be
-/// the importing model's (`models/lib/explorer_ptms.mdl` reads `A_gen`).
+/// (nor studies), so it is written to be imported (`models/lib/ptms.mdl`,
+/// components that are checked where a graph instances them).
 pub fn is_library_file(path: &Path) -> bool {
     use crate::syntax::ast::Item;
     items(path).is_some_and(|items| {

@@ -456,7 +456,7 @@ fn derivs_model(file: &Path, lo: &semantic::LoadOptions, a: &DerivsArgs) -> Deri
             print_error(&e, a.color);
             if app::is_library_file(file) {
                 eprintln!(
-                    "note: {} declares no `model`: a library file, written to be imported (it may use the importing model's names); check a model that imports it",
+                    "note: {} declares no `model`: a library file, written to be imported; declare what it reads from its importer with `needs`, or check a model that imports it",
                     file.display()
                 );
             }

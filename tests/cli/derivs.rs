@@ -52,8 +52,8 @@ fn entries(stdout: &str) -> usize {
 /// from a `mdl run models/explorer/sequential.mdl` on a coarse grid (5
 /// segments: the check evaluates the model's functions at points, and the
 /// histories only supply table data, so the grid's accuracy does not
-/// matter). A library file that cannot be checked alone must say so, and a
-/// model that is checked must import it.
+/// matter). A library file with nothing to check alone (models/lib/ptms.mdl,
+/// components only) must say so, and a model that is checked must import it.
 #[test]
 fn every_model_in_models_agrees() {
     let seq = temp_path("derivs-sequential");
@@ -84,9 +84,10 @@ fn every_model_in_models_agrees() {
         .iter()
         .map(|f| std::fs::read_to_string(f).expect("read"))
         .collect();
-    // The files whose check agrees, and the library files checked through them.
+    // The files whose check agrees, and the library files with nothing to
+    // check alone (components only), checked where a graph instances them.
     let mut checked: Vec<usize> = Vec::new();
-    let mut through_importers: Vec<(usize, &str)> = Vec::new();
+    let mut through_importers: Vec<usize> = Vec::new();
     for (k, f) in files.iter().enumerate() {
         let text = &texts[k];
         let path = f.to_str().expect("utf8");
@@ -103,19 +104,15 @@ fn every_model_in_models_agrees() {
         let t = std::time::Instant::now();
         let (code, out, err) = derivs(&args);
         let secs = t.elapsed().as_secs_f64();
-        let library = "declares no `model`: a library file";
-        if out.contains("nothing to check") {
-            assert_eq!(code, Some(0), "{path}:\n{out}{err}");
-            assert!(out.contains(library), "{path}:\n{out}");
-            through_importers.push((k, "nothing to check alone"));
-            continue;
-        }
-        if code == Some(2) && err.contains(library) {
-            assert!(f.starts_with("models/lib"), "{path}:\n{err}");
-            through_importers.push((k, "cannot be checked alone"));
-            continue;
-        }
         assert_eq!(code, Some(0), "{path}:\n{out}{err}");
+        if out.contains("nothing to check") {
+            assert!(
+                out.contains("declares no `model`: a library file"),
+                "{path}:\n{out}"
+            );
+            through_importers.push(k);
+            continue;
+        }
         assert!(out.contains("all agree"), "{path}:\n{out}");
         let n = entries(&out);
         assert!(n > 0, "{path}: no entry checked:\n{out}");
@@ -127,34 +124,25 @@ fn every_model_in_models_agrees() {
         eprintln!("{path}: {n} entries in {secs:.2} s; {largest}");
         checked.push(k);
     }
-    // Each library file set aside is imported by a checked file, or by
-    // another library file that is.
-    for &(k, why) in &through_importers {
+    // Each library file with nothing to check alone is imported by a checked one.
+    for &k in &through_importers {
         let name = files[k].file_name().expect("name").to_str().expect("utf8");
-        let imported_by = |i: usize| {
+        let imported = checked.iter().any(|&i| {
             texts[i]
                 .lines()
                 .any(|l| l.starts_with("import ") && l.contains(&format!("{name}\"")))
-        };
-        let direct = checked.iter().any(|&i| imported_by(i));
-        let indirect = through_importers.iter().any(|&(j, _)| {
-            imported_by(j) && {
-                let jn = files[j].file_name().expect("name").to_str().expect("utf8");
-                checked
-                    .iter()
-                    .any(|&i| texts[i].contains(&format!("{jn}\"")))
-            }
         });
         assert!(
-            direct || indirect,
-            "{} ({why}) is imported by no checked model",
+            imported,
+            "{} is imported by no checked model",
             files[k].display()
         );
     }
-    assert!(
-        through_importers.len() <= 2,
-        "only models/lib/ptms.mdl and models/lib/explorer_ptms.mdl are checked through importers: {through_importers:?}"
-    );
+    let aside: Vec<&Path> = through_importers
+        .iter()
+        .map(|&k| files[k].as_path())
+        .collect();
+    assert_eq!(aside, [Path::new("models/lib/ptms.mdl")], "set aside");
 }
 
 const DRAG: &str = "model partials
@@ -215,7 +203,8 @@ fn at_a_kink_ad_agrees_with_the_side_it_takes() {
 }
 
 /// What cannot be checked exits 2, with the reason on standard error: a
-/// missing file, a model with an error (located), a malformed `--results`,
+/// missing file, a model with an error (located), a library file using a
+/// name it does not declare (a note says it is one), a malformed `--results`,
 /// a sequence whose earlier results are not there (the note says how to
 /// write them), `--sequence-dir` on a model file.
 #[test]
@@ -237,6 +226,16 @@ fn a_check_that_cannot_run_exits_2() {
     assert_eq!(code, Some(2), "{err}");
     assert!(
         err.contains("E201") && err.contains("broken.mdl:3:"),
+        "{err}"
+    );
+
+    let library = d.join("library.mdl");
+    std::fs::write(&library, "fn g(x) = x * A_importer\n").expect("write");
+    let (code, _, err) = derivs(&[library.to_str().expect("utf8")]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("E101"), "{err}");
+    assert!(
+        err.contains("declares no `model`: a library file, written to be imported; declare what it reads from its importer with `needs`"),
         "{err}"
     );
 

@@ -31,10 +31,16 @@ pub enum TranscriptionArg {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Parse and check a model; print a summary of what it holds.
+    /// Parse and check a model, a library file or every study of a sequence
+    /// file; print a summary of what each holds. Results of earlier studies
+    /// that are not there yet are a warning: what comes from them stands in
+    /// as placeholders and everything else is checked.
     Check {
-        /// The model file.
+        /// A model, library or sequence file.
         file: PathBuf,
+        /// Read the model's `results NAME` from DIR: --results NAME=DIR.
+        #[arg(long = "results", value_name = "NAME=DIR")]
+        results: Vec<String>,
     },
     /// Compare AD derivatives with central finite differences and declared
     /// partials (functions, phases, static blocks; every study of a sequence
@@ -466,6 +472,51 @@ fn derivs_model(file: &Path, lo: &semantic::LoadOptions, a: &DerivsArgs) -> Deri
     }
 }
 
+/// `mdl check` on a sequence file: every study, results that are not there
+/// yet standing in as placeholders (a warning each); exit code 1 when a study
+/// does not check.
+fn check_sequence(file: &Path, color: bool) -> i32 {
+    let seq = match app::load_sequence(file) {
+        Ok(s) => s,
+        Err(e) => {
+            print_error(&e, color);
+            return 1;
+        }
+    };
+    let n = seq.studies.len();
+    let mut failed = vec![];
+    for (k, st) in seq.studies.iter().enumerate() {
+        out!(
+            "== study {}/{}: {} ({})\n",
+            k + 1,
+            n,
+            st.name,
+            st.model.display()
+        );
+        let mut lo = app::study_results(st, None);
+        lo.placeholder_results = true;
+        match load_with(&st.model, &lo, color) {
+            Ok(l) => out!("{}", app::summary(&l.model)),
+            Err(e) => {
+                print_error(&e, color);
+                failed.push(st.name.clone());
+            }
+        }
+    }
+    if failed.is_empty() {
+        out!("sequence {}: {n} studies check\n", file.display());
+        0
+    } else {
+        eprintln!(
+            "error: {} of {n} studies of {} do not check: {}",
+            failed.len(),
+            file.display(),
+            failed.join(", ")
+        );
+        1
+    }
+}
+
 /// `mdl derivs` on a sequence file: every study, each reading the results
 /// of the earlier studies it names; the exit code is the worst of the
 /// studies'.
@@ -533,8 +584,18 @@ fn derivs_sequence(file: &Path, dir: Option<&Path>, a: &DerivsArgs) -> i32 {
 
 fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
     match cmd {
-        Command::Check { file } => {
-            let l = load(&file, color)?;
+        Command::Check { file, results } => {
+            let mut lo = results_options(&results)?;
+            lo.placeholder_results = true;
+            if app::is_sequence_file(&file) {
+                if !results.is_empty() {
+                    return Err(CliError::Usage(
+                        "--results applies to a model file; the studies of a sequence file read the folders their models declare".into(),
+                    ));
+                }
+                return Ok(check_sequence(&file, color));
+            }
+            let l = load_with(&file, &lo, color)?;
             out!("{}", app::summary(&l.model));
             Ok(0)
         }

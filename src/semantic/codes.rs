@@ -48,6 +48,7 @@
 //! | E601 | unknown output or field of a static block or of one of its objects |
 //! | E602 | bad static object (wing fields, splines, knots, mesh, `vlm`, `polar_fit`) |
 //! | E603 | a static block cannot be evaluated at the initial design (e.g. a negative chord) |
+//! | W305 | results of an earlier solve not there yet, checked with placeholders (`mdl check`) |
 //! | W411 | a link from the end of a phase to the start of one declared before it (written the other way round?) |
 //! | W501 | vertex no edge touches |
 //! | W502 | (no longer emitted: every graph without errors is lowered) |
@@ -99,6 +100,7 @@ pub const GRAPH_ASSEMBLY: &str = "E508";
 pub const STATIC_UNAVAILABLE: &str = "E601";
 pub const STATIC_BAD_OBJECT: &str = "E602";
 pub const STATIC_EVAL: &str = "E603";
+pub const RESULTS_MISSING: &str = "W305";
 pub const LINK_ORDER: &str = "W411";
 pub const UNTOUCHED_VERTEX: &str = "W501";
 pub const GRAPH_NOT_ASSEMBLED: &str = "W502";

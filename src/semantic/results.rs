@@ -23,6 +23,11 @@ use std::sync::Arc;
 pub struct LoadOptions {
     /// `results` name → directory, overriding the path written in the model.
     pub results: BTreeMap<String, PathBuf>,
+    /// Results that cannot be read are a warning (W305), and what would come
+    /// from them stands in as placeholders (a history of 1 over [0, 1] s, a
+    /// phase time of 1 s), so that everything else can be checked before the
+    /// earlier study has run (`mdl check`); never for a solve.
+    pub placeholder_results: bool,
 }
 
 /// One `results` declaration and, once read, its `solution.json`.
@@ -31,6 +36,8 @@ pub struct ResultsInfo {
     pub span: Span,
     /// `None` until first use; `Some(Err)` after a failed read (reported once).
     pub solution: Option<Result<serde_json::Value, ()>>,
+    /// The read failed and placeholders stand in ([`LoadOptions::placeholder_results`]).
+    pub placeholder: bool,
 }
 
 impl<'a> Checker<'a> {
@@ -58,6 +65,7 @@ impl<'a> Checker<'a> {
                 dir,
                 span: r.span,
                 solution: None,
+                placeholder: false,
             },
         );
     }
@@ -96,6 +104,25 @@ impl<'a> Checker<'a> {
                 info.solution = Some(Ok(v.clone()));
                 Some(v)
             }
+            Err(e) if self.load_options.placeholder_results => {
+                info.solution = Some(Err(()));
+                info.placeholder = true;
+                self.emit(
+                    Diagnostic::warning(
+                        codes::RESULTS_MISSING,
+                        format!(
+                            "the results `{}` are not there yet (`{}`): {e}",
+                            name.name,
+                            file.display()
+                        ),
+                    )
+                    .with_primary(name.span, "first used here")
+                    .with_label(decl, "declared here")
+                    .with_note("everything else was checked; the values read from these results stand in as placeholders (their phases and series were not checked)")
+                    .with_hint("solve the earlier study first (`mdl run` on the sequence), or point `--results NAME=DIR` at its output"),
+                );
+                None
+            }
             Err(e) => {
                 info.solution = Some(Err(()));
                 self.emit(
@@ -110,6 +137,11 @@ impl<'a> Checker<'a> {
                 None
             }
         }
+    }
+
+    /// Whether placeholders stand in for the results `name`.
+    fn placeholder(&self, name: &ast::Ident) -> bool {
+        self.results.get(&name.name).is_some_and(|i| i.placeholder)
     }
 
     /// The phase object `phase` of a solution, or a located error.
@@ -188,7 +220,11 @@ impl<'a> Checker<'a> {
         results: &ast::Ident,
         series: &ast::Ident,
     ) -> Option<(Vec<f64>, Vec<f64>)> {
-        let sol = self.solution_of(results)?;
+        let Some(sol) = self.solution_of(results) else {
+            return self
+                .placeholder(results)
+                .then(|| (vec![0.0, 1.0], vec![1.0, 1.0]));
+        };
         let Some((phase, var)) = series.name.split_once('.') else {
             self.emit(
                 Diagnostic::error(
@@ -280,7 +316,6 @@ impl<'a> Checker<'a> {
             self.arity("result", "2", args.len(), span);
             return None;
         }
-        let sol = self.solution_of(&r)?;
         let Some((phase, field)) = what
             .name
             .split_once('.')
@@ -296,10 +331,17 @@ impl<'a> Checker<'a> {
             );
             return None;
         };
-        let ph = self.phase_of(&sol, &r, phase, what.span)?;
-        let Some(v) = ph.get(field).and_then(|v| v.as_f64()) else {
-            self.malformed(&r, what.span, field);
-            return None;
+        let v = match self.solution_of(&r) {
+            Some(sol) => {
+                let ph = self.phase_of(&sol, &r, phase, what.span)?;
+                let Some(v) = ph.get(field).and_then(|v| v.as_f64()) else {
+                    self.malformed(&r, what.span, field);
+                    return None;
+                };
+                v
+            }
+            None if self.placeholder(&r) => 1.0,
+            None => return None,
         };
         Some(Typed {
             val: Val::S(self.b.konst(v)),

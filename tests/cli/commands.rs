@@ -158,3 +158,61 @@ fn a_closed_pipe_ends_the_command_without_a_panic() {
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(out.status.signal(), Some(13), "{:?} {err}", out.status);
 }
+
+/// `mdl check` on a sequence file checks every study; a study whose earlier
+/// results are not there yet is a warning (W305) with everything else
+/// checked: an error elsewhere in it is still found (E201), and `mdl solve`
+/// still refuses to run without the results (E305).
+#[test]
+fn check_takes_sequence_files_and_results_not_there_yet() {
+    let d = temp_dir("check_sequence");
+    let first = std::fs::read_to_string("models/brachistochrone.mdl").expect("read");
+    std::fs::write(d.join("first.mdl"), &first).expect("write");
+    let second = |extra: &str| {
+        format!(
+            "model second\nresults first = \"out/first\"\n\
+             table x1(t [s]) [m] = history(first, descent.x) using linear\n\
+             phase p {{\n time t [s] initial 0 duration result(first, descent.duration)\n\
+             state x [m] initial 0\n control u [m/s] in [-10, 10]\n der x = u - x1(t) * 0 [1/s]\n\
+             transcription radau(segments = 4, order = 3)\n}}\nminimize final(p.x)\n{extra}"
+        )
+    };
+    std::fs::write(d.join("second.mdl"), second("")).expect("write");
+    std::fs::write(
+        d.join("seq.mdl"),
+        "model seq\nstudy first = \"first.mdl\"\nstudy second = \"second.mdl\" with (first = first)\n",
+    )
+    .expect("write");
+    let run = |args: &[&str]| {
+        let o = mdl().args(args).current_dir(&d).output().expect("runs");
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).to_string(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    let (code, out, err) = run(&["check", "seq.mdl"]);
+    assert_eq!(code, Some(0), "{out}{err}");
+    assert!(
+        out.contains("== study 2/2: second") && out.contains("phase p: 1 state"),
+        "{out}"
+    );
+    assert!(out.contains("2 studies check"), "{out}");
+    assert!(
+        err.contains("W305") && err.contains("not there yet"),
+        "{err}"
+    );
+    // The model alone: the same warning; its other errors are found.
+    let (code, _, err) = run(&["check", "second.mdl"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("W305"), "{err}");
+    std::fs::write(d.join("second.mdl"), second("constraint 1 [m] <= 2 [s]\n")).expect("write");
+    let (code, _, err) = run(&["check", "seq.mdl"]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("E201") && err.contains("second"), "{err}");
+    // A solve needs the numbers.
+    std::fs::write(d.join("second.mdl"), second("")).expect("write");
+    let (code, _, err) = run(&["solve", "second.mdl", "--out", "o2"]);
+    assert_ne!(code, Some(0), "{err}");
+    assert!(err.contains("E305"), "{err}");
+}

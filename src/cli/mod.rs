@@ -71,6 +71,7 @@ pub enum Command {
     },
     /// Transcribe and solve the optimal-control problem; write results.
     Solve {
+        /// The model file.
         file: PathBuf,
         /// Output folder (solution.json, timeseries.csv, plots).
         #[arg(long, default_value = "out")]
@@ -115,6 +116,7 @@ pub enum Command {
     /// Run a sequence file: solve each `study` in order into OUT/NAME, each
     /// reading the results of the studies it names.
     Run {
+        /// The sequence file (`model` and `study` lines).
         file: PathBuf,
         /// Output folder; study NAME writes OUT/NAME.
         #[arg(long, default_value = "out")]
@@ -133,6 +135,7 @@ pub enum Command {
     /// sweep of a wing of a static block with the VLM and with the two-point
     /// fit, relative errors to CSV and SVG.
     Sweep {
+        /// The model file with the static block.
         file: PathBuf,
         /// Take the design variables from this solution.json (default: the
         /// model's initial values, i.e. the baseline wing).
@@ -141,11 +144,13 @@ pub enum Command {
         /// The wing (default: the first wing of the first static block).
         #[arg(long)]
         wing: Option<String>,
-        /// First and last angle and step (deg).
+        /// First angle of attack of the sweep (deg).
         #[arg(long = "from", default_value_t = -2.0, allow_negative_numbers = true)]
         from: f64,
+        /// Last angle of attack of the sweep (deg).
         #[arg(long = "to", default_value_t = 14.0, allow_negative_numbers = true)]
         to: f64,
+        /// Step between the angles (deg, positive).
         #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         step: f64,
         /// The two fit angles (deg).
@@ -154,12 +159,14 @@ pub enum Command {
         /// Parasite drag added to both drags (default: the model's `CD_par`, else 0).
         #[arg(long)]
         cd_par: Option<f64>,
+        /// Output folder (sweep.csv and sweep.svg).
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
     },
     /// Re-integrate a solution's ODE with its optimal controls and report the
     /// largest difference from the collocated states.
     Simulate {
+        /// The model file.
         file: PathBuf,
         /// The solution.json to re-integrate (default: solve first).
         #[arg(long)]
@@ -179,6 +186,7 @@ pub enum Command {
     },
     /// List a model's PTMS graphs (vertices, edges, M̄ and D) and draw them (DOT, SVG).
     Graph {
+        /// The model file.
         file: PathBuf,
         /// Check the energy bookkeeping at random points and print the relative residual.
         #[arg(long)]
@@ -812,5 +820,33 @@ fn parse_count(s: &str, max: usize, what: &str) -> Result<usize, String> {
             "{n} is outside 1 to {max} (the limit of the {what}, docs/language.md)"
         )),
         Err(_) => Err(format!("`{s}` is not a whole number from 1 to {max}")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// Every argument of every command has a help text (`mdl CMD --help`
+    /// lists none empty).
+    #[test]
+    fn every_option_has_help() {
+        let cli = Cli::command();
+        let mut missing = vec![];
+        for cmd in cli.get_subcommands() {
+            assert!(
+                cmd.get_about().is_some(),
+                "`mdl {}` has no description",
+                cmd.get_name()
+            );
+            for arg in cmd.get_arguments() {
+                let id = arg.get_id().as_str();
+                if id != "help" && id != "version" && arg.get_help().is_none() {
+                    missing.push(format!("{} {id}", cmd.get_name()));
+                }
+            }
+        }
+        assert!(missing.is_empty(), "arguments without help: {missing:?}");
     }
 }

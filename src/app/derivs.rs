@@ -220,6 +220,14 @@ impl DerivReport {
     /// `all`), the failures, then a summary.
     pub fn render(&self, all: bool) -> String {
         let mut s = String::new();
+        self.render_table(&mut s, all);
+        self.render_failures(&mut s);
+        self.render_summary(&mut s);
+        s
+    }
+
+    /// The table's header and rows.
+    fn render_table(&self, s: &mut String, all: bool) {
         let w_f = self
             .entries
             .iter()
@@ -242,7 +250,7 @@ impl DerivReport {
             .max()
             .unwrap_or(5);
         let _ = writeln!(
-            s,
+            *s,
             "{:<w_f$}  {:<w_o$}  {:<w_i$}  {:>3}  {:>13}  {:>13}  {:<8}  {:>8}  {:>8}  {:>13}  {:>8}  {:>8}",
             "function",
             "output",
@@ -257,13 +265,6 @@ impl DerivReport {
             "abs err",
             "rel err",
         );
-        let e2 = |x: f64| {
-            if x.is_infinite() {
-                "inf".to_string()
-            } else {
-                format!("{x:.1e}")
-            }
-        };
         for e in &self.entries {
             let bad_fd = !e.fd_agrees(self.tol);
             let bad_decl = !e.declared_agrees(self.tol);
@@ -281,7 +282,7 @@ impl DerivReport {
                 (false, false) => "",
             };
             let _ = writeln!(
-                s,
+                *s,
                 "{:<w_f$}  {:<w_o$}  {:<w_i$}  {:>3}  {:>13.6e}  {:>13.6e}  {:<8}  {:>8}  {:>8}  {:>13}  {:>8}  {:>8}{}",
                 e.function,
                 e.output,
@@ -298,6 +299,10 @@ impl DerivReport {
                 flag
             );
         }
+    }
+
+    /// The values that could not be checked.
+    fn render_failures(&self, s: &mut String) {
         for f in &self.failures {
             let pt = &self.points[f.point];
             match &f.what {
@@ -312,7 +317,7 @@ impl DerivReport {
                         None => output.clone(),
                     };
                     let _ = writeln!(
-                        s,
+                        *s,
                         "not finite: {what} of `{}`: {of} is {value} at point {} ({})",
                         f.function,
                         pt.index,
@@ -321,7 +326,7 @@ impl DerivReport {
                 }
                 FailureKind::Evaluation(m) => {
                     let _ = writeln!(
-                        s,
+                        *s,
                         "cannot evaluate `{}` at point {} ({}): {m}",
                         f.function,
                         pt.index,
@@ -330,9 +335,13 @@ impl DerivReport {
                 }
             }
         }
+    }
+
+    /// The counts, the largest error and the verdict.
+    fn render_summary(&self, s: &mut String) {
         let n_decl = self.entries.iter().filter(|e| e.declared.is_some()).count();
         let _ = writeln!(
-            s,
+            *s,
             "{} entries of {} function{} and {} static block{} at {} points; {} declared partial value{}",
             self.entries.len(),
             self.functions,
@@ -350,7 +359,7 @@ impl DerivReport {
             .count();
         if one_sided > 0 {
             let _ = writeln!(
-                s,
+                *s,
                 "{one_sided} entr{} compared with a one-sided difference: not smooth within the central step (a breakpoint), AD takes one side",
                 if one_sided == 1 { "y" } else { "ies" },
             );
@@ -372,7 +381,7 @@ impl DerivReport {
             .max_by(|a, b| score(a).total_cmp(&score(b)))
         {
             let _ = writeln!(
-                s,
+                *s,
                 "largest error: d({})/d({}) of `{}` at point {}: AD against FD abs {} rel {}{}",
                 w.output,
                 w.input,
@@ -390,22 +399,22 @@ impl DerivReport {
         let bad = self.disagreements().len();
         let _ = match self.verdict() {
             Verdict::Agree if self.functions + self.static_blocks == 0 => writeln!(
-                s,
+                *s,
                 "nothing to check: no function, phase or static block"
             ),
             Verdict::Agree => writeln!(
-                s,
+                *s,
                 "all agree: abs err <= {:.1e} or rel err <= {:.1e} for every entry",
                 self.tol, self.tol
             ),
             Verdict::Disagree => writeln!(
-                s,
+                *s,
                 "{bad} entr{} disagree: abs err and rel err both > {:.1e}",
                 if bad == 1 { "y" } else { "ies" },
                 self.tol
             ),
             Verdict::Incomplete => writeln!(
-                s,
+                *s,
                 "{} value{} could not be checked (listed above); {bad} entr{} disagree beyond {:.1e}: the check is incomplete",
                 self.failures.len(),
                 plural(self.failures.len()),
@@ -413,7 +422,15 @@ impl DerivReport {
                 self.tol
             ),
         };
-        s
+    }
+}
+
+/// `x` to two digits, `inf` for infinity.
+fn e2(x: f64) -> String {
+    if x.is_infinite() {
+        "inf".to_string()
+    } else {
+        format!("{x:.1e}")
     }
 }
 
@@ -807,6 +824,20 @@ pub fn check_derivatives(
     Ok(report)
 }
 
+/// Where the check points of a design variable are drawn: its bounds, or
+/// where they are not both finite, ±max(|init|/2, 1) around its initial value
+/// within them.
+fn sample_range(d: &crate::ir::DesignVar) -> Bounds {
+    if d.bounds.lower.is_finite() && d.bounds.upper.is_finite() && d.bounds.lower < d.bounds.upper {
+        return d.bounds;
+    }
+    let w = (0.5 * d.init.abs()).max(1.0);
+    Bounds {
+        lower: (d.init - w).max(d.bounds.lower),
+        upper: (d.init + w).min(d.bounds.upper),
+    }
+}
+
 /// Static block `b`: its primitives and outputs as functions of the design
 /// variables its wings (and the outputs) read. The outputs are expressions
 /// of primitives `z` (synthetic design variables) and designs `d`; their
@@ -893,21 +924,7 @@ fn check_static_block(
     outputs.extend(block.output_exprs.iter().map(|o| o.name.clone()));
     let bounds: Vec<Bounds> = inputs
         .iter()
-        .map(|&i| {
-            let d = &model.designs[i];
-            if d.bounds.lower.is_finite()
-                && d.bounds.upper.is_finite()
-                && d.bounds.lower < d.bounds.upper
-            {
-                d.bounds
-            } else {
-                let w = (0.5 * d.init.abs()).max(1.0);
-                Bounds {
-                    lower: (d.init - w).max(d.bounds.lower),
-                    upper: (d.init + w).min(d.bounds.upper),
-                }
-            }
-        })
+        .map(|&i| sample_range(&model.designs[i]))
         .collect();
     let x0: Vec<f64> = inputs.iter().map(|&i| model.designs[i].init).collect();
     let points = check_points(x0, &bounds, opts.points, rng);

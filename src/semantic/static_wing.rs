@@ -108,128 +108,7 @@ impl<'a> Checker<'a> {
                 }
                 Some(SplineDef::linear(r[0], t[0]))
             }
-            "bspline" => {
-                if positional.len() != 1 {
-                    self.bad_wing(
-                        f.value.span,
-                        "`bspline(points, knots = [...])` takes one vector of control points",
-                        "here",
-                    );
-                    return None;
-                }
-                let points = self.sources_of(ctx, &positional[0].value, dim, &what)?;
-                let mut knots = None;
-                let mut order = None;
-                for a in args.iter().filter(|a| a.name.is_some()) {
-                    let key = a.name.as_ref().map_or("", |n| n.name.as_str());
-                    match key {
-                        "knots" => {
-                            let t =
-                                self.eval_const(ctx, &a.value, Some(Unit::ONE), None, "a knot")?;
-                            let v: Vec<f64> =
-                                t.ids().iter().filter_map(|&i| self.b.as_const(i)).collect();
-                            knots = Some((v, a.value.span));
-                        }
-                        "order" => {
-                            let o = self.eval_count(ctx, &a.value, "a B-spline order")?;
-                            if o > MAX_BSPLINE_ORDER {
-                                self.bad_wing(
-                                    a.value.span,
-                                    format!(
-                                        "the {} B-spline has order {o}; the highest order is {MAX_BSPLINE_ORDER}",
-                                        f.key.name
-                                    ),
-                                    "this order",
-                                );
-                                return None;
-                            }
-                            order = Some(o)
-                        }
-                        _ => {
-                            self.bad_wing(
-                                a.span,
-                                format!("`bspline` has no argument `{key}`"),
-                                "unknown argument",
-                            );
-                            return None;
-                        }
-                    }
-                }
-                let n = points.len();
-                if n > MAX_BSPLINE_POINTS {
-                    self.bad_wing(
-                        positional[0].value.span,
-                        format!(
-                            "the {} B-spline has {n} control points, more than the limit of {MAX_BSPLINE_POINTS}",
-                            f.key.name
-                        ),
-                        "too many control points",
-                    );
-                    return None;
-                }
-                let (knots, order, kspan) = match knots {
-                    Some((k, ks)) => {
-                        let mult = k.iter().take_while(|&&v| Some(&v) == k.first()).count();
-                        (k, order.unwrap_or(mult), ks)
-                    }
-                    None => {
-                        let o = order.unwrap_or(n.min(4));
-                        match BSplineBasis::clamped_uniform(n, o) {
-                            Ok(b) => (b.knots().to_vec(), o, f.value.span),
-                            Err(e) => {
-                                self.bad_wing(
-                                    f.value.span,
-                                    format!("the {} B-spline: {e}", f.key.name),
-                                    "here",
-                                );
-                                return None;
-                            }
-                        }
-                    }
-                };
-                if order > MAX_BSPLINE_ORDER {
-                    self.bad_wing(
-                        kspan,
-                        format!(
-                            "the {} B-spline has order {order}; the highest order is {MAX_BSPLINE_ORDER}",
-                            f.key.name
-                        ),
-                        "this order",
-                    );
-                    return None;
-                }
-                match BSplineBasis::new(knots.clone(), order) {
-                    Err(e) => {
-                        self.bad_wing(
-                            kspan,
-                            format!("the {} B-spline: {e}", f.key.name),
-                            "bad knots",
-                        );
-                        None
-                    }
-                    Ok(b) if b.n_points() != n => {
-                        self.emit(
-                            Diagnostic::error(
-                                codes::STATIC_BAD_OBJECT,
-                                format!(
-                                    "the {} has {n} control points, but its knots (order {order}) need {}",
-                                    f.key.name,
-                                    b.n_points()
-                                ),
-                            )
-                            .with_primary(positional[0].value.span, format!("{n} control points"))
-                            .with_label(kspan, format!("{} knots", knots.len()))
-                            .with_hint("control points = number of knots − order"),
-                        );
-                        None
-                    }
-                    Ok(_) => Some(SplineDef {
-                        points,
-                        knots,
-                        order,
-                    }),
-                }
-            }
+            "bspline" => self.bspline_field(ctx, f, args, &positional, dim, &what),
             _ => {
                 self.bad_wing(
                     callee.span,
@@ -241,6 +120,137 @@ impl<'a> Checker<'a> {
                 );
                 None
             }
+        }
+    }
+
+    /// `bspline(points, knots = [...], order = k)` of the field `f` (`args`
+    /// all its arguments, `positional` the unnamed ones).
+    fn bspline_field(
+        &mut self,
+        ctx: &mut Ctx,
+        f: &ast::Setting,
+        args: &[ast::Arg],
+        positional: &[&ast::Arg],
+        dim: Dim,
+        what: &str,
+    ) -> Option<SplineDef> {
+        if positional.len() != 1 {
+            self.bad_wing(
+                f.value.span,
+                "`bspline(points, knots = [...])` takes one vector of control points",
+                "here",
+            );
+            return None;
+        }
+        let points = self.sources_of(ctx, &positional[0].value, dim, what)?;
+        let mut knots = None;
+        let mut order = None;
+        for a in args.iter().filter(|a| a.name.is_some()) {
+            let key = a.name.as_ref().map_or("", |n| n.name.as_str());
+            match key {
+                "knots" => {
+                    let t = self.eval_const(ctx, &a.value, Some(Unit::ONE), None, "a knot")?;
+                    let v: Vec<f64> = t.ids().iter().filter_map(|&i| self.b.as_const(i)).collect();
+                    knots = Some((v, a.value.span));
+                }
+                "order" => {
+                    let o = self.eval_count(ctx, &a.value, "a B-spline order")?;
+                    if o > MAX_BSPLINE_ORDER {
+                        self.bad_wing(
+                            a.value.span,
+                            format!(
+                                "the {} B-spline has order {o}; the highest order is {MAX_BSPLINE_ORDER}",
+                                f.key.name
+                            ),
+                            "this order",
+                        );
+                        return None;
+                    }
+                    order = Some(o)
+                }
+                _ => {
+                    self.bad_wing(
+                        a.span,
+                        format!("`bspline` has no argument `{key}`"),
+                        "unknown argument",
+                    );
+                    return None;
+                }
+            }
+        }
+        let n = points.len();
+        if n > MAX_BSPLINE_POINTS {
+            self.bad_wing(
+                positional[0].value.span,
+                format!(
+                    "the {} B-spline has {n} control points, more than the limit of {MAX_BSPLINE_POINTS}",
+                    f.key.name
+                ),
+                "too many control points",
+            );
+            return None;
+        }
+        let (knots, order, kspan) = match knots {
+            Some((k, ks)) => {
+                let mult = k.iter().take_while(|&&v| Some(&v) == k.first()).count();
+                (k, order.unwrap_or(mult), ks)
+            }
+            None => {
+                let o = order.unwrap_or(n.min(4));
+                match BSplineBasis::clamped_uniform(n, o) {
+                    Ok(b) => (b.knots().to_vec(), o, f.value.span),
+                    Err(e) => {
+                        self.bad_wing(
+                            f.value.span,
+                            format!("the {} B-spline: {e}", f.key.name),
+                            "here",
+                        );
+                        return None;
+                    }
+                }
+            }
+        };
+        if order > MAX_BSPLINE_ORDER {
+            self.bad_wing(
+                kspan,
+                format!(
+                    "the {} B-spline has order {order}; the highest order is {MAX_BSPLINE_ORDER}",
+                    f.key.name
+                ),
+                "this order",
+            );
+            return None;
+        }
+        match BSplineBasis::new(knots.clone(), order) {
+            Err(e) => {
+                self.bad_wing(
+                    kspan,
+                    format!("the {} B-spline: {e}", f.key.name),
+                    "bad knots",
+                );
+                None
+            }
+            Ok(b) if b.n_points() != n => {
+                self.emit(
+                    Diagnostic::error(
+                        codes::STATIC_BAD_OBJECT,
+                        format!(
+                            "the {} has {n} control points, but its knots (order {order}) need {}",
+                            f.key.name,
+                            b.n_points()
+                        ),
+                    )
+                    .with_primary(positional[0].value.span, format!("{n} control points"))
+                    .with_label(kspan, format!("{} knots", knots.len()))
+                    .with_hint("control points = number of knots − order"),
+                );
+                None
+            }
+            Ok(_) => Some(SplineDef {
+                points,
+                knots,
+                order,
+            }),
         }
     }
 

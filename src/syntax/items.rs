@@ -4,7 +4,7 @@
 use super::ast::*;
 use super::expr::kids;
 use super::parser::{Cx, Rule};
-use crate::diagnostics::Diagnostic;
+use crate::diagnostics::{Diagnostic, Span};
 use pest::iterators::Pair;
 
 impl<'t> Cx<'t> {
@@ -124,46 +124,14 @@ impl<'t> Cx<'t> {
                 let path = self.string(it.next()?);
                 Item::Results(ResultsDecl { name, path, span })
             }
-            // needs_item = { "needs" ~ need ~ ("," ~ need)* }, need = { path ~ unit? }
-            Rule::needs_item => {
-                let mut needs = vec![];
-                for q in kids(p) {
-                    let nspan = self.span(&q);
-                    let mut it = q.into_inner();
-                    let path = it.next()?;
-                    let pspan = self.span(&path);
-                    let text = path.as_str();
-                    let (phase, name) = match text.split_once('.') {
-                        Some((ph, v)) => {
-                            let split = pspan.start + ph.len() as u32;
-                            (
-                                Some(Ident {
-                                    name: ph.to_string(),
-                                    span: crate::diagnostics::Span {
-                                        end: split,
-                                        ..pspan
-                                    },
-                                }),
-                                Ident {
-                                    name: v.to_string(),
-                                    span: crate::diagnostics::Span {
-                                        start: split + 1,
-                                        ..pspan
-                                    },
-                                },
-                            )
-                        }
-                        None => (None, self.ident(path)),
-                    };
-                    needs.push(Need {
-                        phase,
-                        name,
-                        unit: it.next().map(|u| self.unit(u)),
-                        span: nspan,
-                    });
-                }
-                Item::Needs(NeedsDecl { needs, span })
-            }
+            // needs_item = { "needs" ~ need ~ ("," ~ need)* }
+            Rule::needs_item => Item::Needs(NeedsDecl {
+                needs: kids(p)
+                    .into_iter()
+                    .map(|q| self.need(q))
+                    .collect::<Option<_>>()?,
+                span,
+            }),
             // study_item = { "study" ~ ident ~ "=" ~ string ~ ("with" ~ "(" ~ binding,* ~ ")")? }
             Rule::study_item => {
                 let mut it = kids(p).into_iter();
@@ -425,6 +393,41 @@ impl<'t> Cx<'t> {
             source: source?,
             method: method?,
             extrapolate,
+            span,
+        })
+    }
+
+    // need = { path ~ unit? }: `A_gen [m^2]` or `climb.v [m/s]`
+    fn need(&self, q: Pair<'t, Rule>) -> Option<Need> {
+        let span = self.span(&q);
+        let mut it = q.into_inner();
+        let path = it.next()?;
+        let pspan = self.span(&path);
+        let (phase, name) = match path.as_str().split_once('.') {
+            Some((ph, v)) => {
+                let split = pspan.start + ph.len() as u32;
+                let phase = Ident {
+                    name: ph.to_string(),
+                    span: Span {
+                        end: split,
+                        ..pspan
+                    },
+                };
+                let name = Ident {
+                    name: v.to_string(),
+                    span: Span {
+                        start: split + 1,
+                        ..pspan
+                    },
+                };
+                (Some(phase), name)
+            }
+            None => (None, self.ident(path)),
+        };
+        Some(Need {
+            phase,
+            name,
+            unit: it.next().map(|u| self.unit(u)),
             span,
         })
     }

@@ -163,6 +163,7 @@ fn ptms_sizing_without_results_reports_only_the_cause() {
         )]
         .into_iter()
         .collect(),
+        ..mdl::semantic::LoadOptions::default()
     };
     let Err(f) = mdl::app::load_file_with(
         std::path::Path::new("models/explorer/ptms_sizing.mdl"),

@@ -142,7 +142,18 @@ pub fn solve_summary(f: &SolutionFile) -> String {
     if let Some(m) = &f.message {
         let _ = writeln!(s, "message: {m}");
     }
-    let _ = writeln!(s, "objective: {:.10}", f.objective);
+    let ou = &f.objective_unit;
+    let _ = write!(
+        s,
+        "objective: {:.10}{}",
+        ou.display.show(f.objective),
+        ou.display.suffix()
+    );
+    if !ou.display.is_identity() {
+        // The iteration log's objective is the SI value.
+        let _ = write!(s, " ({:.10} {})", f.objective, ou.unit);
+    }
+    s.push('\n');
     let _ = writeln!(
         s,
         "iterations: {}   variables: {}   constraints: {}   max violation: {:.2e}",
@@ -155,15 +166,17 @@ pub fn solve_summary(f: &SolutionFile) -> String {
         f.solve_time_s, t.transcription_s, t.derivatives_s, t.static_blocks_s, t.qp_s, t.regularisation_s, t.other_s
     );
     for p in &f.phases {
+        let td = &p.history.time_display;
         let _ = writeln!(
             s,
-            "phase {}: t0 = {:.6} s, duration = {:.6} s, tf = {:.6} s ({} {})",
+            "phase {}: t0 = {:.6}{u}, duration = {:.6}{u}, tf = {:.6}{u} ({} {})",
             p.name,
-            p.t0,
-            p.duration,
-            p.tf,
+            td.show(p.t0),
+            td.show(p.duration),
+            td.show(p.tf),
             p.transcription,
-            p.grid_text()
+            p.grid_text(),
+            u = td.suffix()
         );
     }
     if let Some(r) = &f.refinement {
@@ -190,8 +203,17 @@ pub fn solve_summary(f: &SolutionFile) -> String {
             seg.state
         );
     }
-    for (k, v) in &f.design {
-        let _ = writeln!(s, "  {k} = {v:.6}");
+    let values = |s: &mut String, values: &std::collections::BTreeMap<String, f64>| {
+        for (k, v) in values {
+            let d = f.unit_of(k).display;
+            let _ = writeln!(s, "  {k} = {:.6}{}", d.show(*v), d.suffix());
+        }
+    };
+    values(&mut s, &f.design);
+    if !f.statics.is_empty() || !f.static_fields.is_empty() {
+        let _ = writeln!(s, "static blocks:");
+        values(&mut s, &f.statics);
+        values(&mut s, &f.static_fields);
     }
     let active: Vec<_> = f.constraints.iter().filter(|c| c.active_rows > 0).collect();
     if !active.is_empty() {

@@ -39,8 +39,8 @@ pub fn sweep(
     if let Some(p) = &req.solution {
         let sol = crate::results::read_solution(p)?;
         for (d, v) in m.designs.iter().zip(designs.iter_mut()) {
-            if let Some(x) = sol.design.get(&d.name) {
-                *v = *x;
+            if let Some(x) = sol.design_value(&d.name) {
+                *v = x;
             }
         }
     }

@@ -12,7 +12,7 @@ use crate::ocp::structured::Convexify;
 use crate::ocp::transcribe::{
     transcribe, transcribe_with, GridOverride, RowKind, TranscribeError, Transcribed,
 };
-use crate::results::{ConstraintReport, Multipliers, PhaseSummary, Timings};
+use crate::results::{ConstraintReport, Multipliers, PhaseSummary, Timings, ValueUnit};
 use crate::solve::{
     reference_markdown, settings_table, Nlp, RangeValue, SettingInfo, SettingType,
     SettingValue as SolverValue, Solution, Sqp, SqpSettings, WarmStart,
@@ -348,8 +348,8 @@ fn seed_from_files(
                     init.phases.iter().map(|p| p.history.clone()).collect();
                 seed_from(tr, model, &prev, x_full);
                 for (d, &j) in model.designs.iter().zip(&tr.design_vars) {
-                    if let Some(v) = init.design.get(&d.name) {
-                        x_full[j] = d.scaled(*v);
+                    if let Some(v) = init.design_value(&d.name) {
+                        x_full[j] = d.scaled(v);
                     }
                 }
             }
@@ -427,22 +427,47 @@ fn summarise(
     let nlp = &tr.nlp;
     let m = nlp.m();
     let constraints = constraint_activity(model, tr, sol, &hist);
-    let design: std::collections::BTreeMap<String, f64> = model
-        .designs
-        .iter()
-        .zip(&tr.design_vars)
-        .map(|(d, &j)| (d.name.clone(), d.value(x_full[j])))
-        .collect();
     let design_values: Vec<f64> = model
         .designs
         .iter()
         .zip(&tr.design_vars)
         .map(|(d, &j)| d.value(x_full[j]))
         .collect();
+    // The static blocks' analysis fields are NLP variables beside the
+    // declared design variables; they are listed apart.
+    let fields: std::collections::BTreeSet<usize> = model
+        .statics
+        .iter()
+        .flat_map(|s| s.eval.uses.iter().map(|u| u.design))
+        .collect();
+    let mut design = std::collections::BTreeMap::new();
+    let mut static_fields = std::collections::BTreeMap::new();
+    let mut units = std::collections::BTreeMap::new();
+    for (i, (d, &v)) in model.designs.iter().zip(&design_values).enumerate() {
+        let to = if fields.contains(&i) {
+            &mut static_fields
+        } else {
+            &mut design
+        };
+        to.insert(d.name.clone(), v);
+        units.insert(d.name.clone(), value_unit(&d.unit, &d.display));
+    }
     let statics = crate::ocp::external::static_output_values(model, &design_values)
         .unwrap_or_default()
         .into_iter()
         .collect();
+    for s in &model.statics {
+        for o in &s.output_exprs {
+            units.insert(
+                format!("{}.{}", s.name, o.name),
+                value_unit(&o.unit, &o.display),
+            );
+        }
+    }
+    let objective_unit = model
+        .objective
+        .as_ref()
+        .map_or_else(ValueUnit::default, |o| value_unit(&o.unit, &o.display));
     let message = match (sol.message.clone(), tr.nlp.evaluation_error()) {
         (m, None) => m,
         (None, Some(e)) => Some(e),
@@ -459,6 +484,7 @@ fn summarise(
     };
     SolutionFile {
         model: model.name.clone(),
+        values_in: crate::results::VALUES_IN_SI.into(),
         status: sol.status,
         message,
         // In the model's sense: the NLP minimises the negated terms of a
@@ -468,6 +494,7 @@ fn summarise(
         } else {
             sol.objective
         },
+        objective_unit,
         iterations: sol.info.iterations,
         solve_time_s: transcription_s + st.time_total,
         timings: Timings {
@@ -490,6 +517,8 @@ fn summarise(
         dual_infeasibility: sol.info.inf_du,
         design,
         statics,
+        static_fields,
+        units,
         phases,
         constraints,
         violated,
@@ -497,6 +526,13 @@ fn summarise(
         multipliers: restart_multipliers(sol),
         mesh_error: crate::ocp::mesh::estimate(tr, model, x_full),
         refinement: None,
+    }
+}
+
+fn value_unit(unit: &str, display: &crate::ir::DisplayUnit) -> ValueUnit {
+    ValueUnit {
+        unit: unit.to_string(),
+        display: display.clone(),
     }
 }
 

@@ -297,11 +297,18 @@ pub fn simulate(
         phases.push(PhaseSimulation {
             phase: h.name.clone(),
             time: h.time.clone(),
+            time_display: h.time_display.clone(),
             state_names: h
                 .states
                 .iter()
                 .chain(&h.algebraics)
                 .map(|s| s.name.clone())
+                .collect(),
+            displays: h
+                .states
+                .iter()
+                .chain(&h.algebraics)
+                .map(|s| s.display.clone())
                 .collect(),
             simulated,
             collocated,

@@ -1,20 +1,23 @@
 //! The checked model as plain data: what `semantic` produces and `ocp`, `solve`
 //! and the CLI consume. Everything here is in SI units; the unit a user wrote is
-//! kept only as a display string. The one piece of evaluation here is [`ops`], the
-//! scalar meaning of each operation on `f64`, which folds constants and which `ad`'s
-//! evaluation builds on.
+//! kept only for display: every variable, parameter and output carries its SI
+//! unit's name and a [`DisplayUnit`] (the declared text and its conversion from
+//! SI). The one piece of evaluation here is [`ops`], the scalar meaning of each
+//! operation on `f64`, which folds constants and which `ad`'s evaluation builds on.
 //!
 //! Expressions live in one arena ([`ExprArena`]) shared by the whole model, so
 //! a phase's equations, a constraint and the objective can refer to the same
 //! sub-expression. Leaves are [`VarRef`]s: a reference to a parameter, a design
 //! variable or a phase variable.
 
+pub mod display;
 pub mod expr;
 pub mod ops;
 pub mod ptms;
 pub mod ptms_graph;
 pub mod statics;
 
+pub use display::DisplayUnit;
 pub use expr::{BinOp, ExprArena, ExprId, ExprNode, UnOp};
 pub use ptms::{
     Component, ComponentSymbol, Connection, EdgeDef, ExternalDef, GraphDef, InstanceDef, PortDef,
@@ -172,8 +175,10 @@ impl Bounds {
 pub struct Param {
     pub name: String,
     pub value: f64,
-    /// Unit as written, for display; `value` is in SI.
+    /// The SI unit of `value` (`W`, `m/s`, `rad` for an angle).
     pub unit: String,
+    /// The unit it was declared in, for display.
+    pub display: DisplayUnit,
     #[serde(skip)]
     pub span: Span,
 }
@@ -191,7 +196,10 @@ pub struct DesignVar {
     /// `(value − ref0) / reference`.
     pub reference: f64,
     pub ref0: f64,
+    /// The SI unit of the values.
     pub unit: String,
+    /// The unit it was declared in, for display.
+    pub display: DisplayUnit,
     #[serde(skip)]
     pub span: Span,
 }
@@ -281,12 +289,19 @@ pub struct TimeSpec {
     pub duration_guess: f64,
     /// Scaling reference of the duration.
     pub reference: f64,
+    /// The SI unit of the time: `s`, or `1` for a dimensionless problem.
+    pub unit: String,
+    /// The unit it was declared in, for display.
+    pub display: DisplayUnit,
 }
 
 #[derive(Clone, Debug, Serialize)]
 pub struct State {
     pub name: String,
+    /// The SI unit of the values.
     pub unit: String,
+    /// The unit it was declared in, for display.
+    pub display: DisplayUnit,
     pub bounds: Bounds,
     /// Value at the initial / final time: fixed, bounded, or free (`Bounds::FREE`).
     pub initial: Bounds,
@@ -321,7 +336,10 @@ pub enum ControlParam {
 #[derive(Clone, Debug, Serialize)]
 pub struct Control {
     pub name: String,
+    /// The SI unit of the values.
     pub unit: String,
+    /// The unit it was declared in, for display.
+    pub display: DisplayUnit,
     pub bounds: Bounds,
     pub param: ControlParam,
     pub guess: Guess,
@@ -336,7 +354,10 @@ pub struct Control {
 #[derive(Clone, Debug, Serialize)]
 pub struct Algebraic {
     pub name: String,
+    /// The SI unit of the values.
     pub unit: String,
+    /// The unit it was declared in, for display.
+    pub display: DisplayUnit,
     pub bounds: Bounds,
     pub guess: Guess,
     /// Scaling (`ref`, `ref0`): the optimiser sees `(value − ref0) / reference`.
@@ -374,7 +395,10 @@ pub struct Constraint {
 #[derive(Clone, Debug, Serialize)]
 pub struct Output {
     pub name: String,
+    /// The SI unit of the values.
     pub unit: String,
+    /// The unit it was declared in (the SI unit when none was), for display.
+    pub display: DisplayUnit,
     pub expr: ExprId,
 }
 
@@ -420,6 +444,12 @@ pub struct Objective {
     pub maximize: bool,
     pub terms: Vec<ObjectiveTerm>,
     pub label: String,
+    /// The SI unit of the objective's value.
+    pub unit: String,
+    /// The unit it is shown in: that of the variable when the objective is
+    /// one (`final(reentry.theta)` in `deg`), of the phase's time when it is
+    /// a time, else the SI unit.
+    pub display: DisplayUnit,
     #[serde(skip)]
     pub span: Span,
 }

@@ -4,15 +4,27 @@
 
 use super::structured::InputMap;
 use super::transcribe::{eval_map, Transcribed};
-use crate::ir::Model;
+use crate::ir::display::per_text;
+use crate::ir::{DisplayUnit, Model};
 use serde::{Deserialize, Serialize};
 
 /// One named time history.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Series {
     pub name: String,
+    /// The SI unit of `values`.
     pub unit: String,
+    /// The unit the model declared, in which reports show the values.
+    #[serde(default)]
+    pub display: DisplayUnit,
     pub values: Vec<f64>,
+}
+
+impl Series {
+    /// The values in the display unit.
+    pub fn shown(&self) -> Vec<f64> {
+        self.values.iter().map(|&v| self.display.show(v)).collect()
+    }
 }
 
 /// The time histories of one phase at its (unique) nodes.
@@ -22,11 +34,21 @@ pub struct PhaseHistory {
     pub t0: f64,
     pub duration: f64,
     pub time: Vec<f64>,
+    /// The SI unit of `time`, `t0` and `duration` (`s`, or `1` for a
+    /// dimensionless problem), and the unit the model declared for them.
+    #[serde(default = "seconds")]
+    pub time_unit: String,
+    #[serde(default)]
+    pub time_display: DisplayUnit,
     pub states: Vec<Series>,
     pub controls: Vec<Series>,
     pub algebraics: Vec<Series>,
     /// `der(x)` of every state, then the phase's outputs.
     pub outputs: Vec<Series>,
+}
+
+fn seconds() -> String {
+    "s".into()
 }
 
 impl PhaseHistory {
@@ -94,6 +116,7 @@ pub fn histories(tr: &Transcribed, model: &Model, x_full: &[f64]) -> Vec<PhaseHi
                 .map(|(s, m)| Series {
                     name: s.name.clone(),
                     unit: s.unit.clone(),
+                    display: s.display.clone(),
                     values: pick(m),
                 })
                 .collect();
@@ -104,6 +127,7 @@ pub fn histories(tr: &Transcribed, model: &Model, x_full: &[f64]) -> Vec<PhaseHi
                 .map(|(s, m)| Series {
                     name: s.name.clone(),
                     unit: s.unit.clone(),
+                    display: s.display.clone(),
                     values: pick(m),
                 })
                 .collect();
@@ -114,24 +138,32 @@ pub fn histories(tr: &Transcribed, model: &Model, x_full: &[f64]) -> Vec<PhaseHi
                 .map(|(s, m)| Series {
                     name: s.name.clone(),
                     unit: s.unit.clone(),
+                    display: s.display.clone(),
                     values: pick(m),
                 })
                 .collect();
             let out_names = phase
                 .states
                 .iter()
-                .map(|s| (format!("der({})", s.name), format!("({})/s", s.unit)))
+                .map(|s| {
+                    (
+                        format!("der({})", s.name),
+                        per_text(&s.unit, &phase.time.unit),
+                        s.display.per(&phase.time.display),
+                    )
+                })
                 .chain(
                     phase
                         .outputs
                         .iter()
-                        .map(|o| (o.name.clone(), o.unit.clone())),
+                        .map(|o| (o.name.clone(), o.unit.clone(), o.display.clone())),
                 );
             let outputs = out_names
                 .enumerate()
-                .map(|(o, (name, unit))| Series {
+                .map(|(o, (name, unit, display))| Series {
                     name,
                     unit,
+                    display,
                     values: pm.unique_nodes.iter().map(|&k| y[o * nn + k]).collect(),
                 })
                 .collect();
@@ -140,6 +172,8 @@ pub fn histories(tr: &Transcribed, model: &Model, x_full: &[f64]) -> Vec<PhaseHi
                 t0,
                 duration,
                 time,
+                time_unit: phase.time.unit.clone(),
+                time_display: phase.time.display.clone(),
                 states,
                 controls,
                 algebraics,

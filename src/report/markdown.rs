@@ -2,7 +2,7 @@
 //! reader of the paper looks for (objective, final times, design, active
 //! constraints, iterations, wall time) and links to every figure written.
 
-use super::plot::{overlay_plot, Panel};
+use super::plot::{overlay_plot, Curve, Panel};
 use crate::results::{write_atomic, SolutionFile};
 use std::fmt::Write;
 use std::path::Path;
@@ -37,16 +37,24 @@ pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
     if let Some(m) = &f.message {
         let _ = writeln!(s, "| message | {m} |");
     }
-    let _ = writeln!(s, "| objective | {:.8} |", f.objective);
+    let ou = &f.objective_unit.display;
+    let _ = writeln!(
+        s,
+        "| objective | {:.8}{} |",
+        ou.show(f.objective),
+        ou.suffix()
+    );
     for p in &f.phases {
+        let td = &p.history.time_display;
         let _ = writeln!(
             s,
-            "| phase `{}` | tf = {:.4} s, duration {:.4} s ({} {}) |",
+            "| phase `{}` | tf = {:.4}{u}, duration {:.4}{u} ({} {}) |",
             p.name,
-            p.tf,
-            p.duration,
+            td.show(p.tf),
+            td.show(p.duration),
             p.transcription,
-            p.grid_text()
+            p.grid_text(),
+            u = td.suffix()
         );
     }
     let t = &f.timings;
@@ -66,13 +74,21 @@ pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
         "| max violation | {:.2e} (scaled); dual infeasibility {:.2e} |\n",
         f.constraint_violation, f.dual_infeasibility
     );
-    if !f.design.is_empty() {
-        let _ = writeln!(s, "## Design variables\n\n| name | value (SI) |\n|---|---|");
-        for (k, v) in &f.design {
-            let _ = writeln!(s, "| `{k}` | {v:.6} |");
-        }
-        s.push('\n');
-    }
+    value_table(&mut s, f, "Design variables", "", &f.design);
+    value_table(
+        &mut s,
+        f,
+        "Static-block outputs",
+        "At the final design.\n\n",
+        &f.statics,
+    );
+    value_table(
+        &mut s,
+        f,
+        "Static-block analysis fields",
+        "The analysis results the NLP carries as variables (each equal to its analysis at the final design).\n\n",
+        &f.static_fields,
+    );
     let active: Vec<_> = f.constraints.iter().filter(|c| c.active_rows > 0).collect();
     let _ = writeln!(s, "## Active constraints\n");
     if active.is_empty() {
@@ -80,12 +96,21 @@ pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
     } else {
         let _ = writeln!(
             s,
-            "| constraint | phase | rows at a bound | times (s) | max multiplier |\n|---|---|---|---|---|"
+            "| constraint | phase | rows at a bound | times | max multiplier |\n|---|---|---|---|---|"
         );
         for c in active {
+            let si = crate::ir::DisplayUnit::si("s");
+            let td = f
+                .phases
+                .iter()
+                .find(|p| Some(&p.name) == c.phase.as_ref())
+                .map_or(&si, |p| &p.history.time_display);
+            let u = td.suffix();
             let times = match (c.active_times.first(), c.active_times.last()) {
-                (Some(a), Some(b)) if c.active_times.len() > 1 => format!("{a:.2} … {b:.2}"),
-                (Some(a), _) => format!("{a:.2}"),
+                (Some(&a), Some(&b)) if c.active_times.len() > 1 => {
+                    format!("{:.2} … {:.2}{u}", td.show(a), td.show(b))
+                }
+                (Some(&a), _) => format!("{:.2}{u}", td.show(a)),
                 _ => String::new(),
             };
             let _ = writeln!(
@@ -116,6 +141,29 @@ pub fn study_report(f: &SolutionFile, dir: &Path) -> String {
         }
     }
     s
+}
+
+/// A `## title` table of named values in the units the model declared for
+/// them; nothing when there are none.
+fn value_table(
+    s: &mut String,
+    f: &SolutionFile,
+    title: &str,
+    intro: &str,
+    values: &std::collections::BTreeMap<String, f64>,
+) {
+    if values.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "## {title}\n\n{intro}| name | value | unit |\n|---|---|---|"
+    );
+    for (k, v) in values {
+        let d = f.unit_of(k).display;
+        let _ = writeln!(s, "| `{k}` | {:.6} | {} |", d.show(*v), d.unit);
+    }
+    s.push('\n');
 }
 
 /// The grid's error estimate and the passes of a refinement.
@@ -200,11 +248,17 @@ pub fn sequence_summary(
         let _ = writeln!(s, "| {label} | {} |", cells.join(" | "));
     };
     row(&mut s, "status", &|f| f.status.to_string());
-    row(&mut s, "objective", &|f| format!("{:.6}", f.objective));
-    row(&mut s, "tf (s)", &|f| {
+    row(&mut s, "objective", &|f| {
+        let d = &f.objective_unit.display;
+        format!("{:.6}{}", d.show(f.objective), d.suffix())
+    });
+    row(&mut s, "tf", &|f| {
         f.phases
             .iter()
-            .map(|p| format!("{:.3}", p.tf))
+            .map(|p| {
+                let d = &p.history.time_display;
+                format!("{:.3}{}", d.show(p.tf), d.suffix())
+            })
             .collect::<Vec<_>>()
             .join(", ")
     });
@@ -225,7 +279,10 @@ pub fn sequence_summary(
     keys.dedup();
     for k in keys {
         row(&mut s, &format!("`{k}`"), &|f| {
-            f.design.get(k).map_or("—".into(), |v| format!("{v:.5}"))
+            let d = f.unit_of(k).display;
+            f.design
+                .get(k)
+                .map_or("—".into(), |v| format!("{:.5}{}", d.show(*v), d.suffix()))
         });
     }
     s.push('\n');
@@ -255,7 +312,12 @@ pub fn sequence_summary(
                     .chain(&h.algebraics)
                     .find(|x| x.name == name)
                 {
-                    curves.push((study.clone(), h.time.clone(), ser.clone()));
+                    curves.push(Curve {
+                        study: study.clone(),
+                        time: h.time.clone(),
+                        time_display: h.time_display.clone(),
+                        series: ser.clone(),
+                    });
                 }
             }
         }

@@ -1,18 +1,55 @@
 //! SVG plots with the `plotters` crate (SVG backend only, no fonts needed).
 
+use crate::ir::DisplayUnit;
 use crate::results::{PhaseHistory, Series};
 use plotters::prelude::*;
 
+/// One panel's curve as a person reads it: its caption with the unit
+/// (`h [ft]`) and its values in that unit.
+struct Shown {
+    caption: String,
+    values: Vec<f64>,
+}
+
+impl Shown {
+    fn of(s: &Series) -> Shown {
+        Shown {
+            caption: format!("{} [{}]", s.name, s.display.unit),
+            values: s.shown(),
+        }
+    }
+}
+
+/// The times of a phase in the unit declared for them, and the axis label.
+fn time_axis(h: &PhaseHistory) -> (Vec<f64>, String) {
+    (
+        h.time.iter().map(|&t| h.time_display.show(t)).collect(),
+        format!("time [{}]", h.time_display.unit),
+    )
+}
+
 /// A grid of small plots: every state, control and algebraic variable of a
-/// phase against time.
+/// phase against time, each in the unit the model declared for it.
 pub fn phase_plot(h: &PhaseHistory) -> String {
-    let series: Vec<&Series> = h
+    let series: Vec<Shown> = h
         .states
         .iter()
         .chain(&h.controls)
         .chain(&h.algebraics)
+        .map(Shown::of)
         .collect();
-    grid_plot(&format!("phase {}", h.name), &h.time, &series)
+    let (x, xl) = time_axis(h);
+    panel_grid(
+        &format!("phase {}", h.name),
+        22,
+        series.len(),
+        (360, 260),
+        |i, area| {
+            if let Some(s) = series.get(i) {
+                let _ = draw_series(area, (&x, &xl), s, &[]);
+            }
+        },
+    )
 }
 
 /// An SVG of `n` panels (up to 3 columns) of `size` pixels under a title;
@@ -43,37 +80,28 @@ fn panel_grid(
     svg
 }
 
-/// Plots each series against `x` in its own panel (up to 3 columns).
-pub fn grid_plot(title: &str, x: &[f64], series: &[&Series]) -> String {
-    panel_grid(title, 22, series.len(), (360, 260), |i, area| {
-        if let Some(s) = series.get(i) {
-            let _ = draw_series(area, x, s, &[]);
-        }
-    })
-}
-
 /// The states of a phase with its segment boundaries (grey vertical lines)
 /// and, in the last panel, the error estimate of every segment (log10, at
 /// the segment's middle).
 pub fn mesh_plot(h: &PhaseHistory, mesh: &crate::results::PhaseError) -> String {
-    let at = |tau: f64| h.t0 + 0.5 * (tau + 1.0) * h.duration;
+    let at = |tau: f64| h.time_display.show(h.t0 + 0.5 * (tau + 1.0) * h.duration);
     let bounds: Vec<f64> = mesh.segments.iter().skip(1).map(|s| at(s.tau[0])).collect();
     let mids: Vec<f64> = mesh
         .segments
         .iter()
         .map(|s| at(0.5 * (s.tau[0] + s.tau[1])))
         .collect();
-    let errors = Series {
-        name: "log10(segment error)".into(),
-        unit: "1".into(),
+    let errors = Shown {
+        caption: "log10(segment error) [1]".into(),
         values: mesh.segments.iter().map(|s| s.error.log10()).collect(),
     };
-    let n = h.states.len();
+    let states: Vec<Shown> = h.states.iter().map(Shown::of).collect();
+    let (x, xl) = time_axis(h);
     let title = format!("phase {}: {} segments", h.name, mesh.segments.len());
-    panel_grid(&title, 20, n + 1, (360, 260), |i, area| {
-        let _ = match h.states.get(i) {
-            Some(s) => draw_series(area, &h.time, s, &bounds),
-            None => draw_series(area, &mids, &errors, &bounds),
+    panel_grid(&title, 20, states.len() + 1, (360, 260), |i, area| {
+        let _ = match states.get(i) {
+            Some(s) => draw_series(area, (&x, &xl), s, &bounds),
+            None => draw_series(area, (&mids, &xl), &errors, &bounds),
         };
     })
 }
@@ -100,11 +128,12 @@ fn range(v: &[f64]) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// One series against `x`, with grey vertical lines at `marks`.
+/// One curve against `x` (its values and axis label), with grey vertical
+/// lines at `marks`.
 fn draw_series<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
-    x: &[f64],
-    s: &Series,
+    (x, x_label): (&[f64], &str),
+    s: &Shown,
     marks: &[f64],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (x0, x1) = range(x);
@@ -113,11 +142,11 @@ fn draw_series<DB: DrawingBackend>(
         .margin(8)
         .x_label_area_size(28)
         .y_label_area_size(56)
-        .caption(format!("{} [{}]", s.name, s.unit), ("sans-serif", 15))
+        .caption(&s.caption, ("sans-serif", 15))
         .build_cartesian_2d(x0..x1, y0..y1)?;
     chart
         .configure_mesh()
-        .x_desc("time [s]")
+        .x_desc(x_label)
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
     chart.draw_series(
@@ -131,17 +160,23 @@ fn draw_series<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Simulated against collocated states of one phase, one panel per state.
+/// Simulated against collocated states of one phase, one panel per state,
+/// in the units the model declared.
 pub fn comparison_plot(p: &crate::results::PhaseSimulation) -> String {
     let title = format!("phase {}: simulation (line) vs collocation (dots)", p.phase);
+    let x: Vec<f64> = p.time.iter().map(|&t| p.time_display.show(t)).collect();
+    let xl = format!("time [{}]", p.time_display.unit);
+    let si = DisplayUnit::default();
     panel_grid(&title, 20, p.state_names.len(), (360, 260), |i, area| {
         if i < p.state_names.len() {
+            let d = p.displays.get(i).unwrap_or(&si);
+            let show = |v: &[f64]| v.iter().map(|&y| d.show(y)).collect::<Vec<_>>();
             let _ = draw_pair(
                 area,
-                &p.time,
-                &p.state_names[i],
-                &p.simulated[i],
-                &p.collocated[i],
+                (&x, &xl),
+                &format!("{} [{}]", p.state_names[i], d.unit),
+                &show(&p.simulated[i]),
+                &show(&p.collocated[i]),
             );
         }
     })
@@ -149,8 +184,8 @@ pub fn comparison_plot(p: &crate::results::PhaseSimulation) -> String {
 
 fn draw_pair<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
-    x: &[f64],
-    name: &str,
+    (x, x_label): (&[f64], &str),
+    caption: &str,
     sim: &[f64],
     col: &[f64],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
@@ -161,9 +196,9 @@ fn draw_pair<DB: DrawingBackend>(
         .margin(8)
         .x_label_area_size(28)
         .y_label_area_size(56)
-        .caption(name, ("sans-serif", 15))
+        .caption(caption, ("sans-serif", 15))
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart.configure_mesh().x_desc("time [s]").draw()?;
+    chart.configure_mesh().x_desc(x_label).draw()?;
     chart.draw_series(LineSeries::new(
         x.iter().copied().zip(sim.iter().copied()),
         &RED,
@@ -176,14 +211,22 @@ fn draw_pair<DB: DrawingBackend>(
     Ok(())
 }
 
-/// One curve of an overlay: the study's name, the times and the series.
-pub type Curve = (String, Vec<f64>, Series);
+/// One curve of an overlay: a study's time history of the quantity.
+pub struct Curve {
+    /// The study's name.
+    pub study: String,
+    /// The times (SI) and the unit declared for them.
+    pub time: Vec<f64>,
+    pub time_display: DisplayUnit,
+    pub series: Series,
+}
 
 /// One panel of an overlay: the quantity's name and one curve per study.
 pub type Panel = (String, Vec<Curve>);
 
 /// One panel per named quantity, each with one line per study (legend in the
-/// caption, colours in the order of the studies).
+/// caption, colours in the order of the studies), in the units the first
+/// study declared.
 pub fn overlay_plot(title: &str, panels: &[Panel]) -> String {
     panel_grid(title, 22, panels.len(), (380, 270), |i, area| {
         if let Some((name, curves)) = panels.get(i) {
@@ -197,37 +240,54 @@ const STUDY_COLOURS: [RGBColor; 4] = [BLUE, RED, RGBColor(0, 140, 0), RGBColor(2
 fn draw_overlay<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     name: &str,
-    curves: &[(String, Vec<f64>, Series)],
+    curves: &[Curve],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let xs: Vec<f64> = curves.iter().flat_map(|c| c.1.iter().copied()).collect();
-    let ys: Vec<f64> = curves
+    let Some(first) = curves.first() else {
+        return Ok(());
+    };
+    // Every study's values in the first one's units, so they share the axes.
+    let (yd, td) = (&first.series.display, &first.time_display);
+    let lines: Vec<Vec<(f64, f64)>> = curves
         .iter()
-        .flat_map(|c| c.2.values.iter().copied())
+        .map(|c| {
+            c.time
+                .iter()
+                .zip(&c.series.values)
+                .map(|(&t, &v)| (td.show(t), yd.show(v)))
+                .collect()
+        })
         .collect();
+    let xs: Vec<f64> = lines.iter().flatten().map(|p| p.0).collect();
+    let ys: Vec<f64> = lines.iter().flatten().map(|p| p.1).collect();
     let (x0, x1) = range(&xs);
     let (y0, y1) = range(&ys);
     let legend: Vec<String> = curves
         .iter()
         .enumerate()
-        .map(|(i, c)| format!("{} ({})", c.0, ["blue", "red", "green", "orange"][i % 4]))
+        .map(|(i, c)| {
+            format!(
+                "{} ({})",
+                c.study,
+                ["blue", "red", "green", "orange"][i % 4]
+            )
+        })
         .collect();
-    let unit = curves.first().map_or("", |c| c.2.unit.as_str());
     let mut chart = ChartBuilder::on(area)
         .margin(8)
         .x_label_area_size(28)
         .y_label_area_size(56)
         .caption(
-            format!("{name} [{unit}]: {}", legend.join(", ")),
+            format!("{name} [{}]: {}", yd.unit, legend.join(", ")),
             ("sans-serif", 13),
         )
         .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart.configure_mesh().x_desc("time [s]").draw()?;
-    for (i, c) in curves.iter().enumerate() {
+    chart
+        .configure_mesh()
+        .x_desc(format!("time [{}]", td.unit))
+        .draw()?;
+    for (i, line) in lines.into_iter().enumerate() {
         let colour = STUDY_COLOURS[i % STUDY_COLOURS.len()];
-        chart.draw_series(LineSeries::new(
-            c.1.iter().copied().zip(c.2.values.iter().copied()),
-            &colour,
-        ))?;
+        chart.draw_series(LineSeries::new(line, &colour))?;
     }
     Ok(())
 }

@@ -2,6 +2,7 @@
 //! earlier solution files are read back by `--init`, `mdl simulate` and the
 //! `results` declarations of later studies.
 
+use crate::ir::DisplayUnit;
 use crate::ocp::mesh::PhaseError;
 use crate::ocp::solution::PhaseHistory;
 use crate::solve::Status;
@@ -38,15 +39,53 @@ pub struct Timings {
     pub other_s: f64,
 }
 
-/// Everything `mdl solve` writes to `solution.json`.
+/// The unit of a value of the file and the one it is shown in.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ValueUnit {
+    /// The SI unit the file's value is in.
+    pub unit: String,
+    /// The unit the model declared, in which reports show the value:
+    /// `shown = (value - offset) / scale`.
+    pub display: DisplayUnit,
+}
+
+impl ValueUnit {
+    /// An SI unit shown as it is.
+    pub fn si(unit: impl Into<String>) -> Self {
+        let unit = unit.into();
+        ValueUnit {
+            display: DisplayUnit::si(unit.clone()),
+            unit,
+        }
+    }
+}
+
+/// What `values_in` says: every value of the file is in SI units.
+pub const VALUES_IN_SI: &str = "SI";
+
+fn values_in_si() -> String {
+    VALUES_IN_SI.into()
+}
+
+/// Everything `mdl solve` writes to `solution.json`. Every value is in SI
+/// units (`values_in` says so): the unit of each is beside it (`unit` of a
+/// series, `units` for the design and the static blocks, `objective_unit`),
+/// with the unit the model declared for it (`display`), in which the reports,
+/// `timeseries.csv` and the plots show it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SolutionFile {
     pub model: String,
+    /// `"SI"`: the unit system of every value in the file.
+    #[serde(default = "values_in_si")]
+    pub values_in: String,
     /// How the solve ended, written as the variant's name (`"Solved"`,
     /// `"MaxIterations"`, …).
     pub status: Status,
     pub message: Option<String>,
+    /// In the model's sense (a `maximize` objective as it is, not negated).
     pub objective: f64,
+    #[serde(default)]
+    pub objective_unit: ValueUnit,
     pub iterations: usize,
     pub solve_time_s: f64,
     pub timings: Timings,
@@ -54,10 +93,19 @@ pub struct SolutionFile {
     pub n_constraints: usize,
     pub constraint_violation: f64,
     pub dual_infeasibility: f64,
+    /// The design variables (`chord[0]`, `A_hx`).
     pub design: BTreeMap<String, f64>,
     /// The outputs of the static blocks at the final design (`aero.CLa`, …).
     #[serde(default)]
     pub statics: BTreeMap<String, f64>,
+    /// The analysis fields of the static blocks that the NLP carries as
+    /// variables (`aero.a1.CL`), at the final design. Files written before
+    /// this field list them under `design`.
+    #[serde(default)]
+    pub static_fields: BTreeMap<String, f64>,
+    /// The unit of every value of `design`, `statics` and `static_fields`, by name.
+    #[serde(default)]
+    pub units: BTreeMap<String, ValueUnit>,
     pub phases: Vec<PhaseSummary>,
     pub constraints: Vec<ConstraintReport>,
     /// The largest violations (name, amount), when the status is not a success.
@@ -159,6 +207,7 @@ impl SolutionFile {
         }
         self.design.values_mut().for_each(fix);
         self.statics.values_mut().for_each(fix);
+        self.static_fields.values_mut().for_each(fix);
         for p in &mut self.phases {
             for x in [&mut p.t0, &mut p.duration, &mut p.tf] {
                 fix(x);
@@ -196,6 +245,50 @@ impl SolutionFile {
         }
     }
 
+    /// The value of a design variable or static-block field by name (files
+    /// written before `static_fields` hold both in `design`).
+    pub fn design_value(&self, name: &str) -> Option<f64> {
+        self.design
+            .get(name)
+            .or_else(|| self.static_fields.get(name))
+            .copied()
+    }
+
+    /// The unit of a value of `design`, `statics` or `static_fields`: the
+    /// recorded one, or for a file written before units were recorded an
+    /// unnamed SI unit.
+    pub fn unit_of(&self, name: &str) -> ValueUnit {
+        self.units.get(name).cloned().unwrap_or_default()
+    }
+
+    /// Display units missing from a file written before they were recorded
+    /// become the SI units beside them (so values are shown as they are).
+    pub(crate) fn fill_display_units(&mut self) {
+        let fill = |d: &mut DisplayUnit, si: &str| {
+            if d.unit.is_empty() {
+                *d = DisplayUnit::si(si);
+            }
+        };
+        for p in &mut self.phases {
+            let h = &mut p.history;
+            fill(&mut h.time_display, &h.time_unit);
+            for s in h
+                .states
+                .iter_mut()
+                .chain(&mut h.controls)
+                .chain(&mut h.algebraics)
+                .chain(&mut h.outputs)
+            {
+                fill(&mut s.display, &s.unit);
+            }
+        }
+        let o = &mut self.objective_unit;
+        fill(&mut o.display, &o.unit);
+        for u in self.units.values_mut() {
+            fill(&mut u.display, &u.unit);
+        }
+    }
+
     /// The first value a solve would start from that is not finite: a
     /// variable, a design value, or a state, control or algebraic value of
     /// a phase history.
@@ -203,7 +296,12 @@ impl SolutionFile {
         if let Some(i) = self.variables.iter().position(|v| !v.is_finite()) {
             return Some(format!("`variables[{i}]` is {}", self.variables[i]));
         }
-        if let Some((k, v)) = self.design.iter().find(|(_, v)| !v.is_finite()) {
+        if let Some((k, v)) = self
+            .design
+            .iter()
+            .chain(&self.static_fields)
+            .find(|(_, v)| !v.is_finite())
+        {
             return Some(format!("design `{k}` is {v}"));
         }
         for p in &self.phases {

@@ -25,7 +25,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 }
 
 /// The time series of every phase as CSV: one row per node, columns
-/// `phase,time,<states>,<controls>,<algebraics>,<outputs>` (units in the header).
+/// `phase,time,<states>,<controls>,<algebraics>,<outputs>`, each value in the
+/// unit the model declared for it, written in the header (`h [ft]`,
+/// `der(h) [ft/s]`). `solution.json` holds the same values in SI.
 pub fn timeseries_csv(phases: &[PhaseHistory]) -> String {
     let mut out = String::new();
     for (p, h) in phases.iter().enumerate() {
@@ -37,21 +39,32 @@ pub fn timeseries_csv(phases: &[PhaseHistory]) -> String {
             .chain(&h.outputs)
             .collect();
         if p == 0 || phases.len() > 1 {
-            out.push_str("phase,time [s]");
+            out.push_str(&format!("phase,time [{}]", h.time_display.unit));
             for c in &cols {
-                out.push_str(&format!(",{} [{}]", c.name, c.unit));
+                out.push_str(&format!(",{} [{}]", c.name, c.display.unit));
             }
             out.push('\n');
         }
         for (k, t) in h.time.iter().enumerate() {
-            out.push_str(&format!("{},{}", h.name, t));
+            out.push_str(&format!("{},{}", h.name, cell(h.time_display.show(*t))));
             for c in &cols {
-                out.push_str(&format!(",{}", c.values[k]));
+                out.push_str(&format!(",{}", cell(c.display.show(c.values[k]))));
             }
             out.push('\n');
         }
     }
     out
+}
+
+/// A number for a CSV cell: rounded to 15 significant digits, so that a
+/// value converted from SI reads as it was declared (`260000` ft, not the
+/// `259999.99999999994` of the division by 0.3048), in its shortest form.
+pub fn cell(v: f64) -> String {
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    let rounded: f64 = format!("{v:.14e}").parse().unwrap_or(v);
+    rounded.to_string()
 }
 
 /// Why a `solution.json` could not be read.
@@ -89,8 +102,11 @@ pub fn read_solution(path: &Path) -> Result<SolutionFile, ReadError> {
         path: path.to_path_buf(),
         source,
     };
-    let first = match serde_json::from_str(&text) {
-        Ok(file) => return Ok(file),
+    let first = match serde_json::from_str::<SolutionFile>(&text) {
+        Ok(mut file) => {
+            file.fill_display_units();
+            return Ok(file);
+        }
         Err(e) => e,
     };
     let Ok(mut value) = serde_json::from_str::<serde_json::Value>(&text) else {
@@ -99,6 +115,7 @@ pub fn read_solution(path: &Path) -> Result<SolutionFile, ReadError> {
     nulls_to_marker(&mut value);
     let mut file: SolutionFile = serde_json::from_value(value).map_err(|_| format(first))?;
     file.restore_non_finite(NOT_FINITE);
+    file.fill_display_units();
     Ok(file)
 }
 

@@ -20,7 +20,7 @@ pub use crate::ocp::solution::{PhaseHistory, Series};
 pub use dir::{write_synced, DirError, ResultDir};
 pub use file::{
     ConstraintReport, Multipliers, PhaseSummary, RefineOutcome, RefinePass, Refinement,
-    SolutionFile, Timings,
+    SolutionFile, Timings, ValueUnit, VALUES_IN_SI,
 };
 pub use io::{read_init, read_solution, timeseries_csv, write_atomic, write_solution, ReadError};
 pub use simulation::{PhaseSimulation, SimReport};

@@ -1,16 +1,23 @@
 //! The comparison of a re-integrated solution with its collocated states
 //! (what `mdl simulate` prints and writes), as data.
 
+use super::io::cell;
+use crate::ir::DisplayUnit;
 use std::fmt::Write;
 
-/// The simulation of one phase.
+/// The simulation of one phase. Values are SI; the text and the CSV show them
+/// in the units the model declared.
 #[derive(Clone, Debug)]
 pub struct PhaseSimulation {
     pub phase: String,
     pub time: Vec<f64>,
+    /// The unit the model declared for the time.
+    pub time_display: DisplayUnit,
     /// The states, then the algebraic variables (solved by Newton along the
     /// simulation).
     pub state_names: Vec<String>,
+    /// The unit the model declared for each of them.
+    pub displays: Vec<DisplayUnit>,
     /// `simulated[variable][node]` and the collocated values at the same times.
     pub simulated: Vec<Vec<f64>>,
     pub collocated: Vec<Vec<f64>>,
@@ -45,30 +52,48 @@ impl SimReport {
                 p.phase, p.steps, p.worst_residual
             );
             for (i, n) in p.state_names.iter().enumerate() {
+                let (d, unit) = match p.displays.get(i) {
+                    Some(u) => (u.show_difference(p.max_abs_diff[i]), u.unit.as_str()),
+                    None => (p.max_abs_diff[i], ""),
+                };
+                let unit = if unit == "1" { "" } else { unit };
                 let _ = writeln!(
                     s,
-                    "  {:<12} max |simulated - collocated| = {:.3e}  (relative {:.3e})",
-                    n, p.max_abs_diff[i], p.max_rel_diff[i]
+                    "  {:<12} max |simulated - collocated| = {:.3e}{}{}  (relative {:.3e})",
+                    n,
+                    d,
+                    if unit.is_empty() { "" } else { " " },
+                    unit,
+                    p.max_rel_diff[i]
                 );
             }
         }
         s
     }
     /// `simulation.csv`: one row per node of every phase, a simulated and a
-    /// collocated column per variable.
+    /// collocated column per variable, in the units the model declared
+    /// (written in the header).
     pub fn csv(&self) -> String {
-        let mut csv = String::from("phase,time");
-        if let Some(p) = self.phases.first() {
-            for n in &p.state_names {
-                csv.push_str(&format!(",{n} simulated,{n} collocated"));
+        let mut csv = String::new();
+        let unit = |d: Option<&DisplayUnit>| d.map_or(String::new(), |d| format!(" [{}]", d.unit));
+        for (k, p) in self.phases.iter().enumerate() {
+            if k == 0 || self.phases.len() > 1 {
+                csv.push_str(&format!("phase,time{}", unit(Some(&p.time_display))));
+                for (i, n) in p.state_names.iter().enumerate() {
+                    let u = unit(p.displays.get(i));
+                    csv.push_str(&format!(",{n} simulated{u},{n} collocated{u}"));
+                }
+                csv.push('\n');
             }
-        }
-        csv.push('\n');
-        for p in &self.phases {
+            let show = |i: usize, v: f64| p.displays.get(i).map_or(v, |d| d.show(v));
             for (k, t) in p.time.iter().enumerate() {
-                csv.push_str(&format!("{},{}", p.phase, t));
+                csv.push_str(&format!("{},{}", p.phase, cell(p.time_display.show(*t))));
                 for i in 0..p.state_names.len() {
-                    csv.push_str(&format!(",{},{}", p.simulated[i][k], p.collocated[i][k]));
+                    csv.push_str(&format!(
+                        ",{},{}",
+                        cell(show(i, p.simulated[i][k])),
+                        cell(show(i, p.collocated[i][k]))
+                    ));
                 }
                 csv.push('\n');
             }

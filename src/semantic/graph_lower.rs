@@ -656,6 +656,7 @@ impl<'a> Checker<'a> {
             let name = g.vertices[k].name.clone();
             // The domain's SI unit (`K`, `V`, `1`), as the states of a phase display theirs.
             let unit = g.vertices[k].domain.unit().to_string();
+            let display = ir::DisplayUnit::si(unit.clone());
             let bounds = v
                 .bounds
                 .map_or(Bounds::FREE, |(lower, upper)| Bounds { lower, upper });
@@ -678,6 +679,7 @@ impl<'a> Checker<'a> {
                 def.states.push(ir::State {
                     name,
                     unit,
+                    display,
                     bounds,
                     initial,
                     final_: Bounds::FREE,
@@ -693,6 +695,7 @@ impl<'a> Checker<'a> {
                 def.algebraics.push(ir::Algebraic {
                     name,
                     unit,
+                    display,
                     bounds,
                     guess,
                     reference,
@@ -711,7 +714,8 @@ impl<'a> Checker<'a> {
                     if let super::scope::Val::S(expr) = t.val {
                         def.outputs.push(ir::Output {
                             name: key.1.clone(),
-                            unit: t.dim.to_string(),
+                            unit: t.dim.si_text(),
+                            display: ir::DisplayUnit::si(t.dim.si_text()),
                             expr,
                         });
                     }

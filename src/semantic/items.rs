@@ -5,7 +5,7 @@
 
 use super::codes;
 use super::scope::{Checker, Ctx, SlotKind, SlotState, Typed, Val};
-use super::unit_expr::{display_unit, resolve_unit};
+use super::unit_expr::{resolve_unit, si_unit};
 use super::units::{Dim, Unit};
 use crate::diagnostics::{Diagnostic, Span};
 use crate::ir::{self, VarRef};
@@ -26,15 +26,37 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// The IR display string of a declared unit (SI values).
+    /// The text of a written unit, without its brackets.
+    fn unit_text(&self, u: &ast::Unit) -> String {
+        self.text(u.span)
+            .trim_start_matches('[')
+            .trim_end_matches(']')
+            .trim()
+            .to_string()
+    }
+
+    /// The SI unit's name stored in the IR beside a value of a declared unit.
     pub fn unit_display(&self, u: Option<&ast::Unit>, resolved: Option<Unit>, dim: Dim) -> String {
-        let text = u.map(|u| {
-            self.text(u.span)
-                .trim_start_matches('[')
-                .trim_end_matches(']')
-                .trim()
-        });
-        display_unit(text.zip(resolved), dim)
+        let text = u.map(|u| self.unit_text(u));
+        si_unit(text.as_deref().zip(resolved), dim)
+    }
+
+    /// The unit a value is shown in: the declared one (its text and its
+    /// conversion from SI), or `si` (the SI unit's name) when none was declared.
+    pub fn display_of(
+        &self,
+        u: Option<&ast::Unit>,
+        resolved: Option<Unit>,
+        si: &str,
+    ) -> ir::DisplayUnit {
+        match (u, resolved) {
+            (Some(u), Some(r)) => ir::DisplayUnit {
+                unit: self.unit_text(u),
+                scale: r.scale,
+                offset: r.offset,
+            },
+            _ => ir::DisplayUnit::si(si),
+        }
     }
 
     /// The value of definition `k`, lowering it on first use.
@@ -154,10 +176,12 @@ impl<'a> Checker<'a> {
                     None => slot_name.clone(),
                 };
                 let unit_s = self.unit_display(d.unit.as_ref(), unit, t.dim);
+                let display = self.display_of(d.unit.as_ref(), unit, &unit_s);
                 self.model.params.push(ir::Param {
                     name,
                     value,
                     unit: unit_s,
+                    display,
                     span: d.span,
                 });
                 let i = self.model.params.len() - 1;
@@ -432,6 +456,7 @@ impl<'a> Checker<'a> {
             None => (vec![f64::NEG_INFINITY; n], vec![f64::INFINITY; n]),
         };
         let unit_s = self.unit_display(d.unit.as_ref(), unit, dim);
+        let display = self.display_of(d.unit.as_ref(), unit, &unit_s);
         let start = self.model.designs.len();
         let mut ok = true;
         for i in 0..n {
@@ -465,6 +490,7 @@ impl<'a> Checker<'a> {
                 reference: reference.unwrap_or(1.0),
                 ref0: ref0.unwrap_or(0.0),
                 unit: unit_s.clone(),
+                display: display.clone(),
                 span: d.span,
             });
         }

@@ -245,6 +245,7 @@ impl<'a> Checker<'a> {
                 let f = self.phase_function(p, &self.model.phases[p]);
                 self.model.functions.push(f);
             }
+            self.objective_display();
         }
     }
 

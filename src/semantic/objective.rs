@@ -228,12 +228,70 @@ impl<'a> Checker<'a> {
             .split_whitespace()
             .collect::<Vec<_>>()
             .join(" ");
+        let unit = first.map_or(Dim::NONE, |(d, _)| d).si_text();
         self.model.objective = Some(ir::Objective {
             maximize: o.sense == ast::Sense::Maximize,
             terms,
             label,
+            display: ir::DisplayUnit::si(unit.clone()),
+            unit,
             span: o.span,
         });
+    }
+
+    /// The unit the objective is shown in, once the phases are lowered: the
+    /// declared unit of the variable when the objective is one with weight 1
+    /// (`final(reentry.theta)`: `deg`), the phase's time unit when it is a
+    /// time of one phase (`climb.duration`, `climb.tf`), else its SI unit.
+    pub fn objective_display(&mut self) {
+        let Some(o) = &self.model.objective else {
+            return;
+        };
+        let m = &self.model;
+        let arena = &self.b.arena;
+        let leaf = |e: ir::ExprId| match arena.get(e) {
+            ir::ExprNode::Var(v) => Some(*v),
+            _ => None,
+        };
+        let display = match o.terms.as_slice() {
+            [ir::ObjectiveTerm::Boundary {
+                phase,
+                expr,
+                weight,
+                ..
+            }] => {
+                let ph = &m.phases[*phase];
+                let var = if *weight == 1.0 { leaf(*expr) } else { None };
+                let of = |u: &str, d: &ir::DisplayUnit| Some((u.to_string(), d.clone()));
+                match var {
+                    Some(VarRef::State(i)) => of(&ph.states[i].unit, &ph.states[i].display),
+                    Some(VarRef::Control(i)) => of(&ph.controls[i].unit, &ph.controls[i].display),
+                    Some(VarRef::Algebraic(i)) => {
+                        of(&ph.algebraics[i].unit, &ph.algebraics[i].display)
+                    }
+                    _ if o.unit == ph.time.unit && o.unit == "s" => {
+                        of(&ph.time.unit, &ph.time.display)
+                    }
+                    _ => None,
+                }
+            }
+            [ir::ObjectiveTerm::Static { expr, weight }] if *weight == 1.0 => match leaf(*expr) {
+                Some(VarRef::Design(i)) => m
+                    .designs
+                    .get(i)
+                    .map(|d| (d.unit.clone(), d.display.clone())),
+                Some(VarRef::Param(i)) => {
+                    m.params.get(i).map(|p| (p.unit.clone(), p.display.clone()))
+                }
+                _ => None,
+            },
+            _ => None,
+        };
+        // The variable's SI unit too: an angle's is `rad`, not `1`.
+        if let (Some((unit, d)), Some(o)) = (display, &mut self.model.objective) {
+            o.unit = unit;
+            o.display = d;
+        }
     }
 
     pub fn lower_link(&mut self, l: &ast::LinkDecl, scope: &Scope) {

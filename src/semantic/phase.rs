@@ -639,9 +639,13 @@ impl<'a> Checker<'a> {
         else {
             return None;
         };
+        let declared = self.unit_of(d.unit.as_ref()).ok().flatten();
+        let unit = self.unit_display(d.unit.as_ref(), declared, dim);
+        let display = self.display_of(d.unit.as_ref(), declared, &unit);
         Some(ir::Output {
             name: d.name.name.clone(),
-            unit: dim.to_string(),
+            unit,
+            display,
             expr: id,
         })
     }
@@ -684,9 +688,12 @@ impl<'a> Checker<'a> {
                 return None;
             }
         }
+        let unit = self.unit_display(o.unit.as_ref(), u, dim);
+        let display = self.display_of(o.unit.as_ref(), u, &unit);
         Some(ir::Output {
             name: o.name.name.clone(),
-            unit: dim.to_string(),
+            unit,
+            display,
             expr: id,
         })
     }

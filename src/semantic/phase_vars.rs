@@ -97,6 +97,12 @@ impl<'a> Checker<'a> {
         };
         let t0_guess = Self::default_guess(t0, Bounds::FREE, Bounds::FREE).start();
         let reference = self.reference(ctx, a.reference.as_ref(), u, us)?;
+        let unit = if u.dim.is_dimensionless() { "1" } else { "s" };
+        // Without a unit the time is in seconds, shown as such.
+        let display = match v.unit {
+            Some(_) => self.display_of(v.unit.as_ref(), Some(u), unit),
+            None => ir::DisplayUnit::si(unit),
+        };
         Some(ir::TimeSpec {
             name: v.name.name.clone(),
             t0,
@@ -104,6 +110,8 @@ impl<'a> Checker<'a> {
             duration,
             duration_guess,
             reference,
+            unit: unit.into(),
+            display,
         })
     }
 
@@ -186,9 +194,11 @@ impl<'a> Checker<'a> {
         s1?;
         s2?;
         let unit = self.unit_display(v.unit.as_ref(), Some(u), u.dim);
+        let display = self.display_of(v.unit.as_ref(), Some(u), &unit);
         Some(ir::State {
             name: v.name.name.clone(),
             unit,
+            display,
             bounds,
             initial,
             final_,
@@ -271,9 +281,11 @@ impl<'a> Checker<'a> {
             Some(cp) => self.control_param(ctx, cp)?,
         };
         let unit = self.unit_display(v.unit.as_ref(), Some(u), u.dim);
+        let display = self.display_of(v.unit.as_ref(), Some(u), &unit);
         Some(ir::Control {
             name: v.name.name.clone(),
             unit,
+            display,
             bounds,
             param,
             guess,
@@ -457,9 +469,11 @@ impl<'a> Checker<'a> {
         };
         let residual = residual?; // its equation failed (already reported)
         let unit = self.unit_display(v.unit.as_ref(), Some(u), u.dim);
+        let display = self.display_of(v.unit.as_ref(), Some(u), &unit);
         Some(ir::Algebraic {
             name: v.name.name.clone(),
             unit,
+            display,
             bounds,
             guess,
             reference,

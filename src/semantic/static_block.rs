@@ -219,11 +219,8 @@ impl<'a> Checker<'a> {
             bounds: ir::Bounds::FREE,
             reference: 1.0,
             ref0: 0.0,
-            unit: if dim == Dim::NONE {
-                "1".into()
-            } else {
-                dim.show()
-            },
+            unit: dim.si_text(),
+            display: ir::DisplayUnit::si(dim.si_text()),
             span,
         });
         let t = Typed::scalar(self.b.var(VarRef::Design(design)), dim);
@@ -394,10 +391,12 @@ impl<'a> Checker<'a> {
                         Some(t) => {
                             let unit = self.unit_of(o.unit.as_ref()).ok().flatten();
                             let unit_s = self.unit_display(o.unit.as_ref(), unit, t.dim);
+                            let display = self.display_of(o.unit.as_ref(), unit, &unit_s);
                             if let super::scope::Val::S(id) = t.val {
                                 output_exprs.push(ir::Output {
                                     name: o.name.name.clone(),
                                     unit: unit_s,
+                                    display,
                                     expr: id,
                                 });
                             } else {

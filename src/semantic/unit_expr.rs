@@ -41,18 +41,57 @@ fn resolve_inner(u: &ast::Unit) -> Result<Unit, Diagnostic> {
     })
 }
 
-/// The SI unit of a dimension, for display: `rad`-free, `1` when dimensionless.
-pub fn si_name(dim: Dim) -> String {
-    dim.to_string()
-}
-
-/// The unit string stored in the IR for a declared unit: the written text when
-/// it is already SI (scale 1, no offset), else the SI form of its dimension
-/// (values in the IR are always SI).
-pub fn display_unit(written: Option<(&str, Unit)>, dim: Dim) -> String {
+/// The SI unit's name stored in the IR beside a value (values in the IR are
+/// always SI): the written text when it is already SI (scale 1, no offset:
+/// `N*m`, `m/s`), `rad` (or `rad/s`, `rad/s^2`) for a unit of angle (`deg`,
+/// `rpm`), else the SI unit of its dimension as results write it
+/// ([`Dim::si_text`]: `kW` is `W`, `ft` is `m`).
+pub fn si_unit(written: Option<(&str, Unit)>, dim: Dim) -> String {
     match written {
         Some((text, u)) if u.scale == 1.0 && u.offset == 0.0 => text.to_string(),
-        Some((_, u)) if u.dim.is_dimensionless() => "rad".to_string(),
-        _ => si_name(dim),
+        Some((text, _)) if is_angle(text) => {
+            let mut time = Dim::NONE;
+            match dim.0 {
+                [0, 0, 0, 0, 0, 0, 0] => "rad".into(),
+                [0, 0, n, 0, 0, 0, 0] if n < 0 => {
+                    time.0[2] = -n;
+                    format!("rad/{time}")
+                }
+                _ => dim.si_text(),
+            }
+        }
+        _ => dim.si_text(),
+    }
+}
+
+/// Whether a unit text names a unit of angle (`deg`, `rad`, `rpm`).
+fn is_angle(text: &str) -> bool {
+    text.split(|c: char| !c.is_ascii_alphanumeric() && c != '_')
+        .any(|w| matches!(w, "deg" | "rad" | "rpm"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // References: deg and rpm are angles (SI Brochure: rad is the coherent
+    // unit of angle), kW is W, and a written SI unit stays as written.
+    #[test]
+    fn si_units() {
+        let w = |t: &str| {
+            let u = Unit::named(t).expect("unit");
+            si_unit(Some((t, u)), u.dim)
+        };
+        assert_eq!(w("deg"), "rad");
+        assert_eq!(w("rpm"), "rad/s");
+        assert_eq!(w("kW"), "W");
+        assert_eq!(w("m"), "m");
+        assert_eq!(w("degC"), "K");
+        assert_eq!(w("ft"), "m");
+        assert_eq!(si_unit(None, Dim::LENGTH), "m");
+        let n_m = Unit::named("N")
+            .expect("N")
+            .mul(Unit::named("m").expect("m"));
+        assert_eq!(si_unit(Some(("N*m", n_m)), n_m.dim), "N*m");
     }
 }

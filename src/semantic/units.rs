@@ -65,37 +65,7 @@ impl Dim {
 /// dimensionless.
 impl fmt::Display for Dim {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        // Conventional order: kg before m reads like `kg*m^2/s^3`.
-        const ORDER: [usize; 7] = [1, 0, 2, 3, 4, 5, 6];
-        let part = |i: usize, e: i32| {
-            if e == 1 {
-                BASE_SYMBOLS[i].to_string()
-            } else {
-                format!("{}^{}", BASE_SYMBOLS[i], e)
-            }
-        };
-        let num: Vec<String> = ORDER
-            .iter()
-            .filter(|&&i| self.0[i] > 0)
-            .map(|&i| part(i, self.0[i]))
-            .collect();
-        let den: Vec<String> = ORDER
-            .iter()
-            .filter(|&&i| self.0[i] < 0)
-            .map(|&i| part(i, -self.0[i]))
-            .collect();
-        let num_s = if num.is_empty() {
-            "1".to_string()
-        } else {
-            num.join("*")
-        };
-        if den.is_empty() {
-            write!(f, "{num_s}")
-        } else if den.len() == 1 {
-            write!(f, "{num_s}/{}", den[0])
-        } else {
-            write!(f, "{num_s}/({})", den.join("*"))
-        }
+        f.write_str(&compose(None, *self))
     }
 }
 
@@ -117,6 +87,89 @@ impl Dim {
             }
         }
         self.to_string()
+    }
+}
+
+/// The SI derived units a dimension may be written with in results, in the
+/// order they are tried.
+const DERIVED: [(&str, Dim); 7] = [
+    ("N", FORCE),
+    ("Pa", PRESSURE),
+    ("J", ENERGY),
+    ("W", POWER),
+    ("V", VOLT),
+    ("ohm", OHM),
+    ("C", CHARGE),
+];
+
+impl Dim {
+    /// The SI unit of this dimension as results write it: an SI derived unit
+    /// when the dimension is one (`N`, `Pa`, `J`, `W`, `V`, `ohm`, `C`); for a
+    /// dimension with a mass, or a length squared, over a time squared or
+    /// more, a derived unit with what remains when that is shorter
+    /// (`W/m^2`, `J/(kg*K)`, `W/(m^2*K)`); otherwise base units (`m/s^2`,
+    /// `kg/m^3`); `1` when dimensionless.
+    pub fn si_text(&self) -> String {
+        if self.is_dimensionless() {
+            return "1".into();
+        }
+        if let Some((n, _)) = DERIVED.iter().find(|(_, d)| d == self) {
+            return (*n).into();
+        }
+        // Length of a written form: the exponents, a time exponent counted
+        // twice (`W/m^2` before `N/(m*s)`).
+        let cost = |d: &Dim| d.0.iter().map(|e| e.abs()).sum::<i32>() + d.0[2].abs();
+        let e = self.0;
+        if e[2] <= -2 && (e[1] != 0 || e[0] >= 2) {
+            let best = DERIVED[..6]
+                .iter()
+                .map(|(n, d)| (n, self.div(*d)))
+                .min_by_key(|(_, r)| cost(r));
+            if let Some((n, r)) = best {
+                if cost(&r) < cost(self) {
+                    return compose(Some(n), r);
+                }
+            }
+        }
+        self.to_string()
+    }
+}
+
+/// `lead` (a named unit) times the base units of `rest`: `W/(m^2*K)`.
+fn compose(lead: Option<&str>, rest: Dim) -> String {
+    // Conventional order: kg before m reads like `kg*m^2/s^3`.
+    const ORDER: [usize; 7] = [1, 0, 2, 3, 4, 5, 6];
+    let part = |i: usize, e: i32| {
+        if e == 1 {
+            BASE_SYMBOLS[i].to_string()
+        } else {
+            format!("{}^{}", BASE_SYMBOLS[i], e)
+        }
+    };
+    let num: Vec<String> = lead
+        .map(str::to_string)
+        .into_iter()
+        .chain(
+            ORDER
+                .iter()
+                .filter(|&&i| rest.0[i] > 0)
+                .map(|&i| part(i, rest.0[i])),
+        )
+        .collect();
+    let den: Vec<String> = ORDER
+        .iter()
+        .filter(|&&i| rest.0[i] < 0)
+        .map(|&i| part(i, -rest.0[i]))
+        .collect();
+    let num_s = if num.is_empty() {
+        "1".to_string()
+    } else {
+        num.join("*")
+    };
+    match den.len() {
+        0 => num_s,
+        1 => format!("{num_s}/{}", den[0]),
+        _ => format!("{num_s}/({})", den.join("*")),
     }
 }
 
@@ -371,5 +424,36 @@ mod tests {
         assert_eq!(u("ohm").dim.to_string(), "kg*m^2/(s^3*A^2)");
         assert_eq!(u("W").dim.show(), "kg*m^2/s^3 (W)");
         assert_eq!(Dim::LENGTH.show(), "m");
+    }
+
+    /// How results write the SI unit of an expression with no declared unit.
+    /// References: the SI derived units (SI Brochure, 9th ed., table 4) and the
+    /// rule of `si_text` (a derived unit only for mass, or length squared, over
+    /// time squared or more, and only when shorter).
+    #[test]
+    fn si_text() {
+        let t = |name: &str| u(name).dim.si_text();
+        assert_eq!(t("W"), "W");
+        assert_eq!(t("kW"), "W");
+        assert_eq!(t("V"), "V");
+        assert_eq!(t("psi"), "Pa");
+        assert_eq!(t("Ah"), "C");
+        assert_eq!(t("ft"), "m");
+        assert_eq!(t("knot"), "m/s");
+        assert_eq!(t("deg"), "1");
+        let d = |name: &str| u(name).dim;
+        let per = |a: Dim, b: Dim| a.div(b).si_text();
+        assert_eq!(per(d("m"), d("s").powi(2)), "m/s^2");
+        assert_eq!(per(d("kg"), d("m").powi(3)), "kg/m^3");
+        assert_eq!(per(d("kg"), d("s")), "kg/s");
+        assert_eq!(per(d("W"), d("m").powi(2)), "W/m^2");
+        assert_eq!(per(d("W"), d("m").powi(2).mul(d("K"))), "W/(m^2*K)");
+        assert_eq!(per(d("J"), d("kg").mul(d("K"))), "J/(kg*K)");
+        assert_eq!(per(d("J"), d("K")), "J/K");
+        assert_eq!(per(d("J"), d("kg")), "J/kg");
+        assert_eq!(per(d("N"), d("m")), "N/m");
+        assert_eq!(per(d("V"), d("s")), "V/s");
+        assert_eq!(d("kg").mul(d("m")).div(d("s")).si_text(), "kg*m/s");
+        assert_eq!(d("kg").mul(d("m").powi(2)).si_text(), "kg*m^2");
     }
 }

@@ -44,6 +44,7 @@ fn state(name: &str, rate: ExprId, initial: Bounds, final_: Bounds, guess: (f64,
     State {
         name: name.into(),
         unit: "1".into(),
+        display: DisplayUnit::si("1"),
         bounds: Bounds::FREE,
         initial,
         final_,
@@ -75,6 +76,8 @@ fn growth_model(kind: TranscriptionKind, segments: usize, order: usize) -> Model
             duration: Bounds::fixed(2.0),
             duration_guess: 2.0,
             reference: 1.0,
+            unit: "s".into(),
+            display: DisplayUnit::si("s"),
         },
         states: vec![state(
             "x",
@@ -99,6 +102,8 @@ fn growth_model(kind: TranscriptionKind, segments: usize, order: usize) -> Model
             weight: 1.0,
         }],
         label: "final x".into(),
+        unit: "1".into(),
+        display: DisplayUnit::si("1"),
         span: Span::default(),
     });
     m
@@ -139,6 +144,8 @@ fn rich_model(kind: TranscriptionKind) -> Model {
             },
             duration_guess: 2.0,
             reference: 1.0,
+            unit: "s".into(),
+            display: DisplayUnit::si("s"),
         },
         states: vec![
             mk("x", rx, Bounds::fixed(0.0), Bounds::fixed(10.0)),
@@ -148,6 +155,7 @@ fn rich_model(kind: TranscriptionKind) -> Model {
         controls: vec![Control {
             name: "theta".into(),
             unit: "rad".into(),
+            display: DisplayUnit::si("rad"),
             bounds: Bounds {
                 lower: 0.01,
                 upper: 3.13,
@@ -164,6 +172,7 @@ fn rich_model(kind: TranscriptionKind) -> Model {
         algebraics: vec![Algebraic {
             name: "z".into(),
             unit: "1".into(),
+            display: DisplayUnit::si("1"),
             bounds: Bounds::FREE,
             guess: Guess::line(0.0, 100.0),
             reference: 10.0,
@@ -196,6 +205,8 @@ fn rich_model(kind: TranscriptionKind) -> Model {
             weight: 1.0,
         }],
         label: "duration".into(),
+        unit: "s".into(),
+        display: DisplayUnit::si("s"),
         span: Span::default(),
     });
     m

@@ -146,7 +146,7 @@ fn push_factor(f: &mut Vec<(String, i32)>, name: &str, e: i32) {
 /// `*` or a space, `/`, integer powers `^n` or `^(n)`, parentheses; `*`, `/`
 /// and juxtaposition left to right at one level, `^` tighter), in order of
 /// first appearance; `None` when the text is not such an expression.
-fn factors(text: &str) -> Option<Vec<(String, i32)>> {
+pub fn factors(text: &str) -> Option<Vec<(String, i32)>> {
     let mut p = Factors {
         s: text.as_bytes(),
         i: 0,

@@ -35,6 +35,44 @@ impl<'a> Checker<'a> {
             .to_string()
     }
 
+    /// The unit of a CSV column's values: the one its header names in
+    /// brackets at its end (`h [ft]`, as timeseries.csv writes them), which
+    /// must have the dimension of `declared`; else `declared`. An unknown unit
+    /// there is E202 and another dimension E201, both at the column's name.
+    pub(super) fn column_unit(&mut self, column: &ast::Ident, declared: Unit) -> Option<Unit> {
+        let Some(text) = super::unit_expr::header_unit(&column.name) else {
+            return Some(declared);
+        };
+        let Some(u) = super::unit_expr::unit_of_text(text) else {
+            self.emit(
+                Diagnostic::error(
+                    codes::UNKNOWN_UNIT,
+                    format!("the column `{}` names no known unit", column.name),
+                )
+                .with_primary(column.span, format!("`[{text}]` is not a unit"))
+                .with_note("a column whose name ends in `[unit]` is read in that unit"),
+            );
+            return None;
+        };
+        if u.dim != declared.dim {
+            self.emit(
+                Diagnostic::error(
+                    codes::UNIT_MISMATCH,
+                    format!(
+                        "the column `{}` is in `{text}` ({}), where `{}` is expected",
+                        column.name,
+                        u.dim.show(),
+                        declared.dim.show()
+                    ),
+                )
+                .with_primary(column.span, "a column of another quantity")
+                .with_note("a column whose name ends in `[unit]` is read in that unit"),
+            );
+            return None;
+        }
+        Some(u)
+    }
+
     /// The SI unit's name stored in the IR beside a value of a declared unit.
     pub fn unit_display(&self, u: Option<&ast::Unit>, resolved: Option<Unit>, dim: Dim) -> String {
         let text = u.map(|u| self.unit_text(u));

@@ -198,6 +198,9 @@ impl<'a> Checker<'a> {
                 let p = ctx.scope.phase?;
                 let dir = self.phases[p].dir.clone();
                 let tu = self.phases[p].time_unit.or(Unit::named("s"))?;
+                let tu = self.column_unit(tcol, tu.as_difference());
+                let u = self.column_unit(col, u);
+                let (tu, u) = (tu?, u?);
                 let text = self.read_data(&dir, path)?;
                 match crate::interp::csv::read_columns(&text, &tcol.name, &col.name) {
                     Ok((t, v)) => {
@@ -214,7 +217,8 @@ impl<'a> Checker<'a> {
                             .with_primary(g.span, "the guess comes from here")
                             .with_note(
                                 "the time column is in the phase time's unit, the values in \
-                                 the variable's declared unit",
+                                 the variable's declared unit, unless a column's name ends in \
+                                 its unit (`h [ft]`)",
                             ),
                         );
                         None

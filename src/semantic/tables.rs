@@ -97,10 +97,14 @@ impl<'a> Checker<'a> {
         }
         let table = match &t.source.kind {
             ast::TableSourceKind::Csv { path, xcol, ycol } => {
-                let text = self.read_data(dir, path);
+                let xu = self.column_unit(xcol, info_args[0]);
+                let yu = self.column_unit(ycol, out);
+                let text = self
+                    .read_data(dir, path)
+                    .filter(|_| xu.is_some() && yu.is_some());
                 text.and_then(|text| {
                     match crate::interp::csv::read_columns(&text, &xcol.name, &ycol.name) {
-                        Ok(xy) => self.build1(&spec, xy, (info_args[0], out), Some(path)),
+                        Ok(xy) => self.build1(&spec, xy, (xu?, yu?), Some(path)),
                         Err(e) => {
                             self.table_error(t, &e, Some(path));
                             None

@@ -41,6 +41,29 @@ fn resolve_inner(u: &ast::Unit) -> Result<Unit, Diagnostic> {
     })
 }
 
+/// The unit of a unit text (`ft`, `kg*m^2/s`, `degC`) as [`resolve_unit`]
+/// gives it for the same text in brackets (a standalone absolute temperature
+/// keeps its offset); `None` when it is not a unit expression or names an
+/// unknown unit.
+pub fn unit_of_text(text: &str) -> Option<Unit> {
+    let f = crate::ir::display::factors(text)?;
+    match f.as_slice() {
+        [(n, 1)] => Unit::named(n),
+        _ => f.iter().try_fold(Unit::ONE, |acc, (n, e)| {
+            Some(acc.mul(Unit::named(n)?.as_difference().powi(*e)))
+        }),
+    }
+}
+
+/// The unit text a CSV column's header ends with in brackets (`h [ft]` →
+/// `ft`, as timeseries.csv writes its headers).
+pub fn header_unit(column: &str) -> Option<&str> {
+    let c = column.trim_end();
+    let inner = c.strip_suffix(']')?;
+    let open = inner.rfind('[')?;
+    Some(inner[open + 1..].trim())
+}
+
 /// The SI unit's name stored in the IR beside a value (values in the IR are
 /// always SI): the written text when it is already SI (scale 1, no offset:
 /// `N*m`, `m/s`), `rad` (or `rad/s`, `rad/s^2`) for a unit of angle (`deg`,
@@ -93,5 +116,27 @@ mod tests {
             .expect("N")
             .mul(Unit::named("m").expect("m"));
         assert_eq!(si_unit(Some(("N*m", n_m)), n_m.dim), "N*m");
+    }
+
+    // References: the exact factors of units.rs (ft = 0.3048 m, degC offset
+    // 273.15 K standalone, a difference inside a compound).
+    #[test]
+    fn units_from_text() {
+        assert_eq!(header_unit("h [ft]"), Some("ft"));
+        assert_eq!(header_unit("der(h) [ft/s] "), Some("ft/s"));
+        assert_eq!(header_unit("time"), None);
+        assert_eq!(header_unit("a [b] c"), None);
+        let ft = unit_of_text("ft").expect("ft");
+        assert_eq!((ft.dim, ft.scale, ft.offset), (Dim::LENGTH, 0.3048, 0.0));
+        assert_eq!(unit_of_text("degC").expect("degC").offset, 273.15);
+        let rate = unit_of_text("degC/min").expect("degC/min");
+        assert_eq!((rate.scale, rate.offset), (1.0 / 60.0, 0.0));
+        assert_eq!(
+            unit_of_text("W/(m^2*K)").expect("W/(m^2*K)").dim,
+            Dim([0, 1, -3, 0, -1, 0, 0])
+        );
+        assert_eq!(unit_of_text("1"), Some(Unit::ONE));
+        assert_eq!(unit_of_text("furlong"), None);
+        assert_eq!(unit_of_text("m/"), None);
     }
 }

@@ -492,3 +492,97 @@ fn static_fields_are_not_design_variables() {
     );
     assert!(stdout.contains("  aero.S = 123.031496 ft^2\n"), "{stdout}");
 }
+
+/// A model reading timeseries.csv back (`guess csv(...)`, a `csv` table)
+/// takes each column in the unit its header names: UNITS' h(t) in ft read
+/// into a state declared in m is 304.8 m + 0.508 m/s · t (100 ft/min), which
+/// linear interpolation reproduces at every node; with no iteration the
+/// result is the guess, to 1e-8 relative (the guess's times are stretched to
+/// the phase, and UNITS' duration is 2 min to the interior-point method's
+/// tolerance, a few 1e-9 relative; ft against m would be a factor 3.28). A column of another dimension is
+/// E201 and an unknown unit E202, each at the column's name.
+#[test]
+fn csv_columns_are_read_in_their_header_units() {
+    let (dir, out, _) = solve("units-reread", UNITS, &[]);
+    let csv = out.join("timeseries.csv");
+    let model = |h_col: &str, unit: &str| {
+        format!(
+            "model reread
+table h_ft(t [s]) [m] = csv(\"{csv}\", \"time [min]\", \"h [ft]\") using linear
+phase p {{
+    time t [s] initial 0 duration 120
+    state h {unit} initial 304.8 in [0, 2000] guess csv(\"{csv}\", \"time [min]\", \"{h_col}\")
+    state e [m*s] initial 0
+    der h = 0.508 [m/s]
+    der e = h - h_ft(t)
+    transcription radau(segments = 5, order = 3)
+}}
+minimize final(p.e)
+",
+            csv = csv.display()
+        )
+    };
+    let path = dir.join("reread.mdl");
+    std::fs::write(&path, model("h [ft]", "[m]")).expect("written");
+    let seeded = dir.join("seeded");
+    let r = mdl()
+        .arg("solve")
+        .arg(&path)
+        .args(["--quiet", "--solver", "max_iter=0", "--out"])
+        .arg(&seeded)
+        .output()
+        .expect("runs");
+    assert_eq!(
+        r.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let v = solution(&seeded);
+    let time = numbers(&v["phases"][0]["history"]["time"]);
+    let h = numbers(&si_series(&v, "h")["values"]);
+    for (t, h) in time.iter().zip(&h) {
+        let want = 304.8 + 0.508 * t;
+        assert!(rel(*h, want) < 1e-8, "h({t}) = {h} m, want {want}");
+    }
+    // The table of the same column: e' = h - h_ft(t) is 0 at every node, so
+    // the final e of a solve is 0 (to the solver's tolerance, 1e-6 m s).
+    let solved = dir.join("solved");
+    let r = mdl()
+        .arg("solve")
+        .arg(&path)
+        .args(["--quiet", "--out"])
+        .arg(&solved)
+        .output()
+        .expect("runs");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let e = numbers(&si_series(&solution(&solved), "e")["values"]);
+    assert!(e.iter().all(|x| x.abs() < 1e-6), "e = {e:?}");
+    for (col, unit, code, says) in [
+        (
+            "h [ft]",
+            "[K]",
+            "E201",
+            "the column `h [ft]` is in `ft` (m), where `K` is expected",
+        ),
+        (
+            "h [furlong]",
+            "[m]",
+            "E202",
+            "the column `h [furlong]` names no known unit",
+        ),
+    ] {
+        std::fs::write(&path, model(col, unit)).expect("written");
+        let r = mdl().arg("check").arg(&path).output().expect("runs");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success(), "{col} as {unit} was accepted");
+        assert!(
+            err.contains(&format!("[{code}] Error: {says}")),
+            "{col}: {err}"
+        );
+        assert!(
+            err.contains("reread.mdl:5:"),
+            "{col}: not located on line 5: {err}"
+        );
+    }
+}

@@ -210,9 +210,12 @@ pub fn solve_summary(f: &SolutionFile) -> String {
         }
     };
     values(&mut s, &f.design);
-    if !f.statics.is_empty() || !f.static_fields.is_empty() {
-        let _ = writeln!(s, "static blocks:");
+    if !f.statics.is_empty() {
+        let _ = writeln!(s, "static-block outputs:");
         values(&mut s, &f.statics);
+    }
+    if !f.static_fields.is_empty() {
+        let _ = writeln!(s, "static-block analysis fields:");
         values(&mut s, &f.static_fields);
     }
     let active: Vec<_> = f.constraints.iter().filter(|c| c.active_rows > 0).collect();

@@ -69,9 +69,11 @@ fn assert_whole(dir: &Path, models: &[&str]) -> String {
     assert_eq!(listed, want, "manifest");
     let report = std::fs::read_to_string(dir.join("report.md")).expect("report.md");
     assert!(report.starts_with(&format!("# {model}\n")), "{report}");
+    // The objective in its display unit (a time in seconds for these models).
     let objective = v["objective"].as_f64().expect("objective");
+    assert_eq!(v["objective_unit"]["display"]["unit"], "s");
     assert!(
-        report.contains(&format!("| objective | {objective:.8} |")),
+        report.contains(&format!("| objective | {objective:.8} s |")),
         "report.md of another run:\n{report}"
     );
     for p in &phases {

@@ -487,10 +487,11 @@ fn static_fields_are_not_design_variables() {
     let f = section("Static-block analysis fields");
     assert!(f.contains("`aero.a1.CL`") && f.contains("| `aero.w.area` | 11.430000 | m^2 |"));
     assert!(
-        stdout.contains("  span = 50.000000 ft\nstatic blocks:\n"),
+        stdout.contains(
+            "  span = 50.000000 ft\nstatic-block outputs:\n  aero.CL = 0.398704\n  aero.S = 123.031496 ft^2\nstatic-block analysis fields:\n  aero.a1.CL = 0.398704\n  aero.w.area = 11.430000 m^2\n"
+        ),
         "{stdout}"
     );
-    assert!(stdout.contains("  aero.S = 123.031496 ft^2\n"), "{stdout}");
 }
 
 /// A model reading timeseries.csv back (`guess csv(...)`, a `csv` table)

@@ -291,3 +291,64 @@ fn draw_overlay<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn texts(svg: &str) -> Vec<String> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| t.split_once('>').map(|(_, r)| r))
+            .filter_map(|r| r.split_once("</text>").map(|(t, _)| t.trim().to_string()))
+            .collect()
+    }
+
+    /// The overlay of a sequence shows every study's curve in the first
+    /// study's units: h = 304.8 m to 365.76 m is 1000 ft to 1200 ft
+    /// (ft = 0.3048 m exactly) over 0 to 120 s, 0 to 2 min; so the caption
+    /// and the time axis name ft and min, and the tick labels lie in
+    /// [950, 1250] (h) or [0, 2.1] (time), none near the SI values.
+    #[test]
+    fn overlay_is_in_the_first_studys_units() {
+        let ft = DisplayUnit {
+            unit: "ft".into(),
+            scale: 0.3048,
+            offset: 0.0,
+        };
+        let min = DisplayUnit {
+            unit: "min".into(),
+            scale: 60.0,
+            offset: 0.0,
+        };
+        let curve = |study: &str, end: f64| Curve {
+            study: study.into(),
+            time: vec![0.0, 60.0, 120.0],
+            time_display: min.clone(),
+            series: Series {
+                name: "h".into(),
+                unit: "m".into(),
+                display: ft.clone(),
+                values: vec![304.8, 0.5 * (304.8 + end), end],
+            },
+        };
+        let panels = vec![(
+            "p.h".to_string(),
+            vec![curve("one", 365.76), curve("two", 350.0)],
+        )];
+        let t = texts(&overlay_plot("sequence", &panels));
+        assert!(
+            t.iter().any(|x| x == "p.h [ft]: one (blue), two (red)"),
+            "{t:?}"
+        );
+        assert!(t.iter().any(|x| x == "time [min]"), "{t:?}");
+        let ticks: Vec<f64> = t.iter().filter_map(|x| x.parse().ok()).collect();
+        assert!(!ticks.is_empty());
+        assert!(
+            ticks
+                .iter()
+                .all(|&v| (950.0..=1250.0).contains(&v) || (0.0..=2.1).contains(&v)),
+            "{ticks:?}"
+        );
+    }
+}

@@ -150,7 +150,8 @@ fn timeseries_is_in_the_declared_units() {
     let time = numbers(&v["phases"][0]["history"]["time"]);
     assert_eq!(rows.len(), time.len());
     // (column, series, display from SI)
-    let conv: [(usize, &str, fn(f64) -> f64); 7] = [
+    type FromSi = fn(f64) -> f64;
+    let conv: [(usize, &str, FromSi); 7] = [
         (1, "h", |m| m / FT),
         (2, "T", |k| k - 273.15),
         (3, "u", |w| w / 1000.0),

@@ -87,6 +87,10 @@ pub enum AppError {
     /// A static block could not be built or evaluated.
     #[error("{0}")]
     StaticBlock(String),
+    /// A design study that cannot run as asked (`mdl trade`, `mdl gather`):
+    /// a malformed `--set`, a results folder of another study.
+    #[error("{0}")]
+    Trade(String),
     #[error("no parameter `{name}`; the model's parameters are: {}", known.join(", "))]
     UnknownParameter { name: String, known: Vec<String> },
     #[error("no function `{name}`; the model has: {}", known.join(", "))]

@@ -15,6 +15,7 @@ pub mod simulate;
 pub mod solve;
 pub mod summary;
 pub mod sweep;
+pub mod trade;
 
 pub use derivs::{
     check_derivatives, is_library_file, is_sequence_file, study_results, CheckPoint, Declared,

@@ -151,6 +151,71 @@ pub enum Command {
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
     },
+    /// A design study: solve the model at every case of a grid (or a Latin
+    /// hypercube) of parameters and design bounds, each case warm-started
+    /// from its neighbour, cases in parallel; one folder per case, then a
+    /// table (cases.csv, cases.md) and trade plots. See docs/language.md.
+    Trade {
+        file: PathBuf,
+        /// An input: --set NAME=a:b:n (n values from a to b), NAME=v1,v2,…,
+        /// NAME=v, or NAME=a:b with --lhs; NAME is a parameter or
+        /// DESIGN.lower / DESIGN.upper (SI units). Repeat it: a full factorial.
+        #[arg(long = "set", value_name = "NAME=SPEC", required = true)]
+        set: Vec<String>,
+        /// A Latin hypercube of N cases over the ranges instead of the grid.
+        #[arg(long, value_name = "N")]
+        lhs: Option<usize>,
+        /// Seed of the hypercube and of the perturbed starts.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Solve every case from N starts (the warm or cold one, then N-1
+        /// perturbed initial designs) and keep the best that succeeds.
+        #[arg(long, default_value_t = 1, value_name = "N")]
+        starts: usize,
+        /// Start every case cold (no warm starts along the chains).
+        #[arg(long)]
+        cold: bool,
+        /// Cases solved at once, each on one thread (default: every core).
+        #[arg(long, value_name = "J")]
+        jobs: Option<usize>,
+        /// Run only the i-th (from 0) of N slices of the cases (a job array's
+        /// task); `mdl gather OUT` merges them.
+        #[arg(long, value_name = "i/N")]
+        shard: Option<String>,
+        /// Keep the cases already written in OUT; solve the others.
+        #[arg(long)]
+        resume: bool,
+        /// Write OUT/study.sbatch, a Slurm job array of N shards of this
+        /// study, and stop.
+        #[arg(long, value_name = "N")]
+        emit_sbatch: Option<usize>,
+        /// Plot the Pareto front of two columns, each minimised (max:NAME
+        /// maximises): --pareto objective,theta_mot_max.
+        #[arg(long, value_name = "X,Y")]
+        pareto: Option<String>,
+        /// Override the number of segments of every phase (1 to 2000).
+        #[arg(long, value_parser = parse_segments)]
+        segments: Option<usize>,
+        /// Solver setting for every case: --solver NAME=VALUE.
+        #[arg(long = "solver", value_name = "NAME=VALUE")]
+        solver: Vec<String>,
+        /// Read the model's `results NAME` from DIR: --results NAME=DIR.
+        #[arg(long = "results", value_name = "NAME=DIR")]
+        results: Vec<String>,
+        #[arg(long, default_value = "out/trade")]
+        out: PathBuf,
+        /// Print only the summary (no line per case).
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Merge the cases of a design study's shards (the --out of `mdl trade`)
+    /// into its table (cases.csv, cases.md) and plots.
+    Gather {
+        dir: PathBuf,
+        /// Plot the Pareto front of two columns (see `mdl trade --pareto`).
+        #[arg(long, value_name = "X,Y")]
+        pareto: Option<String>,
+    },
     /// Re-integrate a solution's ODE with its optimal controls and report the
     /// largest difference from the collocated states.
     Simulate {
@@ -668,7 +733,296 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
             simulate_command(args, color)
         }
         Command::Graph { file, energy, out } => graph_command(&file, energy, &out, color),
+        Command::Trade {
+            file,
+            set,
+            lhs,
+            seed,
+            starts,
+            cold,
+            jobs,
+            shard,
+            resume,
+            emit_sbatch,
+            pareto,
+            segments,
+            solver,
+            results,
+            out,
+            quiet,
+        } => {
+            let a = TradeArgs {
+                file,
+                set,
+                lhs,
+                seed,
+                starts,
+                cold,
+                jobs,
+                shard,
+                resume,
+                emit_sbatch,
+                pareto,
+                segments,
+                solver,
+                results,
+                out,
+                quiet,
+            };
+            trade_command(a, color)
+        }
+        Command::Gather { dir, pareto } => {
+            let pareto = parse_pareto(pareto.as_deref())?;
+            let (table, written) = app::trade::gather(
+                &dir,
+                pareto.as_ref().map(|(x, y)| (x.as_str(), y.as_str())),
+            )?;
+            print_table_summary(&table, &written);
+            let missing = table.missing();
+            if !missing.is_empty() {
+                eprintln!(
+                    "error: {} of {} cases are not written yet (first: {:04}); run the missing shards (with --resume) and gather again",
+                    missing.len(),
+                    table.cases.len(),
+                    missing[0]
+                );
+                return Ok(3);
+            }
+            Ok(0)
+        }
     }
+}
+
+/// The arguments of `mdl trade`.
+struct TradeArgs {
+    file: PathBuf,
+    set: Vec<String>,
+    lhs: Option<usize>,
+    seed: u64,
+    starts: usize,
+    cold: bool,
+    jobs: Option<usize>,
+    shard: Option<String>,
+    resume: bool,
+    emit_sbatch: Option<usize>,
+    pareto: Option<String>,
+    segments: Option<usize>,
+    solver: Vec<String>,
+    results: Vec<String>,
+    out: PathBuf,
+    quiet: bool,
+}
+
+/// `--pareto X,Y`.
+fn parse_pareto(p: Option<&str>) -> Result<Option<(String, String)>, CliError> {
+    match p {
+        None => Ok(None),
+        Some(p) => match p.split_once(',') {
+            Some((x, y)) if !x.trim().is_empty() && !y.trim().is_empty() => {
+                Ok(Some((x.trim().to_string(), y.trim().to_string())))
+            }
+            _ => Err(CliError::Usage(format!(
+                "--pareto {p}: expected two column names X,Y"
+            ))),
+        },
+    }
+}
+
+/// Quotes a word for a shell script when it needs it.
+fn shell_word(w: &str) -> String {
+    if !w.is_empty()
+        && w
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+[]".contains(c))
+    {
+        w.to_string()
+    } else {
+        format!("'{}'", w.replace('\'', "'\\''"))
+    }
+}
+
+/// The `mdl trade` command of one shard (without the shard's number).
+fn shard_command(a: &TradeArgs) -> String {
+    let mut w: Vec<String> = vec!["mdl".into(), "trade".into(), a.file.display().to_string()];
+    for s in &a.set {
+        w.push("--set".into());
+        w.push(s.clone());
+    }
+    if let Some(n) = a.lhs {
+        w.push(format!("--lhs={n}"));
+    }
+    w.push(format!("--seed={}", a.seed));
+    w.push(format!("--starts={}", a.starts));
+    if a.cold {
+        w.push("--cold".into());
+    }
+    if let Some(n) = a.segments {
+        w.push(format!("--segments={n}"));
+    }
+    for s in &a.solver {
+        w.push("--solver".into());
+        w.push(s.clone());
+    }
+    for r in &a.results {
+        w.push("--results".into());
+        w.push(r.clone());
+    }
+    w.push(format!("--out={}", a.out.display()));
+    w.push("--quiet".into());
+    w.push("--shard".into());
+    w.iter().map(|x| shell_word(x)).collect::<Vec<_>>().join(" ")
+}
+
+/// Prints the counts and the warm starts of a table and the files written.
+fn print_table_summary(table: &app::trade::Table, written: &[PathBuf]) {
+    let mut counts: std::collections::BTreeMap<&str, usize> = Default::default();
+    for r in &table.cases {
+        *counts
+            .entry(r.as_ref().map_or("missing", |r| r.status.as_str()))
+            .or_default() += 1;
+    }
+    let c: Vec<String> = counts.iter().map(|(k, v)| format!("{v} {k}")).collect();
+    out!("{} cases: {}
+", table.cases.len(), c.join(", "));
+    out!("{}
+", table.warm_summary().sentence());
+    for p in written {
+        out!("wrote {}
+", p.display());
+    }
+}
+
+/// `mdl trade`: exit code 0 when every case of the run succeeded, 3 when
+/// one did not (it is recorded in the table; the others still ran).
+fn trade_command(a: TradeArgs, color: bool) -> Result<i32, CliError> {
+    let l = load_with(&a.file, &results_options(&a.results)?, color)?;
+    let axes = a
+        .set
+        .iter()
+        .map(|s| app::trade::parse_axis(&l.model, s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(app::trade::parse_shard)
+        .transpose()?;
+    let pareto = parse_pareto(a.pareto.as_deref())?;
+    let mut overrides = vec![];
+    for s in &a.solver {
+        overrides.push(parse_assignment(s)?);
+    }
+    let plan = app::trade::plan(&app::trade::PlanRequest {
+        model_path: &a.file,
+        axes: &axes,
+        sampling: match a.lhs {
+            Some(n) => app::trade::Sampling::Lhs { n, seed: a.seed },
+            None => app::trade::Sampling::Factorial,
+        },
+        starts: a.starts,
+        seed: a.seed,
+        warm: !a.cold,
+        segments: a.segments,
+        solver: &a.solver,
+    })?;
+    if let Some(n) = a.emit_sbatch {
+        if n == 0 {
+            return Err(CliError::Usage("--emit-sbatch needs at least 1 shard".into()));
+        }
+        app::trade::write_plan(&a.out, &plan)?;
+        let script = app::trade::sbatch_script(&shard_command(&a), &a.out, n);
+        let p = a.out.join("study.sbatch");
+        crate::results::write_atomic(&p, script.as_bytes()).map_err(|source| {
+            AppError::WriteFile {
+                path: p.clone(),
+                source,
+            }
+        })?;
+        out!(
+            "{} cases in {} chains over {n} shards
+wrote {}
+submit with: sbatch {}
+",
+            plan.cases.len(),
+            plan.chains.len(),
+            p.display(),
+            p.display()
+        );
+        return Ok(0);
+    }
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if jobs == 0 {
+        return Err(CliError::Usage("--jobs must be at least 1".into()));
+    }
+    let opts = app::trade::TradeOptions {
+        out: &a.out,
+        shard,
+        resume: a.resume,
+        jobs,
+        overrides,
+    };
+    let names = plan.inputs.clone();
+    let quiet = a.quiet;
+    let report = move |r: &app::trade::CaseRecord, kept: bool| {
+        if quiet {
+            return;
+        }
+        let inputs: Vec<String> = names
+            .iter()
+            .zip(&r.inputs)
+            .map(|(n, v)| format!("{n}={v}"))
+            .collect();
+        let obj = r
+            .objective
+            .map(|o| format!("objective {o:.10}, "))
+            .unwrap_or_default();
+        if kept {
+            out!("case {:04} ({}): {}, kept
+", r.index, inputs.join(" "), r.status);
+        } else {
+            out!(
+                "case {:04} ({}): {}, {}{} iterations ({}), {:.2} s
+",
+                r.index,
+                inputs.join(" "),
+                r.status,
+                obj,
+                r.iterations,
+                r.start,
+                r.time_s
+            );
+        }
+    };
+    let t = std::time::Instant::now();
+    let outcome = app::trade::run_trade(&l.model, &l.statics, &axes, &plan, &opts, &report)?;
+    let wall = t.elapsed().as_secs_f64();
+    let solved = outcome.cases.len() - outcome.kept;
+    out!(
+        "{} cases of {} in this run ({} solved, {} kept), {:.2} s wall time with {jobs} job{}
+",
+        outcome.cases.len(),
+        plan.cases.len(),
+        solved,
+        outcome.kept,
+        wall,
+        if jobs == 1 { "" } else { "s" }
+    );
+    let failed = outcome.cases.iter().filter(|c| !c.success).count();
+    if let Some((i, n)) = shard {
+        out!(
+            "shard {i}/{n} done; when every shard has run: mdl gather {}
+",
+            a.out.display()
+        );
+    } else {
+        let (table, written) = app::trade::gather(
+            &a.out,
+            pareto.as_ref().map(|(x, y)| (x.as_str(), y.as_str())),
+        )?;
+        print_table_summary(&table, &written);
+    }
+    Ok(if failed > 0 { 3 } else { 0 })
 }
 
 /// `mdl sweep`: the sweep's summary, `sweep.csv` and `sweep.svg`.

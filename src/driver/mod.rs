@@ -43,6 +43,10 @@ pub struct SolveOptions {
     /// The model's sources, to give the file:line:col of an expression in
     /// the message of an evaluation error.
     pub sources: Option<std::sync::Arc<crate::diagnostics::SourceMap>>,
+    /// The threads the transcription's blocks are evaluated on (`None`: the
+    /// machine's available parallelism). A design study that runs one case
+    /// per core sets 1. The results do not depend on it.
+    pub threads: Option<usize>,
 }
 
 settings_table! {
@@ -273,6 +277,9 @@ impl Run<'_> {
             None => transcribe(model, grid)?,
         };
         tr.nlp.set_convexify(tset.hessian_blocks);
+        if let Some(n) = opts.threads {
+            tr.nlp.set_threads(n);
+        }
         let mut x_full = tr.nlp.initial_full();
         let mut warm = WarmStart::default();
         let exact_restart = match from {

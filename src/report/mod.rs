@@ -5,6 +5,7 @@
 
 pub mod markdown;
 pub mod plot;
+pub mod trade;
 
 use crate::results::{
     timeseries_csv, write_atomic, write_synced, ResultDir, SimReport, SolutionFile,

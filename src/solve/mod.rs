@@ -46,4 +46,4 @@ pub use settings::{
     RangeValue, SetError, SettingInfo, SettingType, SettingValue, SettingsError, SqpSettings,
 };
 pub use solution::{Info, Solution, Status};
-pub use sqp::{Sqp, WarmStart};
+pub use sqp::{set_single_threaded, Sqp, WarmStart};

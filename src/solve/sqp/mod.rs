@@ -43,6 +43,7 @@ mod memory;
 mod residuals;
 pub(crate) mod setup;
 mod subproblem;
+pub use subproblem::set_single_threaded;
 
 use super::iterate::{finish, Iterate};
 use super::kkt::Kkt;

@@ -447,10 +447,26 @@ pub(crate) fn solve_qp(qp: &mut Qp, info: &mut Info, working_set: bool) -> QpSta
 }
 
 /// Whether the machine has a second core for the working-set rounds while
-/// Clarabel runs ([`Qp::solve_concurrently`]).
+/// Clarabel runs ([`Qp::solve_concurrently`]), and this thread's solves may
+/// use it (see [`set_single_threaded`]).
 fn parallel() -> bool {
     static PARALLEL: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *PARALLEL.get_or_init(|| std::thread::available_parallelism().is_ok_and(|n| n.get() > 1))
+    !SINGLE_THREADED.get()
+        && *PARALLEL.get_or_init(|| std::thread::available_parallelism().is_ok_and(|n| n.get() > 1))
+}
+
+thread_local! {
+    /// Set on a thread whose solves must stay on it (one case of a design
+    /// study per core): the QPs then run their working set and Clarabel one
+    /// after the other, with the same result.
+    static SINGLE_THREADED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Keeps every later solve on the calling thread (`true`) or lets its QPs
+/// use a second core (`false`, the default). The result does not depend on
+/// it (see [`Qp::solve_concurrently`]).
+pub fn set_single_threaded(on: bool) {
+    SINGLE_THREADED.set(on);
 }
 
 /// Solves `qp` on the previous solution's working set only (no Clarabel):

@@ -92,7 +92,9 @@ pub fn parse_axis(model: &Model, arg: &str) -> Result<Axis, AppError> {
                 .parse()
                 .ok()
                 .filter(|n| (1..=100_000).contains(n))
-                .ok_or_else(|| bad("the number of points must be a whole number from 1 to 100000"))?;
+                .ok_or_else(|| {
+                    bad("the number of points must be a whole number from 1 to 100000")
+                })?;
             Values::List(linspace(a, b, n))
         }
         [a, b] => Values::Range(num(a)?, num(b)?),
@@ -145,6 +147,15 @@ fn resolve(model: &Model, name: &str) -> Result<Target, String> {
                 )),
             };
         }
+    }
+    if model
+        .designs
+        .iter()
+        .any(|d| d.name == name || (d.index.is_some() && d.group == name))
+    {
+        return Err(format!(
+            "`{name}` is a design variable, which the optimiser sets; sweep its bounds as `{name}.lower` or `{name}.upper`"
+        ));
     }
     let params: Vec<&str> = model.params.iter().map(|p| p.name.as_str()).collect();
     let mut groups: Vec<&str> = model.designs.iter().map(|d| d.group.as_str()).collect();
@@ -592,6 +603,12 @@ fn case_model(s: &Shared, inputs: &[f64]) -> Result<Model, AppError> {
             Target::Upper(idx) => idx.iter().for_each(|&i| m.designs[i].bounds.upper = v),
         }
     }
+    if let Some(d) = m.designs.iter().find(|d| d.bounds.lower > d.bounds.upper) {
+        return Err(AppError::Trade(format!(
+            "design `{}`: lower bound {} above upper bound {}",
+            d.name, d.bounds.lower, d.bounds.upper
+        )));
+    }
     Ok(m)
 }
 
@@ -759,7 +776,8 @@ fn solve_case(s: &Shared, k: usize, warm_from: Option<usize>) -> Result<CaseReco
             rec.time_s = t.elapsed().as_secs_f64();
             let rd = ResultDir::prepare(&dir)?;
             let p = write_record(&rd, &rec)?;
-            rd.commit(&[p]).map_err(|source| AppError::WriteResults { dir, source })?;
+            rd.commit(&[p])
+                .map_err(|source| AppError::WriteResults { dir, source })?;
             Ok(rec)
         }
     }
@@ -886,7 +904,10 @@ impl Table {
                 }
                 None => {
                     row.push("missing".into());
-                    row.extend(std::iter::repeat_n(String::new(), 5 + self.design_names.len() + 1));
+                    row.extend(std::iter::repeat_n(
+                        String::new(),
+                        5 + self.design_names.len() + 1,
+                    ));
                 }
             }
             out.push_str(&row.join(","));
@@ -1086,7 +1107,10 @@ fn sense(s: &str) -> (f64, &str) {
 /// Writes `cases.csv`, `cases.md` and the plots (`objective_vs_INPUT.svg`
 /// for each input; `pareto.svg` for the two columns of `pareto`) into `out`
 /// from what is on disk; returns the table and the files written.
-pub fn gather(out: &Path, pareto_of: Option<(&str, &str)>) -> Result<(Table, Vec<PathBuf>), AppError> {
+pub fn gather(
+    out: &Path,
+    pareto_of: Option<(&str, &str)>,
+) -> Result<(Table, Vec<PathBuf>), AppError> {
     let table = read_table(out)?;
     if let Some((x, y)) = pareto_of {
         let cols = table.columns();
@@ -1141,7 +1165,13 @@ pub fn gather(out: &Path, pareto_of: Option<(&str, &str)>) -> Result<(Table, Vec
 /// `chord[2].upper` → `chord_2_.upper`).
 fn file_name(name: &str) -> String {
     name.chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '_' || c == '-' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '_' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
@@ -1263,9 +1293,15 @@ mod tests {
             designs: vec![vec![]; 4],
             design_names: vec![],
         };
-        let f: Vec<usize> = pareto(&table, "a", "objective").iter().map(|p| p.0).collect();
+        let f: Vec<usize> = pareto(&table, "a", "objective")
+            .iter()
+            .map(|p| p.0)
+            .collect();
         assert_eq!(f, vec![0, 1, 3]);
-        let f: Vec<usize> = pareto(&table, "max:a", "objective").iter().map(|p| p.0).collect();
+        let f: Vec<usize> = pareto(&table, "max:a", "objective")
+            .iter()
+            .map(|p| p.0)
+            .collect();
         assert_eq!(f, vec![3]);
     }
 

@@ -773,10 +773,8 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
         }
         Command::Gather { dir, pareto } => {
             let pareto = parse_pareto(pareto.as_deref())?;
-            let (table, written) = app::trade::gather(
-                &dir,
-                pareto.as_ref().map(|(x, y)| (x.as_str(), y.as_str())),
-            )?;
+            let (table, written) =
+                app::trade::gather(&dir, pareto.as_ref().map(|(x, y)| (x.as_str(), y.as_str())))?;
             print_table_summary(&table, &written);
             let missing = table.missing();
             if !missing.is_empty() {
@@ -831,8 +829,7 @@ fn parse_pareto(p: Option<&str>) -> Result<Option<(String, String)>, CliError> {
 /// Quotes a word for a shell script when it needs it.
 fn shell_word(w: &str) -> String {
     if !w.is_empty()
-        && w
-            .chars()
+        && w.chars()
             .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+[]".contains(c))
     {
         w.to_string()
@@ -870,7 +867,10 @@ fn shard_command(a: &TradeArgs) -> String {
     w.push(format!("--out={}", a.out.display()));
     w.push("--quiet".into());
     w.push("--shard".into());
-    w.iter().map(|x| shell_word(x)).collect::<Vec<_>>().join(" ")
+    w.iter()
+        .map(|x| shell_word(x))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Prints the counts and the warm starts of a table and the files written.
@@ -882,13 +882,23 @@ fn print_table_summary(table: &app::trade::Table, written: &[PathBuf]) {
             .or_default() += 1;
     }
     let c: Vec<String> = counts.iter().map(|(k, v)| format!("{v} {k}")).collect();
-    out!("{} cases: {}
-", table.cases.len(), c.join(", "));
-    out!("{}
-", table.warm_summary().sentence());
+    out!(
+        "{} cases: {}
+",
+        table.cases.len(),
+        c.join(", ")
+    );
+    out!(
+        "{}
+",
+        table.warm_summary().sentence()
+    );
     for p in written {
-        out!("wrote {}
-", p.display());
+        out!(
+            "wrote {}
+",
+            p.display()
+        );
     }
 }
 
@@ -926,7 +936,9 @@ fn trade_command(a: TradeArgs, color: bool) -> Result<i32, CliError> {
     })?;
     if let Some(n) = a.emit_sbatch {
         if n == 0 {
-            return Err(CliError::Usage("--emit-sbatch needs at least 1 shard".into()));
+            return Err(CliError::Usage(
+                "--emit-sbatch needs at least 1 shard".into(),
+            ));
         }
         app::trade::write_plan(&a.out, &plan)?;
         let script = app::trade::sbatch_script(&shard_command(&a), &a.out, n);
@@ -978,8 +990,13 @@ submit with: sbatch {}
             .map(|o| format!("objective {o:.10}, "))
             .unwrap_or_default();
         if kept {
-            out!("case {:04} ({}): {}, kept
-", r.index, inputs.join(" "), r.status);
+            out!(
+                "case {:04} ({}): {}, kept
+",
+                r.index,
+                inputs.join(" "),
+                r.status
+            );
         } else {
             out!(
                 "case {:04} ({}): {}, {}{} iterations ({}), {:.2} s

@@ -67,9 +67,8 @@ fn draw_objective<DB: DrawingBackend>(
         let c = COLOURS[i % COLOURS.len()];
         let s = chart.draw_series(LineSeries::new(pts.iter().copied(), &c))?;
         if i < 12 && !label.is_empty() {
-            s.label(label.clone()).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], c)
-            });
+            s.label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], c));
         }
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
     }

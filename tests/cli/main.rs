@@ -21,6 +21,7 @@ mod input_limits;
 mod results_dir;
 mod sequence;
 mod solve_fuzz;
+mod trade;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

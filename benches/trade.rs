@@ -25,7 +25,9 @@ fn main() {
         .and_then(|(a, b)| Some((a.parse::<usize>().ok()?, b.parse::<usize>().ok()?)))
         .expect("TRADE_GRID=NxM");
     let model = Path::new("models/explorer/coupled.mdl");
-    let loaded = mdl::app::load_file_with(model, &Default::default()).expect("coupled.mdl loads");
+    let Ok(loaded) = mdl::app::load_file_with(model, &Default::default()) else {
+        panic!("coupled.mdl does not load");
+    };
     let sets = [
         format!("A_hx.upper=0.25:1:{na}"),
         format!("theta_mot_max=353.15:393.15:{nt}"),

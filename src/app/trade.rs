@@ -1310,7 +1310,7 @@ mod tests {
     fn shard_arguments() {
         assert_eq!(parse_shard("3/4").ok(), Some((3, 4)));
         for bad in ["4/4", "1", "a/2", "0/0"] {
-            let e = parse_shard(bad).err().expect("refused");
+            let e = parse_shard(bad).expect_err("refused");
             assert!(e.to_string().contains("expected i/N"), "{e}");
         }
     }

@@ -63,7 +63,13 @@ pub fn compile_exprs(
         }
     }
     let mut graph = Graph::new();
-    let nodes: HashMap<VarRef, NodeId> = index.iter().map(|(v, i)| (*v, graph.input(*i))).collect();
+    // Inputs created in their order (not the map's, which differs between
+    // runs), so that the graph and its tape are the same in every process.
+    let nodes: HashMap<VarRef, NodeId> = order
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (*v, graph.input(i)))
+        .collect();
     let mut memo: HashMap<ExprId, NodeId> = HashMap::new();
     let mut roots = Vec::with_capacity(outputs.len());
     for &o in outputs {

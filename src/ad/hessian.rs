@@ -22,14 +22,7 @@
 //! nearly dense Hessian needs every column in every block, `⌈P/B⌉²`
 //! sweeps, where the pairs take `⌈P/B⌉(⌈P/B⌉+1)/2`: the plan uses whichever
 //! seeding needs fewer. Inputs that enter only linearly cost nothing.
-//!
-//! A plan may instead take one forward-over-reverse sweep in
-//! `DualSVec64<K>` (module `reverse`: `K` seed colours, each operation
-//! carrying `1 + K` numbers forward and back), which costs far less than
-//! hyper-dual sweeps once a Hessian needs more than a few: the plan takes
-//! whichever its operation count estimates cheaper.
 
-use super::reverse::{self, Recovery, RevWs};
 use super::sparsity::Pattern;
 use super::tape::Tape;
 use super::workspace::{by_width, Scratch};
@@ -43,15 +36,8 @@ pub struct HessianPlan {
     n_inputs: usize,
     n_outputs: usize,
     sweeps: Vec<Sweep>,
-    /// The forward-over-reverse colouring and its lane width, when the
-    /// plan uses it instead of `sweeps`.
-    reverse: Option<(Recovery, usize)>,
     scratch: Scratch,
 }
-
-/// The lane widths of the forward-over-reverse sweep (the widest is the
-/// largest colour count it takes).
-const REVERSE_WIDTHS: [usize; 11] = [1, 2, 3, 4, 5, 6, 8, 12, 16, 20, 24];
 
 /// One tape sweep: the `eps1` lane and the `eps2` lane of each seeded input,
 /// and the entries it gives, `(entry, eps1 lane, eps2 lane)`.
@@ -63,40 +49,7 @@ struct Sweep {
 }
 
 impl HessianPlan {
-    /// The plan with the cheaper of the two methods (module notes).
     pub fn new(tape: &Tape) -> HessianPlan {
-        let plan = Self::forward(tape);
-        // Operations per tape instruction and point: a hyper-dual sweep
-        // carries 1 + 2B + B² numbers; the reverse sweep about five times
-        // 1 + K (values and partials forward, adjoints back), plus the
-        // recording this count leaves out: it is taken only where it
-        // promises at least half the work (a block of a few inputs keeps
-        // its single hyper-dual sweep).
-        let b = plan.block;
-        let forward = plan.sweeps.len() * (1 + 2 * b + b * b);
-        let cheaper = |r: &HessianPlan| {
-            r.reverse
-                .as_ref()
-                .is_some_and(|(_, k)| 10 * (1 + k) < forward)
-        };
-        match Self::reverse(tape) {
-            Some(r) if cheaper(&r) => r,
-            _ => plan,
-        }
-    }
-
-    /// The plan with the forward-over-reverse sweep, if its colours fit
-    /// the widest lane width (module notes).
-    pub fn reverse(tape: &Tape) -> Option<HessianPlan> {
-        let mut plan = Self::forward(tape);
-        let rec = Recovery::new(&plan.pattern, plan.n_inputs);
-        let width = *REVERSE_WIDTHS.iter().find(|&&w| w >= rec.n_colours)?;
-        plan.reverse = Some((rec, width));
-        Some(plan)
-    }
-
-    /// The plan with hyper-dual sweeps only (module notes).
-    pub fn forward(tape: &Tape) -> HessianPlan {
         let pattern = tape.hessian_pattern();
         let n = tape.n_inputs();
         // The full symmetric pattern by row, and the nonlinear inputs.
@@ -151,14 +104,8 @@ impl HessianPlan {
             n_inputs: n,
             n_outputs: tape.n_outputs(),
             sweeps,
-            reverse: None,
             scratch: Scratch::default(),
         }
-    }
-
-    /// Whether the plan uses the forward-over-reverse sweep.
-    pub fn is_reverse(&self) -> bool {
-        self.reverse.is_some()
     }
 
     /// Lower-triangle pattern (`row >= col`) of the Hessian.
@@ -172,12 +119,9 @@ impl HessianPlan {
     pub fn block(&self) -> usize {
         self.block
     }
-    /// Tape sweeps per Hessian (a forward-over-reverse plan takes one).
+    /// Tape sweeps per Hessian.
     pub fn n_sweeps(&self) -> usize {
-        match self.reverse {
-            Some(_) => 1,
-            None => self.sweeps.len(),
-        }
+        self.sweeps.len()
     }
 
     /// Hessian of `Σ_j weights[j] f_j(x)` at one point, `vals` in pattern order.
@@ -223,15 +167,6 @@ impl HessianPlan {
         );
         vals.fill(0.0);
         if self.sweeps.is_empty() {
-            return;
-        }
-        if let Some((rec, width)) = &self.reverse {
-            by_width!(
-                *width,
-                [1, 2, 3, 4, 5, 6, 8, 12, 16, 20],
-                24,
-                reverse_sweep(self, rec, tape, n_points, x, weights, vals)
-            );
             return;
         }
         by_width!(
@@ -351,19 +286,6 @@ fn paired_sweeps(pattern: &Pattern, pos: &[usize], block: usize) -> Vec<Sweep> {
         sweeps[k].entries.push((e, pos[a] % block, pos[b] % block));
     }
     sweeps
-}
-
-fn reverse_sweep<const K: usize>(
-    plan: &HessianPlan,
-    rec: &Recovery,
-    tape: &Tape,
-    n: usize,
-    x: &[f64],
-    w: &[f64],
-    vals: &mut [f64],
-) {
-    plan.scratch
-        .with(|ws: &mut RevWs<K>| reverse::sweep(rec, ws, tape, n, x, w, vals))
 }
 
 fn sweep<const B: usize>(

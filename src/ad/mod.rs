@@ -16,8 +16,7 @@
 //! patterns ([`Pattern`]); Jacobian columns are coloured greedily
 //! (Gebremedhin, Manne, Pothen, "What color is your Jacobian?", SIAM Review
 //! 47(4), 2005) so a Jacobian costs `⌈colours/K⌉` sweeps ([`JacobianPlan`]);
-//! Hessians of weighted output sums are exact ([`HessianPlan`]: coloured hyper-dual
-//! sweeps, or one forward-over-reverse sweep where that is cheaper).
+//! Hessians of weighted output sums are exact ([`HessianPlan`]).
 
 pub mod color;
 pub mod compiled;
@@ -27,7 +26,6 @@ pub mod hessian;
 pub mod jacobian;
 pub mod leaves;
 pub mod ops;
-mod reverse;
 pub mod sparsity;
 pub mod tape;
 mod workspace;

@@ -429,10 +429,8 @@ impl StaticEvaluator {
             return self.tensor_fd_with(x, false, jac_at_x);
         }
         match x.len() {
-            // The lattice sweep's cost is proportional to the lane width.
             1..=8 => self.tensor_exact::<8>(x),
-            9..=12 => self.tensor_exact::<12>(x),
-            13..=MAX_EXACT_HESSIAN_INPUTS => self.tensor_exact::<16>(x),
+            9..=MAX_EXACT_HESSIAN_INPUTS => self.tensor_exact::<16>(x),
             _ => self.tensor_fd_with(x, false, jac_at_x),
         }
     }

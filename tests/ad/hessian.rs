@@ -63,16 +63,8 @@ fn weighted_gradient(t: &Tape, x: &[f64], w: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Checks the plan `new` chooses, and each method on its own.
 fn check_function(t: &Tape, seed: u64) {
-    check_plan(t, &HessianPlan::new(t), seed);
-    check_plan(t, &HessianPlan::forward(t), seed);
-    let reverse = HessianPlan::reverse(t).expect("at most 24 colours");
-    assert!(reverse.is_reverse());
-    check_plan(t, &reverse, seed);
-}
-
-fn check_plan(t: &Tape, plan: &HessianPlan, seed: u64) {
+    let plan = HessianPlan::new(t);
     let n = t.n_inputs();
     let mut rng = Rng(seed ^ 0xABCD);
     let x: Vec<f64> = (0..n).map(|_| 2.0 * rng.unit() - 1.0).collect();
@@ -127,7 +119,7 @@ fn hessians_of_random_functions_match_hyperdual_and_finite_differences() {
     let mut multi_block = 0;
     for seed in 1..=12u64 {
         let t = random_function(seed * 104_729, 14, 6);
-        if HessianPlan::forward(&t).n_sweeps() > 1 {
+        if HessianPlan::new(&t).n_sweeps() > 1 {
             multi_block += 1;
         }
         check_function(&t, seed);
@@ -144,25 +136,17 @@ fn hessians_of_random_functions_match_hyperdual_and_finite_differences() {
 fn batched_hessian_equals_pointwise() {
     let (n, m, np) = (12, 5, 29);
     let t = random_function(77, n, m);
-    for plan in [
-        HessianPlan::forward(&t),
-        HessianPlan::reverse(&t).expect("fits"),
-    ] {
-        batched_equals_pointwise(&t, &plan, n, m, np);
-    }
-}
-
-fn batched_equals_pointwise(t: &Tape, plan: &HessianPlan, n: usize, m: usize, np: usize) {
+    let plan = HessianPlan::new(&t);
     let mut rng = Rng(5);
     let x: Vec<f64> = (0..n * np).map(|_| 2.0 * rng.unit() - 1.0).collect();
     let w: Vec<f64> = (0..m * np).map(|_| 2.0 * rng.unit() - 1.0).collect();
     let mut vals = vec![0.0; plan.nnz() * np];
-    plan.eval_batch(t, np, &x, &w, &mut vals);
+    plan.eval_batch(&t, np, &x, &w, &mut vals);
     for k in 0..np {
         let xk: Vec<f64> = (0..n).map(|i| x[i * np + k]).collect();
         let wk: Vec<f64> = (0..m).map(|j| w[j * np + k]).collect();
         let mut vk = vec![0.0; plan.nnz()];
-        plan.eval(t, &xk, &wk, &mut vk);
+        plan.eval(&t, &xk, &wk, &mut vk);
         for e in 0..plan.nnz() {
             assert!(vals[e * np + k] == vk[e], "point {k} entry {e}");
         }
@@ -253,6 +237,6 @@ fn coloured_sweeps_recover_a_hub_and_a_dense_corner() {
     // 16 nonlinear inputs in 2 blocks of 8. The colouring needs more than
     // 8 colours in a block here (4 sweeps), one sweep per pair of blocks 3:
     // the plan takes the pairs.
-    let sweeps = HessianPlan::forward(&t).n_sweeps();
+    let sweeps = HessianPlan::new(&t).n_sweeps();
     assert_eq!(sweeps, 3);
 }

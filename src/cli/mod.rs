@@ -167,62 +167,7 @@ pub enum Command {
     /// hypercube) of parameters and design bounds, each case warm-started
     /// from its neighbour, cases in parallel; one folder per case, then a
     /// table (cases.csv, cases.md) and trade plots. See docs/language.md.
-    Trade {
-        /// The model file.
-        file: PathBuf,
-        /// An input: --set NAME=a:b:n (n values from a to b), NAME=v1,v2,…,
-        /// NAME=v, or NAME=a:b with --lhs; NAME is a parameter or
-        /// DESIGN.lower / DESIGN.upper (SI units). Repeat it: a full factorial.
-        #[arg(long = "set", value_name = "NAME=SPEC", required = true)]
-        set: Vec<String>,
-        /// A Latin hypercube of N cases over the ranges instead of the grid.
-        #[arg(long, value_name = "N")]
-        lhs: Option<usize>,
-        /// Seed of the hypercube and of the perturbed starts.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Solve every case from N starts (the warm or cold one, then N-1
-        /// perturbed initial designs) and keep the best that succeeds.
-        #[arg(long, default_value_t = 1, value_name = "N")]
-        starts: usize,
-        /// Start every case cold (no warm starts along the chains).
-        #[arg(long)]
-        cold: bool,
-        /// Cases solved at once, each on one thread (default: every core).
-        #[arg(long, value_name = "J")]
-        jobs: Option<usize>,
-        /// Run only the i-th (from 0) of N slices of the cases (a job array's
-        /// task); `mdl gather OUT` merges them.
-        #[arg(long, value_name = "i/N")]
-        shard: Option<String>,
-        /// Keep the cases already written in OUT; solve the others.
-        #[arg(long)]
-        resume: bool,
-        /// Write OUT/study.sbatch, a Slurm job array of N shards of this
-        /// study, and stop.
-        #[arg(long, value_name = "N")]
-        emit_sbatch: Option<usize>,
-        /// Plot the Pareto front of two columns, each minimised (max:NAME
-        /// maximises): --pareto objective,theta_mot_max.
-        #[arg(long, value_name = "X,Y")]
-        pareto: Option<String>,
-        /// Override the number of segments of every phase (1 to 2000).
-        #[arg(long, value_parser = parse_segments)]
-        segments: Option<usize>,
-        /// Solver setting for every case: --solver NAME=VALUE.
-        #[arg(long = "solver", value_name = "NAME=VALUE")]
-        solver: Vec<String>,
-        /// Read the model's `results NAME` from DIR: --results NAME=DIR.
-        #[arg(long = "results", value_name = "NAME=DIR")]
-        results: Vec<String>,
-        /// Output folder: study.json, cases/NNNN/ (one result folder per
-        /// case), cases.csv, cases.md and the trade plots.
-        #[arg(long, default_value = "out/trade")]
-        out: PathBuf,
-        /// Print only the summary (no line per case).
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Trade(TradeArgs),
     /// Merge the cases of a design study's shards (the --out of `mdl trade`)
     /// into its table (cases.csv, cases.md) and plots.
     Gather {
@@ -806,44 +751,7 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
             simulate_command(args, color)
         }
         Command::Graph { file, energy, out } => graph_command(&file, energy, &out, color),
-        Command::Trade {
-            file,
-            set,
-            lhs,
-            seed,
-            starts,
-            cold,
-            jobs,
-            shard,
-            resume,
-            emit_sbatch,
-            pareto,
-            segments,
-            solver,
-            results,
-            out,
-            quiet,
-        } => {
-            let a = TradeArgs {
-                file,
-                set,
-                lhs,
-                seed,
-                starts,
-                cold,
-                jobs,
-                shard,
-                resume,
-                emit_sbatch,
-                pareto,
-                segments,
-                solver,
-                results,
-                out,
-                quiet,
-            };
-            trade_command(a, color)
-        }
+        Command::Trade(a) => trade_command(a, color),
         Command::Gather { dir, pareto } => {
             let pareto = parse_pareto(pareto.as_deref())?;
             let (table, written) =
@@ -865,22 +773,61 @@ fn run(cmd: Command, color: bool) -> Result<i32, CliError> {
 }
 
 /// The arguments of `mdl trade`.
-struct TradeArgs {
+#[derive(clap::Args, Debug)]
+pub struct TradeArgs {
+    /// The model file.
     file: PathBuf,
+    /// An input: --set NAME=a:b:n (n values from a to b), NAME=v1,v2,…,
+    /// NAME=v, or NAME=a:b with --lhs; NAME is a parameter or
+    /// DESIGN.lower / DESIGN.upper (SI units). Repeat it: a full factorial.
+    #[arg(long = "set", value_name = "NAME=SPEC", required = true)]
     set: Vec<String>,
+    /// A Latin hypercube of N cases over the ranges instead of the grid.
+    #[arg(long, value_name = "N")]
     lhs: Option<usize>,
+    /// Seed of the hypercube and of the perturbed starts.
+    #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Solve every case from N starts (the warm or cold one, then N-1
+    /// perturbed initial designs) and keep the best that succeeds.
+    #[arg(long, default_value_t = 1, value_name = "N")]
     starts: usize,
+    /// Start every case cold (no warm starts along the chains).
+    #[arg(long)]
     cold: bool,
+    /// Cases solved at once, each on one thread (default: every core).
+    #[arg(long, value_name = "J")]
     jobs: Option<usize>,
+    /// Run only the i-th (from 0) of N slices of the cases (a job array's
+    /// task); `mdl gather OUT` merges them.
+    #[arg(long, value_name = "i/N")]
     shard: Option<String>,
+    /// Keep the cases already written in OUT; solve the others.
+    #[arg(long)]
     resume: bool,
+    /// Write OUT/study.sbatch, a Slurm job array of N shards of this
+    /// study, and stop.
+    #[arg(long, value_name = "N")]
     emit_sbatch: Option<usize>,
+    /// Plot the Pareto front of two columns, each minimised (max:NAME
+    /// maximises): --pareto objective,theta_mot_max.
+    #[arg(long, value_name = "X,Y")]
     pareto: Option<String>,
+    /// Override the number of segments of every phase (1 to 2000).
+    #[arg(long, value_parser = parse_segments)]
     segments: Option<usize>,
+    /// Solver setting for every case: --solver NAME=VALUE.
+    #[arg(long = "solver", value_name = "NAME=VALUE")]
     solver: Vec<String>,
+    /// Read the model's `results NAME` from DIR: --results NAME=DIR.
+    #[arg(long = "results", value_name = "NAME=DIR")]
     results: Vec<String>,
+    /// Output folder: study.json, cases/NNNN/ (one result folder per
+    /// case), cases.csv, cases.md and the trade plots.
+    #[arg(long, default_value = "out/trade")]
     out: PathBuf,
+    /// Print only the summary (no line per case).
+    #[arg(long, short)]
     quiet: bool,
 }
 

@@ -178,9 +178,18 @@ impl<'a> Checker<'a> {
                         let b = self.eval_scalar(ctx, t, Some(u), us, "a guess")?;
                         Some(ir::Guess::line(values[0], b))
                     }
-                    (Val::V(_), None) if !values.is_empty() => {
-                        Some(ir::Guess::equally_spaced(values))
+                    (Val::V(_), _) if values.is_empty() => {
+                        self.emit(
+                            Diagnostic::error(
+                                codes::INDEX,
+                                "a guess of values `[a, b, …]` is empty",
+                            )
+                            .with_primary(g.span, "no values")
+                            .with_hint("write at least one value: `guess [a, b, c]`"),
+                        );
+                        None
                     }
+                    (Val::V(_), None) => Some(ir::Guess::equally_spaced(values)),
                     (Val::V(_), _) => {
                         self.emit(
                             Diagnostic::error(

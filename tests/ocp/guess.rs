@@ -140,6 +140,8 @@ fn bad_guesses_are_located_errors() {
         e.contains("takes no `to`") && e.contains("guess.mdl:"),
         "{e}"
     );
+    let e = err("guess []");
+    assert!(e.contains("is empty") && e.contains("guess.mdl:"), "{e}");
     let e = err("guess csv(\"u.csv\", \"time\", x)");
     assert!(
         e.contains("bad guess data in `u.csv`") && e.contains("x"),
